@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.18)
+project(baxter2048 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(BAXTER_BUILD_TESTS "Build the gtest binaries and register them with ctest" ON)
+option(BAXTER_ASAN "Build with AddressSanitizer" OFF)
+
+# Warnings are errors on our code (third-party headers are included as SYSTEM).
+set(BAXTER_WARNINGS -Wall -Wextra -Werror)
+if(BAXTER_ASAN)
+  add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
+
+# --- Debian's libraries (scripts/install-system-deps.sh) -------------------
+find_package(Threads REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(mujoco REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# Where the sources and the shared reference data live (tests use them).
+set(BAXTER_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# One static library per folder of cpp/.
+add_subdirectory(cpp/game)
+add_subdirectory(cpp/kinematics)
+add_subdirectory(cpp/sim)
+add_subdirectory(cpp/control)
+add_subdirectory(cpp/vision)
+
+# The one Python extension module.
+if(SKBUILD OR BAXTER_BUILD_PYTHON)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB BAXTER_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp)
+  pybind11_add_module(_core ${BAXTER_BINDING_SOURCES})
+  target_compile_options(_core PRIVATE ${BAXTER_WARNINGS})
+  target_link_libraries(_core PRIVATE baxter_game baxter_kinematics baxter_sim baxter_control baxter_vision)
+  install(TARGETS _core LIBRARY DESTINATION baxter2048)
+endif()
+
+if(BAXTER_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests/cpp)
+  add_subdirectory(benchmarks)
+endif()

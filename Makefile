@@ -1,0 +1,50 @@
+# The two commands: `make play` and `make test`. Each does its own set-up first.
+VENV    ?= .venv
+PY      := $(VENV)/bin/python
+PIP     := $(VENV)/bin/pip
+STAMP   := $(VENV)/.deps-stamp
+JOBS    ?= $(shell nproc)
+export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
+
+.PHONY: all play test build system-deps venv ctest pytest lint bench clean
+
+all: build
+
+system-deps:
+	@bash scripts/install-system-deps.sh
+
+$(STAMP): pyproject.toml | system-deps
+	@test -x $(PY) || python3 -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q torch==2.13.0
+	$(PIP) install -q scikit-build-core pybind11 ninja cmake pytest hypothesis ruff
+	@touch $(STAMP)
+
+venv: system-deps $(STAMP)
+
+# Editable install: Python sources stay in python/baxter2048, the C++ build lives in build/ (incremental).
+# flock serialises concurrent builds that share build/.
+build: venv
+	flock build.lock $(PIP) install -q --no-build-isolation -e '.[test]'
+
+ctest: build
+	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
+
+pytest: build
+	$(PY) -m pytest -q
+
+lint: venv
+	$(VENV)/bin/ruff check python tests benchmarks
+
+test: build
+	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
+	$(PY) -m pytest -q
+
+play: build
+	$(VENV)/bin/baxter2048 play
+
+bench: build
+	$(VENV)/bin/baxter2048 bench all --json benchmarks/latest.json
+
+clean:
+	rm -rf build

@@ -1,0 +1,12 @@
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(sources)
+  add_library(baxter_control STATIC ${sources})
+  target_include_directories(baxter_control PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
+  target_compile_options(baxter_control PRIVATE ${BAXTER_WARNINGS})
+  set(vis PUBLIC)
+else()  # header-only until the folder has sources
+  add_library(baxter_control INTERFACE)
+  target_include_directories(baxter_control INTERFACE ${CMAKE_SOURCE_DIR}/cpp)
+  set(vis INTERFACE)
+endif()
+target_link_libraries(baxter_control ${vis} baxter_sim mujoco::mujoco Eigen3::Eigen Threads::Threads)

@@ -1,0 +1,54 @@
+"""The `baxter2048` command. Each subcommand lives in its own module, which provides
+`add_arguments(parser)` and `run(args) -> int`; this file only dispatches."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# name -> (module, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "play": ("baxter2048.play", "play one game (the robot, end to end, once it exists)"),
+    "evaluate": ("baxter2048.evaluate", "play many games with an agent and report reach rates"),
+    "train-digits": ("baxter2048.digits", "train the tile classifier from hand-camera renders"),
+    "train-dqn": ("baxter2048.dqn", "train the paper's deep Q-network on the C++ engine"),
+    "swipes": ("baxter2048.swipes", "optimize and execute the four iLQR swipes and report"),
+    "bench": ("baxter2048.bench", "run the benchmarks and print their figures"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="baxter2048",
+        description="A simulated Baxter robot that plays 2048 end to end.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
+            p.set_defaults(_missing=module_name)
+            continue
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    if getattr(args, "_missing", None):
+        print(f"baxter2048 {args.command}: {args._missing} is not part of this build yet", file=sys.stderr)
+        return 2
+    return int(args._run(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
