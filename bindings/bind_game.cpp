@@ -1,3 +1,210 @@
-#include "common.h"
+// Bindings of cpp/game/: boards cross as 4x4 int64 arrays of tile values or as uint64 bitboards.
+#include <stdexcept>
+#include <string>
 
-void bind_game(py::module_& m) { m.attr("available") = false; }
+#include "common.h"
+#include "game/expectimax.h"
+#include "game/game.h"
+#include "game/heuristics.h"
+#include "game/move_tables.h"
+#include "game/play.h"
+#include "game/values.h"
+
+using namespace baxter::game;
+
+namespace {
+
+Values values_from(const py::array& a) {
+  auto arr = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!arr) throw std::invalid_argument("board must be an array of integers");
+  const bool ok = (arr.ndim() == 2 && arr.shape(0) == 4 && arr.shape(1) == 4) || (arr.ndim() == 1 && arr.shape(0) == 16);
+  if (!ok) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < arr.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(arr.shape(i));
+    throw std::invalid_argument("board must have shape (4, 4) or (16,), got " + shape + ")");
+  }
+  Values v{};
+  const int64_t* p = arr.data();
+  for (int i = 0; i < 16; ++i) v[i] = p[i];
+  return v;
+}
+
+py::array_t<int64_t> array_from(const Values& v) {
+  py::array_t<int64_t> out({4, 4});
+  int64_t* p = out.mutable_data();
+  for (int i = 0; i < 16; ++i) p[i] = v[i];
+  return out;
+}
+
+int check_action(int a) {
+  if (a < 0 || a >= kNumActions)
+    throw std::invalid_argument("action " + std::to_string(a) + " is out of range (0 up, 1 right, 2 down, 3 left)");
+  return a;
+}
+
+py::dict record_dict(const GameRecord& r) {
+  py::dict d;
+  d["seed"] = r.seed;
+  d["score"] = r.score;
+  d["moves"] = r.moves;
+  d["max_tile"] = r.max_exponent ? (int64_t{1} << r.max_exponent) : 0;
+  py::dict reach;
+  for (int e = 1; e < 16; ++e)
+    if (r.first_reach[e] >= 0) reach[py::int_(int64_t{1} << e)] = r.first_reach[e];
+  d["first_reach"] = reach;
+  d["decision_s"] = r.decision_s;
+  return d;
+}
+
+using BitsIn = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>;
+
+}  // namespace
+
+void bind_game(py::module_& m) {
+  m.attr("MAX_BITBOARD_TILE") = int64_t{1} << kMaxExponent;
+
+  m.def("slide", [](const py::array& board, int action) {
+    Values out{};
+    const int64_t gain = slide_values(values_from(board), check_action(action), &out);
+    return py::make_tuple(array_from(out), gain);
+  }, py::arg("board"), py::arg("action"), "Board after sliding (before a tile is added) and the score gained.");
+  m.def("to_bits", [](const py::array& board) { return to_board(values_from(board)); }, py::arg("board"));
+  m.def("from_bits", [](Board b) { return array_from(to_values(b)); }, py::arg("bits"));
+  m.def("parse_action", &parse_action, py::arg("name"));
+  m.def("action_name", [](int a) { return std::string(action_name(a)); }, py::arg("action"));
+
+  // Heuristics on bitboards (the Python wrapper converts boards).
+  m.def("monotonicity", &monotonicity, py::arg("bits"));
+  m.def("smoothness", &smoothness, py::arg("bits"));
+  m.def("free_tiles", &free_tiles, py::arg("bits"));
+  m.def("max_value", &max_value, py::arg("bits"));
+  m.def("evaluate", [](Board b, double wm, double ws, double wf, double wx) {
+    return evaluate(b, EvalWeights{wm, ws, wf, wx});
+  }, py::arg("bits"), py::arg("w_monotonicity") = 1.0, py::arg("w_smoothness") = 0.1,
+     py::arg("w_free_tiles") = 2.7, py::arg("w_max_value") = 1.0);
+  m.def("expectimax_eval", &expectimax_eval, py::arg("bits"));
+
+  // Vectorised over arrays of bitboards.
+  m.def("slide_bits", [](BitsIn bits, py::array_t<int64_t, py::array::c_style | py::array::forcecast> actions) {
+    if (bits.ndim() != 1 || actions.ndim() != 1 || bits.shape(0) != actions.shape(0))
+      throw std::invalid_argument("slide_bits: bits and actions must be 1-D arrays of the same length");
+    const py::ssize_t n = bits.shape(0);
+    py::array_t<uint64_t> out(n);
+    py::array_t<int64_t> gain(n);
+    const uint64_t* b = bits.data();
+    const int64_t* a = actions.data();
+    for (py::ssize_t i = 0; i < n; ++i) check_action(static_cast<int>(a[i]));
+    uint64_t* o = out.mutable_data();
+    int64_t* g = gain.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      uint32_t gi = 0;
+      o[i] = slide(b[i], static_cast<int>(a[i]), &gi);
+      g[i] = gi;
+    }
+    return py::make_tuple(out, gain);
+  }, py::arg("bits"), py::arg("actions"));
+  m.def("legal_mask_bits", [](BitsIn bits) {
+    const py::ssize_t n = bits.size();
+    py::array_t<bool> out({n, py::ssize_t{4}});
+    bool* o = out.mutable_data();
+    const uint64_t* b = bits.data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const int mask = legal_mask(b[i]);
+      for (int a = 0; a < 4; ++a) o[4 * i + a] = (mask >> a) & 1;
+    }
+    return out;
+  }, py::arg("bits"));
+  m.def("exponents_bits", [](BitsIn bits) {
+    const py::ssize_t n = bits.size();
+    py::array_t<uint8_t> out({n, py::ssize_t{16}});
+    uint8_t* o = out.mutable_data();
+    const uint64_t* b = bits.data();
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (int c = 0; c < 16; ++c) o[16 * i + c] = static_cast<uint8_t>(cell(b[i], c));
+    return out;
+  }, py::arg("bits"));
+  m.def("heuristics_bits", [](BitsIn bits) {
+    const py::ssize_t n = bits.size();
+    py::array_t<double> out({n, py::ssize_t{4}});
+    double* o = out.mutable_data();
+    const uint64_t* b = bits.data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      o[4 * i + 0] = monotonicity(b[i]);
+      o[4 * i + 1] = smoothness(b[i]);
+      o[4 * i + 2] = free_tiles(b[i]);
+      o[4 * i + 3] = max_value(b[i]);
+    }
+    return out;
+  }, py::arg("bits"), "Columns: monotonicity, smoothness, free tiles, max value (exponent).");
+
+  py::class_<Game>(m, "Game")
+      .def(py::init<uint64_t>(), py::arg("seed") = 0)
+      .def_static("from_bits", &Game::from_board, py::arg("bits"), py::arg("seed") = 0)
+      .def("step", [](Game& g, int action) {
+        uint32_t gain = 0;
+        const bool moved = g.step(check_action(action), &gain);
+        return py::make_tuple(moved, gain);
+      }, py::arg("action"))
+      .def("spawn", &Game::spawn)
+      .def_property_readonly("bits", &Game::board)
+      .def_property_readonly("score", &Game::score)
+      .def_property_readonly("moves", &Game::moves)
+      .def_property_readonly("over", &Game::over)
+      .def_property_readonly("legal_mask", &Game::legal)
+      .def_property_readonly("max_exponent", &Game::max_exponent)
+      .def_property_readonly("reached_2048_at", [](const Game& g) -> py::object {
+        if (g.reached_2048_at() < 0) return py::none();
+        return py::int_(g.reached_2048_at());
+      })
+      .def_property("rng_state", [](const Game& g) {
+        const auto& s = g.rng().state();
+        return py::make_tuple(s[0], s[1], s[2], s[3]);
+      }, [](Game& g, std::array<uint64_t, 4> s) { g.rng().set_state(s); })
+      .def("copy", [](const Game& g) { return Game(g); });
+
+  py::class_<ExpectimaxSettings>(m, "ExpectimaxSettings")
+      .def(py::init<>())
+      .def_readwrite("min_depth", &ExpectimaxSettings::min_depth)
+      .def_readwrite("max_depth", &ExpectimaxSettings::max_depth)
+      .def_readwrite("prob_cutoff", &ExpectimaxSettings::prob_cutoff)
+      .def_readwrite("cache_depth", &ExpectimaxSettings::cache_depth)
+      .def_readwrite("time_budget_s", &ExpectimaxSettings::time_budget_s);
+  py::class_<Expectimax>(m, "Expectimax")
+      .def(py::init<const ExpectimaxSettings&>(), py::arg("settings") = ExpectimaxSettings{})
+      .def("search", [](Expectimax& e, Board b) {
+        ExpectimaxResult r;
+        {
+          py::gil_scoped_release release;
+          r = e.search(b);
+        }
+        py::dict d;
+        d["action"] = r.action;
+        d["value"] = r.value;
+        d["values"] = py::make_tuple(r.values[0], r.values[1], r.values[2], r.values[3]);
+        d["depth"] = r.depth;
+        d["nodes"] = r.nodes;
+        return d;
+      }, py::arg("bits"));
+
+  m.def("play_random_game", [](uint64_t seed, int max_moves) {
+    GameRecord r;
+    {
+      py::gil_scoped_release release;
+      r = play_random_game(seed, max_moves);
+    }
+    return record_dict(r);
+  }, py::arg("seed"), py::arg("max_moves") = -1);
+  m.def("play_expectimax_game", [](uint64_t seed, const ExpectimaxSettings& s, int max_moves) {
+    GameRecord r;
+    {
+      py::gil_scoped_release release;
+      r = play_expectimax_game(seed, s, max_moves);
+    }
+    return record_dict(r);
+  }, py::arg("seed"), py::arg("settings") = ExpectimaxSettings{}, py::arg("max_moves") = -1);
+  m.def("play_random", [](int n_games, uint64_t seed) {
+    if (n_games < 0) throw std::invalid_argument("n_games must be >= 0");
+    py::gil_scoped_release release;
+    return play_random_batch(n_games, seed);
+  }, py::arg("n_games"), py::arg("seed") = 0, "Plays n_games random games in C++; returns the number of moves made.");
+}

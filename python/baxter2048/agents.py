@@ -1,0 +1,89 @@
+"""Agents: a board in, an action out. Every agent has `reset()` and `act(board) -> int`, where
+board is the 4x4 array of tile values the agent sees (read by the camera on the robot)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from baxter2048 import game
+from baxter2048._core import game as _g
+
+
+class RandomAgent:
+    """Uniform over the legal moves."""
+
+    name = "random"
+
+    def __init__(self, seed: int = 0):
+        self.seed = seed
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> None:
+        if seed is not None:
+            self.seed = seed
+        self.rng = np.random.default_rng(self.seed)
+
+    def act(self, board) -> int:
+        legal = game.legal_actions(board)
+        if not legal:
+            raise ValueError("no legal action: the game is over")
+        return int(legal[self.rng.integers(len(legal))])
+
+
+# Named expectimax settings. "fast" is the <= 5 ms a move setting of `evaluate --agent expectimax`.
+EXPECTIMAX_PRESETS = {
+    "fast": dict(min_depth=3, max_depth=4, prob_cutoff=1e-4),
+    "deep": dict(min_depth=3, max_depth=8, prob_cutoff=1e-4),  # for the robot: a move takes seconds anyway
+}
+
+
+class Expectimax:
+    """Expectimax search over the C++ engine (max over moves, expectation over spawns)."""
+
+    name = "expectimax"
+
+    def __init__(self, preset: str = "fast", *, min_depth=None, max_depth=None, prob_cutoff=None,
+                 time_budget_s: float = 0.0):
+        if preset not in EXPECTIMAX_PRESETS:
+            raise ValueError(f"unknown expectimax preset {preset!r}; choose from {sorted(EXPECTIMAX_PRESETS)}")
+        cfg = dict(EXPECTIMAX_PRESETS[preset])
+        for key, val in (("min_depth", min_depth), ("max_depth", max_depth), ("prob_cutoff", prob_cutoff)):
+            if val is not None:
+                cfg[key] = val
+        s = _g.ExpectimaxSettings()
+        s.min_depth, s.max_depth, s.prob_cutoff = int(cfg["min_depth"]), int(cfg["max_depth"]), cfg["prob_cutoff"]
+        s.time_budget_s = float(time_budget_s)
+        if s.min_depth < 1 or s.max_depth < s.min_depth:
+            raise ValueError(f"need 1 <= min_depth <= max_depth, got {s.min_depth}, {s.max_depth}")
+        self.preset = preset
+        self.settings = s
+        self._search = _g.Expectimax(s)
+        self.last = None
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def search(self, board) -> dict:
+        """The full result: action, value, per-action values, depth, nodes."""
+        self.last = self._search.search(game.to_bits(game._board_array(board)))
+        return self.last
+
+    def act(self, board) -> int:
+        r = self.search(board)
+        if r["action"] < 0:
+            raise ValueError("no legal action: the game is over")
+        return int(r["action"])
+
+
+def make_agent(name: str, seed: int = 0, **kwargs):
+    """'random', 'expectimax' (or 'expectimax:deep'), or 'dqn' (the shipped weights)."""
+    base, _, preset = name.partition(":")
+    if base == "random":
+        return RandomAgent(seed)
+    if base == "expectimax":
+        return Expectimax(preset or "fast", **kwargs)
+    if base == "dqn":
+        from baxter2048.dqn import DQNAgent
+
+        return DQNAgent.load(kwargs.get("path"))
+    raise ValueError(f"unknown agent {name!r}: expected random, expectimax[:fast|:deep] or dqn")
