@@ -9,5 +9,6 @@ else()  # header-only until the folder has sources
   target_include_directories(baxter_vision INTERFACE ${CMAKE_SOURCE_DIR}/cpp)
   set(vis INTERFACE)
 endif()
-target_link_libraries(baxter_vision ${vis} opencv_core opencv_imgproc)
+# imgcodecs: load_bgr (tests and benchmarks read the reference screenshots).
+target_link_libraries(baxter_vision ${vis} opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(baxter_vision SYSTEM ${vis} ${OpenCV_INCLUDE_DIRS})

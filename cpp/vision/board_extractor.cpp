@@ -1,0 +1,175 @@
+#include "vision/board_extractor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace baxter::vision {
+namespace {
+
+double longest_side(const Quad& q) {
+  double best = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2f d = q[(i + 1) % 4] - q[i];
+    best = std::max(best, static_cast<double>(std::hypot(d.x, d.y)));
+  }
+  return best;
+}
+
+void check_options(const ExtractorOptions& o) {
+  if (o.tile_size < 4 || o.tile_size > 256)
+    throw std::invalid_argument("ExtractorOptions.tile_size must be in 4..256");
+  if (o.canonical_size < 4 * o.tile_size)
+    throw std::invalid_argument("ExtractorOptions.canonical_size must be at least 4 * tile_size");
+  if (!(o.cell_margin >= 0.0 && o.cell_margin < 0.3))
+    throw std::invalid_argument("ExtractorOptions.cell_margin must be in [0, 0.3)");
+  if (o.detect_max_side < 64) throw std::invalid_argument("ExtractorOptions.detect_max_side < 64");
+  if (!(o.normalise_sigma > 0.0 && o.normalise_floor > 0.0 && o.normalise_clip > 0.0))
+    throw std::invalid_argument("ExtractorOptions.normalise_* must be positive");
+  if (o.max_candidates < 1) throw std::invalid_argument("ExtractorOptions.max_candidates < 1");
+}
+
+}  // namespace
+
+BoardExtractor::BoardExtractor(const ExtractorOptions& options, const BoardLayout& layout)
+    : options_((check_options(options), options)),
+      layout_(layout),
+      finder_(options),
+      refiner_(24),
+      verifier_(options, layout),
+      normalizer_(options.tile_size, options.normalise_sigma, options.normalise_floor,
+                  options.normalise_clip) {
+  const int n = options_.tile_size * options_.tile_size;
+  result_.tiles = cv::Mat::zeros(16, n, CV_32F);
+  result_.cells = cv::Mat::zeros(16, n, CV_8U);
+  canonical_.create(options_.canonical_size, options_.canonical_size, CV_8U);
+  cell_.create(options_.tile_size, options_.tile_size, CV_8U);
+  candidates_.reserve(options_.max_candidates);
+}
+
+void BoardExtractor::check_input(const cv::Mat& bgr) const {
+  if (bgr.empty()) throw std::invalid_argument("BoardExtractor: the image is empty");
+  if (bgr.type() != CV_8UC3)
+    throw std::invalid_argument("BoardExtractor: the image must be 8-bit with 3 channels (BGR), got type " +
+                                std::to_string(bgr.type()));
+}
+
+void BoardExtractor::to_grey(const cv::Mat& bgr) { cv::cvtColor(bgr, grey_, cv::COLOR_BGR2GRAY); }
+
+const Extraction& BoardExtractor::not_found(const std::string& reason) {
+  result_.found = false;
+  result_.reason = reason;
+  result_.corners = Quad{};
+  result_.tiles.setTo(0.f);
+  result_.cells.setTo(0);
+  return result_;
+}
+
+const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
+  check_input(bgr);
+  result_.candidates = 0;
+  result_.colour_distance = 0.0;
+  if (bgr.rows < 32 || bgr.cols < 32) return not_found("image smaller than 32 x 32 px");
+  to_grey(bgr);
+  const int longest = std::max(grey_.rows, grey_.cols);
+  const double scale = std::min(1.0, static_cast<double>(options_.detect_max_side) / longest);
+  if (scale < 1.0) {
+    cv::resize(grey_, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else {
+    small_ = grey_;
+  }
+  result_.candidates = finder_.find(small_, candidates_);
+  if (candidates_.empty()) return not_found("no quadrilateral outline of plausible size");
+  const double radius = 2.0 / scale + 2.0;
+  const float lo = static_cast<float>(options_.border_margin_px);
+  const float hi_x = static_cast<float>(bgr.cols - 1 - options_.border_margin_px);
+  const float hi_y = static_cast<float>(bgr.rows - 1 - options_.border_margin_px);
+  std::string last_reason = "no candidate outline could be refined";
+  bool touched_border = false;
+  for (Quad q : candidates_) {
+    for (auto& p : q) p *= static_cast<float>(1.0 / scale);
+    if (!refiner_.refine(grey_, radius, q)) continue;
+    if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
+      last_reason = "refined outline is not a plausible square";
+      continue;
+    }
+    bool inside = true;
+    for (const auto& p : q) inside = inside && p.x >= lo && p.y >= lo && p.x <= hi_x && p.y <= hi_y;
+    if (!inside) {
+      touched_border = true;
+      continue;
+    }
+    const Verdict verdict = verifier_.verify(bgr, q);
+    if (std::getenv("BAXTER_VISION_DEBUG"))
+      std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f) colour %.3f cells %d: %s\n", q[0].x, q[0].y, q[2].x,
+                   q[2].y, verdict.colour_distance, verdict.contrasting_cells, verdict.reason.c_str());
+    if (!verdict.is_board) {
+      last_reason = verdict.reason;
+      continue;
+    }
+    result_.found = true;
+    result_.reason.clear();
+    result_.corners = q;
+    result_.colour_distance = verdict.colour_distance;
+    cut_tiles(q);
+    return result_;
+  }
+  if (touched_border) return not_found("the board is cut off by the image border");
+  return not_found(last_reason);
+}
+
+const Extraction& BoardExtractor::extract_at(const cv::Mat& bgr, const Quad& corners) {
+  check_input(bgr);
+  if (!is_convex(corners))
+    throw std::invalid_argument("BoardExtractor.extract_at: corners must form a convex quadrilateral");
+  to_grey(bgr);
+  result_.found = true;
+  result_.reason.clear();
+  result_.corners = corners;
+  result_.candidates = 0;
+  result_.colour_distance = 0.0;
+  cut_tiles(corners);
+  return result_;
+}
+
+void BoardExtractor::cut_tiles(const Quad& corners) {
+  const int s = options_.canonical_size;
+  // Warping a large board straight to the canonical size would alias (bilinear samples skip
+  // pixels): first shrink the image by area averaging so the board is about canonical size.
+  const double shrink = longest_side(corners) / s;
+  const cv::Mat* source = &grey_;
+  Quad c = corners;
+  if (shrink > 1.5) {
+    cv::resize(grey_, scaled_, cv::Size(), 1.0 / shrink, 1.0 / shrink, cv::INTER_AREA);
+    const float fx = static_cast<float>(scaled_.cols) / grey_.cols;
+    const float fy = static_cast<float>(scaled_.rows) / grey_.rows;
+    for (auto& p : c) p = cv::Point2f(p.x * fx, p.y * fy);
+    source = &scaled_;
+  }
+  const cv::Point2f src[4] = {c[0], c[1], c[2], c[3]};
+  const cv::Point2f dst[4] = {{0.f, 0.f}, {float(s), 0.f}, {float(s), float(s)}, {0.f, float(s)}};
+  const cv::Mat h = cv::getPerspectiveTransform(src, dst);
+  cv::warpPerspective(*source, canonical_, h, canonical_.size(), cv::INTER_LINEAR,
+                      cv::BORDER_REPLICATE);
+  const double cell = layout_.cell_size();
+  const double margin = options_.cell_margin * cell;
+  const int side = std::max(1, static_cast<int>(std::lround((cell - 2.0 * margin) * s)));
+  const int t = options_.tile_size;
+  for (int r = 0; r < 4; ++r) {
+    for (int col = 0; col < 4; ++col) {
+      const int x0 = static_cast<int>(std::lround((layout_.cell_start(col) + margin) * s));
+      const int y0 = static_cast<int>(std::lround((layout_.cell_start(r) + margin) * s));
+      const cv::Rect roi(std::clamp(x0, 0, s - side), std::clamp(y0, 0, s - side), side, side);
+      cv::resize(canonical_(roi), cell_, cv::Size(t, t), 0, 0, cv::INTER_AREA);
+      const int i = 4 * r + col;
+      std::copy(cell_.ptr<uchar>(0), cell_.ptr<uchar>(0) + t * t, result_.cells.ptr<uchar>(i));
+      normalizer_.normalise(cell_, result_.tiles.ptr<float>(i));
+    }
+  }
+}
+
+}  // namespace baxter::vision

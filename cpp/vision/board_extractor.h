@@ -1,0 +1,70 @@
+// Finds the 2048 board in a camera image and cuts it into 16 normalised tiles for the classifier.
+//
+//   grey -> (downscale) -> blur -> Canny -> contours -> convex quadrilaterals, largest first
+//   -> sub-pixel corners from the side edges -> verified as the board (colour of the gaps, cells
+//   standing out) -> perspective warp to a canonical square -> 4 x 4 cells, each cropped with a
+//   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
+//
+// Not finding the board is an answer, not an error: `found` is false and `reason` says why. Bad
+// input (empty, wrong type) throws std::invalid_argument. All buffers live in the extractor and are
+// reused, so calls on images of one size allocate nothing in steady state; the returned reference
+// stays valid until the next call. One extractor must not be used by two threads at once.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vision/board_layout.h"
+#include "vision/board_verifier.h"
+#include "vision/edge_refiner.h"
+#include "vision/extractor_options.h"
+#include "vision/quad.h"
+#include "vision/quad_finder.h"
+#include "vision/tile_normalizer.h"
+
+namespace baxter::vision {
+
+struct Extraction {
+  bool found = false;
+  std::string reason;        // empty when found
+  Quad corners{};            // board corners in image pixels: TL, TR, BR, BL (valid when found)
+  cv::Mat tiles;             // 16 x tile_size^2 CV_32F, row 4r + c = cell (r, c), values in [-1, 1]
+  cv::Mat cells;             // 16 x tile_size^2 CV_8U: the same cells before normalisation
+  int candidates = 0;        // quadrilaterals considered
+  double colour_distance = 0.0;  // of the accepted board's gaps from the board colour
+};
+
+class BoardExtractor {
+ public:
+  explicit BoardExtractor(const ExtractorOptions& options = ExtractorOptions{},
+                          const BoardLayout& layout = BoardLayout{});
+
+  // Finds the board in an 8-bit BGR image (CV_8UC3) and extracts its tiles.
+  const Extraction& extract(const cv::Mat& bgr);
+
+  // Extracts tiles from a board whose corners are known (TL, TR, BR, BL), without detection or
+  // verification: for training-data augmentation (jittered corners) and for tests.
+  const Extraction& extract_at(const cv::Mat& bgr, const Quad& corners);
+
+  const ExtractorOptions& options() const { return options_; }
+  const BoardLayout& layout() const { return layout_; }
+
+ private:
+  void check_input(const cv::Mat& bgr) const;
+  void to_grey(const cv::Mat& bgr);
+  void cut_tiles(const Quad& corners);
+  const Extraction& not_found(const std::string& reason);
+
+  ExtractorOptions options_;
+  BoardLayout layout_;
+  QuadFinder finder_;
+  EdgeRefiner refiner_;
+  BoardVerifier verifier_;
+  TileNormalizer normalizer_;
+  Extraction result_;
+  cv::Mat grey_, small_, scaled_, canonical_, cell_;
+  std::vector<Quad> candidates_;
+};
+
+}  // namespace baxter::vision

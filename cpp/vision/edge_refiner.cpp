@@ -1,0 +1,115 @@
+#include "vision/edge_refiner.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace baxter::vision {
+namespace {
+
+// Bilinear grey value at (x, y); the caller keeps (x, y) at least 1 px inside the image.
+float sample(const cv::Mat& grey, float x, float y) {
+  const int x0 = static_cast<int>(std::floor(x));
+  const int y0 = static_cast<int>(std::floor(y));
+  const float fx = x - x0, fy = y - y0;
+  const uchar* r0 = grey.ptr<uchar>(y0);
+  const uchar* r1 = grey.ptr<uchar>(y0 + 1);
+  const float top = r0[x0] + fx * (r0[x0 + 1] - r0[x0]);
+  const float bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
+  return top + fy * (bottom - top);
+}
+
+constexpr float kStep = 0.5f;          // profile spacing, px
+constexpr float kMinStep = 6.0f;       // grey levels per px: weaker steps are not the board's edge
+constexpr int kMinPointsPerSide = 6;
+
+}  // namespace
+
+EdgeRefiner::EdgeRefiner(int samples_per_side) : samples_per_side_(samples_per_side) {
+  points_.reserve(samples_per_side);
+  profile_.reserve(512);
+}
+
+bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
+                             cv::Point2f& found) {
+  const int half = static_cast<int>(std::ceil(radius / kStep));
+  const int count = 2 * half + 1;
+  const float lo_x = 1.f, lo_y = 1.f;
+  const float hi_x = grey.cols - 2.f, hi_y = grey.rows - 2.f;
+  profile_.resize(count);
+  for (int i = 0; i < count; ++i) {
+    const float s = (i - half) * kStep;
+    const float x = p.x + s * n.x, y = p.y + s * n.y;
+    if (x < lo_x || y < lo_y || x > hi_x || y > hi_y) return false;
+    profile_[i] = sample(grey, x, y);
+  }
+  // Central difference over +-1 px (2 samples each side), per px.
+  int best = -1;
+  float best_mag = 0.f;
+  for (int i = 2; i + 2 < count; ++i) {
+    const float mag = std::abs(profile_[i + 2] - profile_[i - 2]) / (4 * kStep);
+    if (mag > best_mag) {
+      best_mag = mag;
+      best = i;
+    }
+  }
+  if (best < 3 || best + 3 >= count || best_mag < kMinStep) return false;
+  const float m0 = std::abs(profile_[best + 1] - profile_[best - 3]);
+  const float m1 = std::abs(profile_[best + 2] - profile_[best - 2]);
+  const float m2 = std::abs(profile_[best + 3] - profile_[best - 1]);
+  const float denom = m0 - 2.f * m1 + m2;
+  float offset = 0.f;
+  if (std::abs(denom) > 1e-6f) offset = 0.5f * (m0 - m2) / denom;
+  if (offset < -1.f || offset > 1.f) offset = 0.f;
+  const float s = (best - half + offset) * kStep;
+  found = cv::Point2f(p.x + s * n.x, p.y + s * n.y);
+  return true;
+}
+
+bool EdgeRefiner::refine(const cv::Mat& grey, double search_radius_px, Quad& quad) {
+  CV_Assert(grey.type() == CV_8UC1);
+  cv::Point2f centre(0.f, 0.f);
+  for (const auto& c : quad) centre += c;
+  centre *= 0.25f;
+  std::array<cv::Vec4f, 4> lines;  // (vx, vy, x0, y0) per side i: corner i -> corner i+1
+  for (int side = 0; side < 4; ++side) {
+    const cv::Point2f a = quad[side];
+    const cv::Point2f b = quad[(side + 1) % 4];
+    const cv::Point2f d = b - a;
+    const float len = std::hypot(d.x, d.y);
+    if (len < 8.f) return false;
+    cv::Point2f n(-d.y / len, d.x / len);
+    const cv::Point2f mid = 0.5f * (a + b);
+    if ((mid - centre).dot(n) < 0) n = -n;  // outward
+    points_.clear();
+    for (int k = 0; k < samples_per_side_; ++k) {
+      // The middle 70% of the side: away from the rounded corners.
+      const float t = 0.15f + 0.7f * (k + 0.5f) / samples_per_side_;
+      cv::Point2f e;
+      if (edge_point(grey, a + t * d, n, search_radius_px, e)) points_.push_back(e);
+    }
+    if (static_cast<int>(points_.size()) < kMinPointsPerSide) return false;
+    cv::fitLine(points_, lines[side], cv::DIST_HUBER, 0, 0.01, 0.01);
+  }
+  Quad refined;
+  for (int i = 0; i < 4; ++i) {
+    // Corner i is where side i-1 (ending at i) meets side i (starting at i).
+    const cv::Vec4f& l1 = lines[(i + 3) % 4];
+    const cv::Vec4f& l2 = lines[i];
+    const double cross = static_cast<double>(l1[0]) * l2[1] - static_cast<double>(l1[1]) * l2[0];
+    if (std::abs(cross) < 0.2) return false;  // nearly parallel neighbouring sides
+    const double dx = l2[2] - l1[2], dy = l2[3] - l1[3];
+    const double t = (dx * l2[1] - dy * l2[0]) / cross;
+    refined[i] = cv::Point2f(static_cast<float>(l1[2] + t * l1[0]),
+                             static_cast<float>(l1[3] + t * l1[1]));
+  }
+  // A refinement that moves a corner further than the search allows is a different edge.
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2f d = refined[i] - quad[i];
+    if (std::hypot(d.x, d.y) > 4.0 * search_radius_px + 4.0) return false;
+  }
+  quad = refined;
+  return true;
+}
+
+}  // namespace baxter::vision

@@ -1,0 +1,35 @@
+// Sub-pixel refinement of a quadrilateral's corners from the image gradient along its sides.
+//
+// The board has rounded corners, so corner detectors (cornerSubPix) pull toward the rounding. Instead
+// each side is sampled along its middle part, the strongest grey-level step across the side is found
+// at each sample with sub-pixel (parabolic) precision, a line is fitted robustly (Huber) through those
+// points, and the corners are the intersections of neighbouring lines.
+#pragma once
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vision/quad.h"
+
+namespace baxter::vision {
+
+class EdgeRefiner {
+ public:
+  // samples_per_side: points along each side; search_radius_px: how far across the side to look.
+  explicit EdgeRefiner(int samples_per_side = 24);
+
+  // Refines `quad` in place on the 8-bit grey image. Returns false (quad unchanged) when a side has
+  // too few clear edge points or neighbouring lines are (nearly) parallel.
+  bool refine(const cv::Mat& grey, double search_radius_px, Quad& quad);
+
+ private:
+  // Strongest step across the side at point p along unit normal n; false when it is too weak.
+  bool edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
+                  cv::Point2f& found);
+
+  int samples_per_side_;
+  std::vector<cv::Point2f> points_;  // reused: no allocation per call in steady state
+  std::vector<float> profile_;
+};
+
+}  // namespace baxter::vision
