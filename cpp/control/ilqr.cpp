@@ -1,0 +1,252 @@
+#include "control/ilqr.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace baxter::control {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+const char* to_string(IlqrStatus status) {
+  switch (status) {
+    case IlqrStatus::kConverged: return "converged";
+    case IlqrStatus::kMaxIterations: return "max_iterations";
+    case IlqrStatus::kRegularizationMax: return "regularization_max";
+    case IlqrStatus::kInitialRolloutFailed: return "initial_rollout_failed";
+  }
+  return "unknown";
+}
+
+Ilqr::Ilqr(const Dynamics& dynamics, const Cost& cost, IlqrSettings settings)
+    : dynamics_(dynamics), cost_(cost), settings_(std::move(settings)) {
+  const auto& s = settings_;
+  if (s.max_iterations < 0) throw std::invalid_argument("IlqrSettings.max_iterations must be >= 0");
+  if (s.threads < 1) throw std::invalid_argument("IlqrSettings.threads must be >= 1");
+  if (s.mu_initial < 0 || s.mu_min < 0 || !(s.mu_max > s.mu_min) || !(s.mu_factor > 1)) {
+    throw std::invalid_argument(
+        "IlqrSettings: need mu_initial >= 0, mu_min >= 0, mu_max > mu_min, mu_factor > 1");
+  }
+  if (s.line_search_steps.empty()) throw std::invalid_argument("IlqrSettings.line_search_steps is empty");
+  for (double a : s.line_search_steps) {
+    if (!(a > 0 && a <= 1)) throw std::invalid_argument("IlqrSettings.line_search_steps must be in (0, 1]");
+  }
+  if (!(s.finite_difference.epsilon > 0)) {
+    throw std::invalid_argument("IlqrSettings.finite_difference.epsilon must be > 0");
+  }
+  const int workers = std::max(1, std::min({s.threads, dynamics.max_workers(), cost.max_workers()}));
+  pool_ = std::make_unique<ThreadPool>(workers);
+}
+
+void Ilqr::increase_mu() {
+  delta_ = std::max(settings_.mu_factor, delta_ * settings_.mu_factor);
+  mu_ = std::max(settings_.mu_min, mu_ * delta_);
+}
+
+void Ilqr::decrease_mu() {
+  delta_ = std::min(1.0 / settings_.mu_factor, delta_ / settings_.mu_factor);
+  mu_ = mu_ * delta_ > settings_.mu_min ? mu_ * delta_ : 0.0;
+}
+
+bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
+  const int N = static_cast<int>(nominal.u.size());
+  const int nx = dynamics_.state_dim(), nu = dynamics_.control_dim();
+  model_.A.resize(N);
+  model_.B.resize(N);
+  model_.cost.resize(N);
+  std::atomic<bool> ok{true};
+  std::vector<double> fd_time(pool_->size(), 0.0), cost_time(pool_->size(), 0.0);
+  const auto start = Clock::now();
+  pool_->parallel_for(N + 1, [&](int t, int worker) {
+    if (t == N) {  // the terminal cost's derivatives ride along as one more item
+      const auto c0 = Clock::now();
+      model_.terminal_lx = Eigen::VectorXd::Zero(nx);
+      model_.terminal_lxx = Eigen::MatrixXd::Zero(nx, nx);
+      cost_.terminal_derivatives(nominal.x[N], model_.terminal_lx, model_.terminal_lxx, worker);
+      cost_time[worker] += seconds_since(c0);
+      return;
+    }
+    const auto t0 = Clock::now();
+    if (!dynamics_.linearize(nominal.x[t], nominal.u[t], settings_.finite_difference, model_.A[t],
+                             model_.B[t], worker) ||
+        !model_.A[t].allFinite() || !model_.B[t].allFinite()) {
+      ok = false;
+    }
+    const auto t1 = Clock::now();
+    CostDerivatives& d = model_.cost[t];
+    d.lx = Eigen::VectorXd::Zero(nx);
+    d.lu = Eigen::VectorXd::Zero(nu);
+    d.lxx = Eigen::MatrixXd::Zero(nx, nx);
+    d.luu = Eigen::MatrixXd::Zero(nu, nu);
+    d.lux = Eigen::MatrixXd::Zero(nu, nx);
+    cost_.running_derivatives(t, nominal.x[t], nominal.u[t], d, worker);
+    fd_time[worker] += std::chrono::duration<double>(t1 - t0).count();
+    cost_time[worker] += seconds_since(t1);
+  });
+  // Wall time, split between the two phases in proportion to the CPU time each took.
+  const double wall = seconds_since(start);
+  double fd = 0, cc = 0;
+  for (size_t w = 0; w < fd_time.size(); ++w) {
+    fd += fd_time[w];
+    cc += cost_time[w];
+  }
+  const double share = (fd + cc) > 0 ? fd / (fd + cc) : 1.0;
+  diag.time_linearize_s += wall * share;
+  diag.time_cost_derivatives_s += wall * (1 - share);
+  bool derivatives_finite = model_.terminal_lx.allFinite() && model_.terminal_lxx.allFinite();
+  for (const auto& d : model_.cost) {
+    derivatives_finite = derivatives_finite && d.lx.allFinite() && d.lu.allFinite() &&
+                         d.lxx.allFinite() && d.luu.allFinite() && d.lux.allFinite();
+  }
+  return ok && derivatives_finite;
+}
+
+IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u_initial) {
+  const auto solve_start = Clock::now();
+  const int nx = dynamics_.state_dim(), nu = dynamics_.control_dim();
+  if (x0.size() != nx) {
+    throw std::invalid_argument("Ilqr::solve: x0 has " + std::to_string(x0.size()) +
+                                " entries, the dynamics' state has " + std::to_string(nx));
+  }
+  if (!x0.allFinite()) throw std::invalid_argument("Ilqr::solve: x0 is not finite");
+  if (u_initial.empty()) throw std::invalid_argument("Ilqr::solve: empty control sequence (N = 0)");
+  for (size_t t = 0; t < u_initial.size(); ++t) {
+    if (u_initial[t].size() != nu || !u_initial[t].allFinite()) {
+      throw std::invalid_argument("Ilqr::solve: u_initial[" + std::to_string(t) +
+                                  "] is not a finite vector of size " + std::to_string(nu));
+    }
+  }
+  const int N = static_cast<int>(u_initial.size());
+  const auto& s = settings_;
+
+  IlqrResult result;
+  IlqrDiagnostics& diag = result.diagnostics;
+  mu_ = s.mu_initial;
+  delta_ = 1;
+
+  Trajectory nominal;
+  {
+    const auto t0 = Clock::now();
+    rollout_open_loop(dynamics_, cost_, x0, u_initial, s.max_state_norm, 0, nominal);
+    diag.time_forward_s += seconds_since(t0);
+  }
+  // Every exit goes through here: the best (= current nominal) trajectory, and gains for it (zero
+  // gains when no backward pass succeeded).
+  auto finish = [&](IlqrStatus status) {
+    result.status = status;
+    result.x = nominal.x;
+    result.u = nominal.u;
+    if (static_cast<int>(result.K.size()) != N) result.K.assign(N, Eigen::MatrixXd::Zero(nu, nx));
+    diag.time_total_s = seconds_since(solve_start);
+    return result;
+  };
+  if (!nominal.ok) {
+    diag.warnings.push_back("initial rollout diverged at knot " + std::to_string(nominal.failed_at) +
+                            "; returning it unoptimized (states held after the failure)");
+    return finish(IlqrStatus::kInitialRolloutFailed);
+  }
+  result.cost.push_back(nominal.cost);
+
+  const int batch = pool_->size();
+  std::vector<Trajectory> candidates(batch);
+  BackwardPassResult bp;
+  bool need_linearization = true;
+  double last_relative_improvement = INFINITY;
+  for (int iter = 0; iter < s.max_iterations; ++iter) {
+    if (need_linearization) {
+      if (!linearize(nominal, diag)) {
+        diag.warnings.push_back("linearization produced non-finite derivatives at iteration " +
+                                std::to_string(iter) + "; returning the best trajectory so far");
+        return finish(IlqrStatus::kRegularizationMax);
+      }
+      need_linearization = false;
+    }
+    // Backward pass; a failed factorization raises mu and retries.
+    {
+      const auto t0 = Clock::now();
+      bool ok = false;
+      while (!(ok = backward_pass(model_, mu_, s.regularization, bp))) {
+        ++diag.factorization_failures;
+        increase_mu();
+        if (mu_ > s.mu_max) break;
+      }
+      diag.time_backward_s += seconds_since(t0);
+      ++diag.iterations;
+      diag.mu.push_back(mu_);
+      if (!ok) {
+        diag.warnings.push_back("Quu not positive definite up to mu_max; returning the best trajectory");
+        return finish(IlqrStatus::kRegularizationMax);
+      }
+    }
+    result.K = bp.K;  // gains of the current nominal (overwritten only by a pass around a new nominal)
+
+    // Convergence: a tiny feed-forward step or a tiny last improvement.
+    double gradient = 0;
+    for (int t = 0; t < N; ++t) {
+      gradient += (bp.k[t].array().abs() / (nominal.u[t].array().abs() + 1.0)).maxCoeff();
+    }
+    gradient /= N;
+    if ((gradient < s.gradient_tolerance && mu_ < 1e-5) || last_relative_improvement < s.cost_tolerance) {
+      return finish(IlqrStatus::kConverged);
+    }
+
+    // Line search: batches of `threads` step sizes roll out in parallel; the largest accepted wins.
+    const auto t0 = Clock::now();
+    int accepted = -1;
+    double accepted_step = 0;
+    for (size_t first = 0; first < s.line_search_steps.size() && accepted < 0; first += batch) {
+      const int count = static_cast<int>(std::min<size_t>(batch, s.line_search_steps.size() - first));
+      pool_->parallel_for(count, [&](int i, int worker) {
+        rollout_closed_loop(dynamics_, cost_, nominal, bp.k, bp.K, s.line_search_steps[first + i],
+                            s.max_state_norm, worker, candidates[i]);
+      });
+      for (int i = 0; i < count; ++i) {
+        const double a = s.line_search_steps[first + i];
+        if (!candidates[i].ok) {
+          ++diag.rejected_rollouts;
+          continue;
+        }
+        const double actual = nominal.cost - candidates[i].cost;
+        const double expected = -(a * bp.expected_linear + a * a * bp.expected_quadratic);
+        const double ratio = expected > 0 ? actual / expected : (actual > 0 ? 1.0 : -1.0);
+        if (ratio > s.min_improvement_ratio) {
+          accepted = i;
+          accepted_step = a;
+          break;
+        }
+      }
+    }
+    diag.time_forward_s += seconds_since(t0);
+
+    if (accepted >= 0) {
+      const double previous = nominal.cost;
+      std::swap(nominal, candidates[accepted]);
+      result.cost.push_back(nominal.cost);
+      diag.step_size.push_back(accepted_step);
+      ++diag.accepted_iterations;
+      last_relative_improvement = (previous - nominal.cost) / std::max(1e-12, std::abs(previous));
+      decrease_mu();
+      need_linearization = true;
+    } else {
+      increase_mu();
+      if (mu_ > s.mu_max) {
+        diag.warnings.push_back("line search found no decrease up to mu_max; returning the best trajectory");
+        return finish(IlqrStatus::kRegularizationMax);
+      }
+    }
+  }
+  // Out of iterations. If the last iteration accepted a step, the gains belong to the previous
+  // nominal; they are still the best local feedback available without another linearization.
+  return finish(IlqrStatus::kMaxIterations);
+}
+
+}  // namespace baxter::control
