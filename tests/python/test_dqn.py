@@ -1,0 +1,223 @@
+"""The DQN: input bitmap, masking, replay memory, training smoke run, checkpoints, determinism, agent."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+import torch
+from baxter2048 import dqn, game
+
+torch.set_num_threads(1)
+
+# A tiny run: a few hundred steps, small evaluations, so every test here takes seconds.
+TINY = dict(
+    steps=300, learning_starts=50, eval_every=150, eval_games=4, checkpoint_every=150, hidden="64,64,64"
+)
+
+
+def tiny_config(**overrides) -> dqn.DQNConfig:
+    return dqn.DQNConfig(**{**TINY, **overrides})
+
+
+def test_input_bitmap_is_the_papers_value_by_cell_one_hot_with_history():
+    board = np.array([[0, 2, 4, 8], [16, 32, 64, 128], [256, 512, 1024, 2048], [4096, 8192, 16384, 32768]])
+    bits = game.to_bits(board)
+    boards = np.array([[bits, bits, 0]], np.uint64)  # current, previous, none yet
+    actions = np.array([[3, -1]], np.int8)
+    x = dqn.encode_boards(boards, actions)
+    assert x.shape == (1, dqn.input_size(2, 17)) == (1, 3 * 17 * 16 + 2 * 4)
+    states = x[0, : 3 * 272].reshape(3, 17, 16)
+    for cell in range(16):  # row v (value 2^v) holds the cells with that tile
+        assert states[0, cell, cell] == 1 and states[0, :, cell].sum() == 1
+    assert torch.equal(states[0], states[1])
+    assert states[2].sum() == 0  # a state before the game began encodes to all zeros
+    assert x[0, 816:820].tolist() == [0, 0, 0, 1] and x[0, 820:824].sum() == 0
+
+
+def test_epsilon_steps_down_every_2000_learning_iterations():
+    cfg = dqn.DQNConfig()
+    assert dqn.epsilon_at(cfg, 0) == 1.0 == dqn.epsilon_at(cfg, 1999)
+    assert dqn.epsilon_at(cfg, 2000) == pytest.approx(0.95)
+    assert dqn.epsilon_at(cfg, 10**7) == 0.05
+
+
+def test_replay_memory_of_30000_transitions_fits_in_10_mb_and_stays_bounded():
+    rng = np.random.default_rng(0)
+    m = dqn.ReplayMemory(30_000, 2, rng)
+    assert m.nbytes <= 10 * 2**20
+    small = dqn.ReplayMemory(50, 2, rng)
+    b, a = np.ones(3, np.uint64), np.zeros(2, np.int8)
+    for i in range(200):
+        small.add(b * i, a, 0, float(i), b, a, np.ones(4, bool), False, 0.9)
+    assert len(small) == 50 and small.nbytes == dqn.ReplayMemory(50, 2, rng).nbytes
+    assert small.reward.max() == 199  # new entries replaced old ones
+
+
+def boards_with_few_legal_moves(n=200, seed=0):
+    """Boards from random play near their end, where most moves are illegal."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        g = game.Game(int(rng.integers(2**31)))
+        while not g.over:
+            legal = g.legal_actions()
+            if len(legal) < 4:
+                out.append(g.bits)
+            g.step(legal[rng.integers(len(legal))])
+    return np.array(out[:n], np.uint64)
+
+
+def test_masking_never_picks_an_illegal_action():
+    cfg = tiny_config()
+    trainer = dqn.Trainer(cfg, pytest.importorskip("pathlib").Path("/nonexistent/unused.pt"))
+    bits = boards_with_few_legal_moves()
+    legal = game.legal_mask_bits(bits)
+    for eps_iterations in (0, 10**6):  # epsilon 1.0 (random) and 0.05 (mostly greedy)
+        trainer.learning_iterations = eps_iterations
+        for b, mask in zip(bits, legal, strict=True):
+            trainer.history.start(int(b))
+            assert mask[trainer.choose_action(mask)]
+    q = torch.randn(len(bits), 4)
+    chosen = dqn.masked_argmax(q, torch.from_numpy(legal)).numpy()
+    assert legal[np.arange(len(bits)), chosen].all()
+
+
+def test_agent_never_makes_an_illegal_move_and_rejects_bad_boards():
+    torch.manual_seed(0)
+    agent = dqn.DQNAgent(dqn.QNetwork(hidden=(32, 32, 32)))
+    g = game.Game(7)
+    agent.reset()
+    while not g.over:
+        moved, _ = g.step(agent.act(g.board))
+        assert moved
+    with pytest.raises(ValueError, match="game is over"):
+        agent.act(g.board)
+    with pytest.raises(ValueError, match=r"row 1, column 2"):
+        agent.act([[0, 0, 0, 0], [0, 0, 3, 0], [0] * 4, [0] * 4])
+    with pytest.raises(ValueError, match="shape"):
+        agent.act(np.zeros((3, 3)))
+    # 65536 (beyond the bitboard) is representable in the 17-value input
+    big = np.array([[65536, 2, 0, 0], [0] * 4, [0] * 4, [0] * 4])
+    assert agent.act(big) in (1, 2, 3)
+
+
+def test_smoke_training_writes_weights_curve_checkpoint_and_log(tmp_path):
+    out = tmp_path / "run" / "dqn.pt"
+    result = dqn.train(tiny_config(), out, progress=False)
+    assert result["steps"] == 300 and result["learning_iterations"] == 251
+    assert (tmp_path / "run" / "learning_curve.png").stat().st_size > 1000
+    assert (tmp_path / "run" / "checkpoint.pt").is_file()
+    assert len((tmp_path / "run" / "log.jsonl").read_text().splitlines()) == 2
+    agent = dqn.DQNAgent.load(out)
+    assert agent.act(game.Game(1).board) in range(4)
+    assert out.stat().st_size < 1_000_000
+
+
+def final_weights(tmp_path, name, **overrides):
+    trainer = dqn.Trainer(tiny_config(**overrides), tmp_path / name / "dqn.pt")
+    (tmp_path / name).mkdir()
+    trainer.run(progress=False)
+    return trainer, [p.detach().clone() for p in trainer.online.parameters()]
+
+
+def test_training_is_deterministic_under_a_seed(tmp_path):
+    _, a = final_weights(tmp_path, "a", seed=3)
+    _, b = final_weights(tmp_path, "b", seed=3)
+    _, c = final_weights(tmp_path, "c", seed=4)
+    assert all(torch.equal(x, y) for x, y in zip(a, b, strict=True))
+    assert not all(torch.equal(x, y) for x, y in zip(a, c, strict=True))
+
+
+def test_checkpoint_round_trip_resumes_bit_for_bit(tmp_path):
+    straight, w_straight = final_weights(tmp_path, "straight", seed=5, n_step=3, double_dqn=True)
+    half = dqn.Trainer(
+        tiny_config(seed=5, n_step=3, double_dqn=True, steps=150), tmp_path / "half" / "dqn.pt"
+    )
+    (tmp_path / "half").mkdir()
+    half.run(progress=False)
+    resumed = dqn.Trainer(tiny_config(seed=5, n_step=3, double_dqn=True), tmp_path / "half" / "dqn.pt")
+    resumed.load_checkpoint(tmp_path / "half" / "checkpoint.pt")
+    assert resumed.step == 150 and len(resumed.memory) == len(half.memory)
+    resumed.run(progress=False)
+    assert all(torch.equal(x, p) for x, p in zip(w_straight, resumed.online.parameters(), strict=True))
+    assert resumed.episode == straight.episode
+    with pytest.raises(ValueError, match="gamma"):
+        dqn.Trainer(
+            tiny_config(seed=5, n_step=3, double_dqn=True, gamma=0.5), tmp_path / "x.pt"
+        ).load_checkpoint(tmp_path / "half" / "checkpoint.pt")
+
+
+def test_corrupt_or_missing_weights_give_an_error_naming_the_file(tmp_path):
+    bad = tmp_path / "broken.pt"
+    bad.write_bytes(b"\x80\x02 this is not a torch file")
+    with pytest.raises(ValueError, match="broken.pt"):
+        dqn.DQNAgent.load(bad)
+    with pytest.raises(FileNotFoundError, match="missing.pt"):
+        dqn.DQNAgent.load(tmp_path / "missing.pt")
+    other = tmp_path / "other.pt"
+    torch.save({"hello": torch.zeros(1)}, other)
+    with pytest.raises(ValueError, match="other.pt"):
+        dqn.DQNAgent.load(other)
+
+
+def test_shipped_weights_load_and_play():
+    assert dqn.SHIPPED_WEIGHTS.is_file(), "python/baxter2048/assets/dqn.pt is not shipped"
+    assert dqn.SHIPPED_WEIGHTS.stat().st_size < 2 * 2**20
+    agent = dqn.DQNAgent.load()
+    assert agent.network.hidden == (500, 500, 500) and agent.network.history == 2
+    assert agent.network.num_values == 17
+    g = game.Game(11)
+    agent.reset()
+    for _ in range(30):
+        assert g.step(agent.act(g.board))[0]
+
+
+def test_greedy_evaluation_reports_reach_rates_with_intervals():
+    torch.manual_seed(0)
+    net = dqn.QNetwork(hidden=(16, 16, 16))
+    s = dqn.summarize_games(dqn.play_greedy_games(net, range(20)))
+    assert s["games"] == 20
+    r = s["reach"]
+    assert 1.0 >= r["64"]["rate"] >= r["128"]["rate"] >= r["256"]["rate"] >= 0.0
+    lo, hi = r["128"]["ci95"]
+    assert lo <= r["128"]["rate"] <= hi
+    assert dqn.wilson_interval(50, 100) == pytest.approx((0.404, 0.596), abs=1e-3)
+
+
+def train_dqn_command(argv) -> int:
+    """`baxter2048 train-dqn ARGV` through this module's add_arguments/run (as cli.py dispatches it)."""
+    parser = argparse.ArgumentParser(prog="baxter2048 train-dqn")
+    dqn.add_arguments(parser)
+    return dqn.run(parser.parse_args(argv))
+
+
+def test_cli_train_dqn(tmp_path, capsys):
+    out = tmp_path / "cli" / "dqn.pt"
+    summary = tmp_path / "summary.json"
+    argv = [
+        "--steps",
+        "120",
+        "--learning-starts",
+        "40",
+        "--eval-every",
+        "120",
+        "--eval-games",
+        "3",
+        "--hidden",
+        "32,32,32",
+        "--final-eval-games",
+        "5",
+        "--no-progress",
+        "--out",
+        str(out),
+        "--json",
+        str(summary),
+        "--double-dqn",
+        "true",
+    ]
+    assert train_dqn_command(argv) == 0
+    data = json.loads(summary.read_text())
+    assert data["steps"] == 120 and data["final_evaluation"]["games"] == 5
+    assert train_dqn_command(["--target", "300", "--out", str(out), "--no-progress"]) == 2
+    assert "power of two" in capsys.readouterr().err
