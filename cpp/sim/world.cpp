@@ -1,0 +1,307 @@
+#include "sim/world.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "sim/gravity_compensation.h"
+#include "sim/offscreen_context.h"
+
+namespace baxter::sim {
+
+namespace {
+const char* kTipGeom = "stylus_tip_geom";
+const char* kScreenGeom = "screen";
+const char* kScreenTexture = "screen";
+
+Eigen::Matrix4d pose_of(const mjtNum* pos, const mjtNum* mat) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T(r, c) = mat[3 * r + c];
+    T(r, 3) = pos[r];
+  }
+  return T;
+}
+}  // namespace
+
+// The GL side of a World, made at its first render.
+struct World::Renderer {
+  std::unique_ptr<OffscreenContext> gl;
+  mjvScene scene;
+  mjvOption option;
+  mjvCamera camera;
+  mjrContext context;
+
+  explicit Renderer(const mjModel* m) : gl(OffscreenContext::create()) {
+    mjv_defaultScene(&scene);
+    mjv_defaultOption(&option);
+    mjv_defaultCamera(&camera);
+    mjr_defaultContext(&context);
+    mjvScene* s = &scene;
+    mjrContext* c = &context;
+    call_guarded("mjv_makeScene", [m, s] { mjv_makeScene(m, s, 2000); });
+    try {
+      call_guarded("mjr_makeContext", [m, c] { mjr_makeContext(m, c, mjFONTSCALE_100); });
+      call_guarded("mjr_setBuffer", [c] { mjr_setBuffer(mjFB_OFFSCREEN, c); });
+    } catch (...) {
+      mjv_freeScene(&scene);
+      throw;
+    }
+    if (context.currentBuffer != mjFB_OFFSCREEN) {
+      mjr_freeContext(&context);
+      mjv_freeScene(&scene);
+      throw std::runtime_error("MuJoCo could not make its offscreen framebuffer");
+    }
+  }
+  ~Renderer() {
+    try {
+      gl->make_current();
+      mjr_freeContext(&context);
+    } catch (...) {
+      // The context is going away with the World either way.
+    }
+    mjv_freeScene(&scene);
+  }
+};
+
+World::World(const std::string& scene_path) : scene_path_(scene_path) {
+  install_mujoco_handlers();
+  install_gravity_compensation();
+  if (!std::ifstream(scene_path).good()) {
+    throw std::runtime_error("cannot open MuJoCo scene '" + scene_path + "' (no such file or not readable)");
+  }
+  char error[1024] = "";
+  mjModel* m = nullptr;
+  const char* path = scene_path.c_str();
+  call_guarded("mj_loadXML", [&m, path, &error] { m = mj_loadXML(path, nullptr, error, sizeof(error)); });
+  if (!m) throw std::runtime_error("cannot load MuJoCo scene '" + scene_path + "': " + error);
+  model_ = m;
+  try {
+    mjData* d = nullptr;
+    call_guarded("mj_makeData", [m, &d] { d = mj_makeData(m); });
+    data_ = d;
+    screen_texture_ = id_of(mjOBJ_TEXTURE, kScreenTexture, "texture");
+    touchscreen_ = std::make_unique<Touchscreen>(model_, kTipGeom, kScreenGeom, screen_width_px(), screen_height_px());
+    forward();
+  } catch (...) {
+    if (data_) mj_deleteData(data_);
+    mj_deleteModel(model_);
+    throw;
+  }
+}
+
+World::~World() {
+  renderer_.reset();
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+int World::id_of(int type, const std::string& name, const char* what) const {
+  int id = mj_name2id(model_, type, name.c_str());
+  if (id >= 0) return id;
+  int count = 0;
+  switch (type) {
+    case mjOBJ_BODY: count = model_->nbody; break;
+    case mjOBJ_GEOM: count = model_->ngeom; break;
+    case mjOBJ_CAMERA: count = model_->ncam; break;
+    case mjOBJ_TEXTURE: count = model_->ntex; break;
+    default: break;
+  }
+  std::string known;
+  for (int i = 0; i < count; ++i) {
+    const char* n = mj_id2name(model_, type, i);
+    if (n && *n) known += (known.empty() ? "" : ", ") + std::string(n);
+  }
+  throw std::invalid_argument(std::string("no ") + what + " named '" + name + "' in " + scene_path_ +
+                              " (there are: " + known + ")");
+}
+
+void World::forward() {
+  mjModel* m = model_;
+  mjData* d = data_;
+  clear_warnings(d);
+  call_guarded("mj_forward", [m, d] { mj_forward(m, d); });
+  throw_if_warned(d, "mj_forward");
+}
+
+std::vector<std::string> World::actuator_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < model_->nu; ++i) names.emplace_back(mj_id2name(model_, mjOBJ_ACTUATOR, i));
+  return names;
+}
+
+Eigen::MatrixX2d World::ctrl_range() const {
+  Eigen::MatrixX2d r(model_->nu, 2);
+  for (int i = 0; i < model_->nu; ++i) {
+    r(i, 0) = model_->actuator_ctrlrange[2 * i];
+    r(i, 1) = model_->actuator_ctrlrange[2 * i + 1];
+  }
+  return r;
+}
+
+void World::set_ctrl(const Eigen::VectorXd& ctrl) {
+  if (ctrl.size() != model_->nu) {
+    throw std::invalid_argument("ctrl has length " + std::to_string(ctrl.size()) + ", expected " +
+                                std::to_string(model_->nu) + " (one position target a joint)");
+  }
+  for (int i = 0; i < model_->nu; ++i) {
+    if (!std::isfinite(ctrl[i])) throw std::invalid_argument("ctrl[" + std::to_string(i) + "] is not finite");
+    data_->ctrl[i] = ctrl[i];
+  }
+}
+
+void World::step(const Eigen::VectorXd& ctrl, int n) {
+  set_ctrl(ctrl);
+  step(n);
+}
+
+void World::step(int n) {
+  if (n < 0) throw std::invalid_argument("step: n must be >= 0, got " + std::to_string(n));
+  mjModel* m = model_;
+  mjData* d = data_;
+  for (int k = 0; k < n; ++k) {
+    clear_warnings(d);
+    double t = d->time;
+    call_guarded("mj_step", [m, d] { mj_step(m, d); });
+    throw_if_warned(d, "mj_step");
+    for (int i = 0; i < m->nq; ++i) {
+      if (!std::isfinite(d->qpos[i])) {
+        throw MujocoError("simulation diverged: qpos[" + std::to_string(i) + "] is not finite at t = " +
+                          std::to_string(d->time));
+      }
+    }
+    touchscreen_->update(m, d, t);
+  }
+}
+
+WorldState World::state() const {
+  WorldState s;
+  s.time = data_->time;
+  s.qpos = Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq);
+  s.qvel = Eigen::Map<const Eigen::VectorXd>(data_->qvel, model_->nv);
+  s.ctrl = Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu);
+  return s;
+}
+
+void World::set_state(const WorldState& s) {
+  auto check = [](const Eigen::VectorXd& v, int n, const char* what) {
+    if (v.size() != n) {
+      throw std::invalid_argument(std::string("state.") + what + " has length " + std::to_string(v.size()) +
+                                  ", expected " + std::to_string(n));
+    }
+  };
+  check(s.qpos, model_->nq, "qpos");
+  check(s.qvel, model_->nv, "qvel");
+  check(s.ctrl, model_->nu, "ctrl");
+  if (!std::isfinite(s.time)) throw std::invalid_argument("state.time is not finite");
+  data_->time = s.time;
+  // Values are copied as given (NaN included) so that MuJoCo's own checks report bad states.
+  Eigen::Map<Eigen::VectorXd>(data_->qpos, model_->nq) = s.qpos;
+  Eigen::Map<Eigen::VectorXd>(data_->qvel, model_->nv) = s.qvel;
+  Eigen::Map<Eigen::VectorXd>(data_->ctrl, model_->nu) = s.ctrl;
+  forward();
+}
+
+void World::set_qpos(const Eigen::VectorXd& qpos) {
+  WorldState s = state();
+  s.qpos = qpos;
+  s.qvel = Eigen::VectorXd::Zero(model_->nv);
+  if (qpos.size() == model_->nu) s.ctrl = qpos;
+  set_state(s);
+}
+
+void World::reset() {
+  mj_resetData(model_, data_);
+  touchscreen_->clear();
+  forward();
+}
+
+Eigen::Matrix4d World::body_pose(const std::string& body) const {
+  int id = id_of(mjOBJ_BODY, body, "body");
+  return pose_of(data_->xpos + 3 * id, data_->xmat + 9 * id);
+}
+
+Eigen::Matrix4d World::geom_pose(const std::string& geom) const {
+  int id = id_of(mjOBJ_GEOM, geom, "geom");
+  return pose_of(data_->geom_xpos + 3 * id, data_->geom_xmat + 9 * id);
+}
+
+Eigen::Matrix4d World::camera_pose(const std::string& camera) const {
+  int id = id_of(mjOBJ_CAMERA, camera, "camera");
+  return pose_of(data_->cam_xpos + 3 * id, data_->cam_xmat + 9 * id);
+}
+
+Eigen::Matrix3d World::camera_intrinsics(const std::string& camera, int width, int height) const {
+  int id = id_of(mjOBJ_CAMERA, camera, "camera");
+  if (width <= 0 || height <= 0) throw std::invalid_argument("camera_intrinsics: width and height must be > 0");
+  double f = 0.5 * height / std::tan(0.5 * model_->cam_fovy[id] * M_PI / 180.0);
+  Eigen::Matrix3d K;
+  K << f, 0, 0.5 * width, 0, f, 0.5 * height, 0, 0, 1;
+  return K;
+}
+
+std::vector<std::string> World::camera_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < model_->ncam; ++i) names.emplace_back(mj_id2name(model_, mjOBJ_CAMERA, i));
+  return names;
+}
+
+int World::screen_width_px() const { return model_->tex_width[screen_texture_]; }
+int World::screen_height_px() const { return model_->tex_height[screen_texture_]; }
+
+void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
+  if (width != screen_width_px() || height != screen_height_px()) {
+    throw std::invalid_argument("screen texture must be " + std::to_string(screen_height_px()) + " x " +
+                                std::to_string(screen_width_px()) + " x 3 (height x width x RGB), got " +
+                                std::to_string(height) + " x " + std::to_string(width) + " x 3");
+  }
+  std::memcpy(model_->tex_rgb + model_->tex_adr[screen_texture_], rgb, std::size_t(width) * height * 3);
+  texture_dirty_ = true;
+}
+
+std::string World::render_backend() const { return renderer_ ? renderer_->gl->backend() : ""; }
+
+std::vector<std::uint8_t> World::render(const std::string& camera, int width, int height) {
+  int cam = id_of(mjOBJ_CAMERA, camera, "camera");
+  if (width <= 0 || height <= 0 || width > max_render_width() || height > max_render_height()) {
+    throw std::invalid_argument("render size " + std::to_string(width) + " x " + std::to_string(height) +
+                                " is outside 1.." + std::to_string(max_render_width()) + " x 1.." +
+                                std::to_string(max_render_height()) + " (the scene's offscreen buffer)");
+  }
+  if (!renderer_) {
+    renderer_ = std::make_unique<Renderer>(model_);
+    texture_dirty_ = false;  // mjr_makeContext uploaded every texture as it is now
+  }
+  Renderer& r = *renderer_;
+  r.gl->make_current();
+  const mjModel* m = model_;
+  mjData* d = data_;
+  mjrContext* con = &r.context;
+  if (texture_dirty_) {
+    int tex = screen_texture_;
+    call_guarded("mjr_uploadTexture", [m, con, tex] { mjr_uploadTexture(m, con, tex); });
+    texture_dirty_ = false;
+  }
+  r.camera.type = mjCAMERA_FIXED;
+  r.camera.fixedcamid = cam;
+  mjvScene* scn = &r.scene;
+  mjvOption* opt = &r.option;
+  mjvCamera* vcam = &r.camera;
+  std::vector<std::uint8_t> flipped(std::size_t(width) * height * 3);
+  std::uint8_t* buf = flipped.data();
+  mjrRect viewport = {0, 0, width, height};
+  call_guarded("mjr_render", [m, d, scn, opt, vcam, con, viewport, buf] {
+    mjv_updateScene(m, d, opt, nullptr, vcam, mjCAT_ALL, scn);
+    mjr_setBuffer(mjFB_OFFSCREEN, con);
+    mjr_render(viewport, scn, con);
+    mjr_readPixels(buf, nullptr, viewport, con);
+  });
+  // OpenGL's rows run bottom-up; images here run top-down.
+  std::vector<std::uint8_t> image(flipped.size());
+  const std::size_t row = std::size_t(width) * 3;
+  for (int y = 0; y < height; ++y) std::memcpy(&image[y * row], &flipped[(height - 1 - y) * row], row);
+  return image;
+}
+
+}  // namespace baxter::sim

@@ -1,0 +1,99 @@
+// The MuJoCo world: Baxter's torso and right arm with a stylus, a table and a phone whose screen is a
+// texture and a touchscreen. Physics (step, state), offscreen rendering (OSMesa by default, EGL with
+// MUJOCO_GL=egl) and the touchscreen log. One World is used by one thread at a time; many Worlds may
+// live in one process (each has its own mjData and, once it renders, its own GL context).
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/mujoco_errors.h"
+#include "sim/touchscreen.h"
+
+namespace baxter::sim {
+
+class OffscreenContext;
+
+struct WorldState {
+  double time = 0;
+  Eigen::VectorXd qpos, qvel, ctrl;
+};
+
+class World {
+ public:
+  // Loads an MJCF scene (urdf/scene.xml). Failure -> std::runtime_error with MuJoCo's text.
+  explicit World(const std::string& scene_path);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // For code that builds on the same model (cpp/control's dynamics): use MuJoCo directly, through
+  // call_guarded(), and call throw_if_warned(data(), ...) after stepping.
+  const mjModel* model() const { return model_; }
+  mjModel* model() { return model_; }
+  const mjData* data() const { return data_; }
+  mjData* data() { return data_; }
+  const std::string& scene_path() const { return scene_path_; }
+
+  int nq() const { return model_->nq; }
+  int nv() const { return model_->nv; }
+  int nu() const { return model_->nu; }
+  double timestep() const { return model_->opt.timestep; }
+  std::vector<std::string> actuator_names() const;  // = the arm joints they drive, in ctrl order
+  Eigen::MatrixX2d ctrl_range() const;              // nu x 2 (the joint limits)
+
+  // Physics. step() advances n timesteps with the current ctrl; after each it checks MuJoCo's warning
+  // counters (instability, bad values, full contact buffers...) and throws MujocoError with MuJoCo's
+  // text, and it feeds the touchscreen.
+  void set_ctrl(const Eigen::VectorXd& ctrl);  // length nu; MuJoCo clamps to ctrlrange
+  void step(int n = 1);
+  void step(const Eigen::VectorXd& ctrl, int n);
+  WorldState state() const;
+  void set_state(const WorldState& s);  // then mj_forward, so poses and renders match the new state
+  void set_qpos(const Eigen::VectorXd& qpos);  // qvel = 0, ctrl = qpos (hold still), mj_forward
+  void reset();                                // mj_resetData, clears the touchscreen log
+  double time() const { return data_->time; }
+
+  // Poses in the world frame (= Baxter's base frame) as 4x4 homogeneous matrices.
+  Eigen::Matrix4d body_pose(const std::string& body) const;
+  Eigen::Matrix4d geom_pose(const std::string& geom) const;
+  Eigen::Matrix4d camera_pose(const std::string& camera) const;  // MuJoCo camera frame: looks along -z
+  // Pinhole intrinsics of a camera rendered at width x height (fx = fy, principal point at the centre).
+  Eigen::Matrix3d camera_intrinsics(const std::string& camera, int width, int height) const;
+  std::vector<std::string> camera_names() const;
+
+  // Rendering: an RGB image, row 0 at the top, height x width x 3 bytes.
+  std::vector<std::uint8_t> render(const std::string& camera, int width, int height);
+  int max_render_width() const { return model_->vis.global.offwidth; }
+  int max_render_height() const { return model_->vis.global.offheight; }
+  std::string render_backend() const;  // "" until the first render
+
+  // The phone display: replaces the screen texture (width x height x 3 RGB, row 0 = top of the
+  // screen); uploaded to the GL context (mjr_uploadTexture) before the next render.
+  void set_screen_texture(const std::uint8_t* rgb, int width, int height);
+  int screen_width_px() const;
+  int screen_height_px() const;
+
+  Touchscreen& touchscreen() { return *touchscreen_; }
+  const Touchscreen& touchscreen() const { return *touchscreen_; }
+
+ private:
+  struct Renderer;
+  int id_of(int type, const std::string& name, const char* what) const;
+  void forward();
+
+  std::string scene_path_;
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+  int screen_texture_ = -1;
+  bool texture_dirty_ = false;
+  std::unique_ptr<Touchscreen> touchscreen_;
+  std::unique_ptr<Renderer> renderer_;
+};
+
+}  // namespace baxter::sim
