@@ -24,6 +24,16 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(mujoco REQUIRED)
+# Debian's mujoco target names /usr/include/libqhull_r/, which exists only with libqhull-dev and is not
+# needed by the public headers: keep just the include directories that exist.
+get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+set(_mujoco_existing "")
+foreach(_dir ${_mujoco_includes})
+  if(EXISTS "${_dir}")
+    list(APPEND _mujoco_existing "${_dir}")
+  endif()
+endforeach()
+set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 

@@ -3,15 +3,23 @@
 namespace baxter::game {
 
 Board spawn_tile(Board b, Xoshiro256& rng) {
-  const int empty = count_empty(b);
-  if (empty == 0) return b;
-  uint32_t k = rng.below(static_cast<uint32_t>(empty));
-  const int exponent = rng.below(10) == 0 ? 2 : 1;
-  for (int i = 0; i < 16; ++i) {
-    if (cell(b, i) != 0) continue;
-    if (k-- == 0) return b | (Board(exponent) << (4 * i));
+  // One bit per empty cell, at the cell's lowest nibble bit.
+  Board x = b | (b >> 1);
+  x |= x >> 2;
+  Board empty = ~x & 0x1111111111111111ULL;
+  const int n = __builtin_popcountll(empty);
+  if (n == 0) return b;
+  // One 64-bit draw: the high half picks the cell (Lemire's unbiased multiply-and-reject), the low
+  // half the value (4 with probability 0.1).
+  uint64_t r = rng.next();
+  uint64_t m = (r >> 32) * static_cast<uint64_t>(n);
+  if (static_cast<uint32_t>(m) < static_cast<uint32_t>(n)) {
+    const uint32_t threshold = static_cast<uint32_t>(-n) % static_cast<uint32_t>(n);
+    while (static_cast<uint32_t>(m) < threshold) m = (rng.next() >> 32) * static_cast<uint64_t>(n);
   }
-  return b;  // unreachable: k < empty
+  const int exponent = static_cast<uint32_t>(r) < 429496730u ? 2 : 1;  // 429496730 = ceil(0.1 * 2^32)
+  for (uint64_t k = m >> 32; k > 0; --k) empty &= empty - 1;  // drop the k lowest empty cells
+  return b | (empty & (0 - empty)) * static_cast<Board>(exponent);
 }
 
 Game::Game(uint64_t seed) : rng_(seed) {

@@ -7,24 +7,51 @@
 namespace baxter::game {
 
 struct MoveTables {
-  Row left[65536];        // row after sliding toward c = 0
-  Row right[65536];       // row after sliding toward c = 3
-  Board up_col[65536];    // XOR delta for a column (read top to bottom as a row) slid toward r = 0
-  Board down_col[65536];  // ... toward r = 3
-  uint32_t left_score[65536];   // score gained by sliding the row left
-  uint32_t right_score[65536];  // ... right
+  // rows[0][r]: row r slid toward c = 0 ("left"); rows[1][r]: toward c = 3 ("right").
+  // Up and down are left and right on the transposed board: 256 KB of tables in all, which stays
+  // in L2 cache, where per-column tables would not.
+  Row rows[2][65536];
+  uint32_t score[2][65536];  // score gained by that slide
 };
 
 const MoveTables& move_tables();
 
+// Which row table an action uses (0 left-ward, 1 right-ward) and whether it works on columns.
+// Computed without branches: a random direction each call must not cost a mispredicted jump.
+inline int table_of(int action) { return (action ^ (action >> 1)) & 1; }  // right and down -> 1
+inline Board vertical_mask(int action) { return Board{0} - Board((action & 1) == 0); }  // up, down
+
 // Slides and merges; returns the board before any tile is added. Same board back = illegal move.
-Board slide(Board b, int action);
+inline Board slide(const MoveTables& t, Board b, int action) {
+  const Row* table = t.rows[table_of(action)];
+  const Board v = vertical_mask(action);
+  const Board x = (transpose(b) & v) | (b & ~v);
+  const Board r = Board(table[x & 0xFFFF]) | (Board(table[(x >> 16) & 0xFFFF]) << 16) |
+                  (Board(table[(x >> 32) & 0xFFFF]) << 32) | (Board(table[x >> 48]) << 48);
+  return (transpose(r) & v) | (r & ~v);
+}
+inline uint32_t slide_gain(const MoveTables& t, Board b, int action) {
+  const uint32_t* score = t.score[table_of(action)];
+  const Board v = vertical_mask(action);
+  const Board x = (transpose(b) & v) | (b & ~v);
+  return score[x & 0xFFFF] + score[(x >> 16) & 0xFFFF] + score[(x >> 32) & 0xFFFF] + score[x >> 48];
+}
+inline Board slide(Board b, int action) { return slide(move_tables(), b, action); }
 // Same, and adds the score gained (the sum of the merged tiles' new values) to *gain.
-Board slide(Board b, int action, uint32_t* gain);
+inline Board slide(Board b, int action, uint32_t* gain) {
+  const MoveTables& t = move_tables();
+  *gain += slide_gain(t, b, action);
+  return slide(t, b, action);
+}
 
 inline bool is_legal(Board b, int action) { return slide(b, action) != b; }
 // Bit a of the result is set when action a changes the board.
-int legal_mask(Board b);
+inline int legal_mask(const MoveTables& t, Board b) {
+  int mask = 0;
+  for (int a = 0; a < 4; ++a) mask |= (slide(t, b, a) != b) << a;
+  return mask;
+}
+inline int legal_mask(Board b) { return legal_mask(move_tables(), b); }
 inline bool is_over(Board b) { return legal_mask(b) == 0; }
 
 // Slides one row of exponents toward index 0 by the original game's rules (each tile merges at most

@@ -1,11 +1,18 @@
 #include "game/play.h"
 
-#include <chrono>
+#include <time.h>
 
 #include "game/game.h"
 
 namespace baxter::game {
 namespace {
+
+// Decision time is this thread's CPU time, so that it means the same on a loaded machine.
+double thread_cpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 constexpr uint64_t kPolicyStream = 0xA5A5A5A55A5A5A5AULL;  // separates move choices from spawns
 
@@ -75,9 +82,9 @@ GameRecord play_expectimax_game(uint64_t seed, const ExpectimaxSettings& s, int 
   GameRecord r = start_record(seed);
   note_reach(g, &r);
   while (max_moves < 0 || g.moves() < max_moves) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     const ExpectimaxResult res = search.search(g.board());
-    r.decision_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.decision_s += thread_cpu_s() - t0;
     if (res.action < 0) break;
     g.step(res.action);
     note_reach(g, &r);

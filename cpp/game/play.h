@@ -17,7 +17,7 @@ struct GameRecord {
   // first_reach[e] = moves made when a tile of exponent e first appeared (0 if present at the start,
   // -1 if never reached).
   std::array<int, 16> first_reach{};
-  double decision_s = 0;  // total time spent choosing moves
+  double decision_s = 0;  // CPU seconds spent choosing moves (this thread's)
 };
 
 // Uniformly random legal moves until the game is over (or max_moves). The game's spawns come from

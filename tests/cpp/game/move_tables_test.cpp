@@ -127,3 +127,20 @@ TEST(Values, ErrorsNameTheCell) {
   EXPECT_THROW(parse_action("sideways"), std::invalid_argument);
   EXPECT_EQ(parse_action("LEFT"), kLeft);
 }
+
+TEST(Game, SpawnIsUniformOverEmptyCells) {
+  Xoshiro256 rng(9);
+  // Three empty cells at indices 2, 7 and 13; every other cell holds a 2.
+  Board b = 0;
+  for (int i = 0; i < 16; ++i)
+    if (i != 2 && i != 7 && i != 13) b |= Board{1} << (4 * i);
+  int hits[16] = {0};
+  const int n = 300000;
+  for (int k = 0; k < n; ++k) {
+    const Board s = spawn_tile(b, rng) ^ b;
+    ASSERT_EQ(__builtin_popcountll(s) >= 1, true);
+    hits[__builtin_ctzll(s) / 4]++;
+  }
+  for (int i : {2, 7, 13}) EXPECT_NEAR(hits[i] / double(n), 1.0 / 3, 0.005) << i;
+  EXPECT_EQ(hits[2] + hits[7] + hits[13], n);
+}
