@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-
 from baxter2048 import agents, game
 
 

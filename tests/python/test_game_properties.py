@@ -1,10 +1,9 @@
 """Property tests of the slide rules (hypothesis)."""
 
 import numpy as np
+from baxter2048 import game
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from baxter2048 import game
 
 tiles = st.sampled_from([0, 0, 0, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048])
 boards = st.lists(tiles, min_size=16, max_size=16).map(lambda v: np.array(v, dtype=np.int64).reshape(4, 4))

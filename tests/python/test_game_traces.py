@@ -4,7 +4,6 @@ import gzip
 import json
 
 import numpy as np
-
 from baxter2048 import game
 
 
