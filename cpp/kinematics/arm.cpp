@@ -268,8 +268,9 @@ std::string Arm::describe_failure(const Eigen::Matrix4d& target, const IkResult&
   std::ostringstream msg;
   const Pose goal = Pose::from_matrix(target);
   double distance = 0.0;
+  const Eigen::IOFormat inline_format(6, Eigen::DontAlignCols, " ", " ");
   msg << "IK for " << tip_ << " in " << base_ << " frame, target position ("
-      << goal.p.transpose() << "): ";
+      << goal.p.transpose().format(inline_format) << "): ";
   if (beyond_reach(goal, &distance)) {
     msg << "unreachable: the target is " << distance << " m from the first joint ("
         << joint_names().front() << ") but the arm reaches at most " << chain_.reach_bound()

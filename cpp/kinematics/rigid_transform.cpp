@@ -41,7 +41,8 @@ void check_rigid_transform(const Eigen::Matrix4d& m, const char* what, double to
   const double bottom = (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
   if (bottom > tolerance) {
     std::ostringstream msg;
-    msg << what << " is not a homogeneous transform: its last row is (" << m.row(3)
+    msg << what << " is not a homogeneous transform: its last row is ("
+        << m.row(3).format(Eigen::IOFormat(6, Eigen::DontAlignCols, " ", " "))
         << "), expected (0 0 0 1)";
     throw std::invalid_argument(msg.str());
   }
