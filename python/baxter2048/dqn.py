@@ -884,16 +884,26 @@ def board_exponents(board) -> np.ndarray:
         raise ValueError(f"board must have shape (4, 4) or (16,), got {a.shape}")
     if a.dtype.kind not in "iuf":
         raise ValueError(f"board must hold integer tile values, got dtype {a.dtype}")
-    values = a.reshape(16)
+    flat = a.reshape(16)
+    values = flat.astype(np.int64)
+    is_tile = (values == flat) & ((values == 0) | ((values >= 2) & (values & (values - 1) == 0)))
+    if not is_tile.all():
+        i = int(np.flatnonzero(~is_tile)[0])
+        raise ValueError(
+            f"board cell (row {i // 4}, column {i % 4}) holds {flat[i]!r}: not 0 or a tile 2, 4, 8, ..."
+        )
     exps = np.zeros(16, np.int64)
-    for i, v in enumerate(values):
-        iv = int(v)
-        if iv != v or iv < 0 or iv == 1 or (iv & (iv - 1)):
-            raise ValueError(
-                f"board cell (row {i // 4}, column {i % 4}) holds {v!r}: not 0 or a tile 2, 4, 8, ..."
-            )
-        exps[i] = iv.bit_length() - 1 if iv else 0
+    exps[values > 0] = np.log2(values[values > 0]).round().astype(np.int64)  # exact for powers of two
     return exps
+
+
+def legal_from_exponents(exps: np.ndarray) -> np.ndarray:
+    """bool[4]: the moves that change the board (bitboard fast path; the general slide past 32768)."""
+    if exps.max() <= 15:
+        bits = int((exps.astype(np.uint64) << (np.arange(16, dtype=np.uint64) * np.uint64(4))).sum())
+        return game.legal_mask_bits(np.array([bits], np.uint64))[0]
+    values = np.where(exps > 0, np.left_shift(1, exps), 0).reshape(4, 4)
+    return np.array([not np.array_equal(game.slide(values, a)[0], values) for a in range(4)])
 
 
 class DQNAgent:
@@ -927,9 +937,13 @@ class DQNAgent:
     @torch.no_grad()
     def q_values(self, board) -> np.ndarray:
         """Q-values of the four actions for `board` as the next state of the kept history (no update)."""
-        exps, present = self._with_current(board_exponents(board))
-        x = encode_exponents(exps[None], present[None], self._actions[None], self.network.num_values)
-        return self.network(x)[0].numpy()
+        return self._q(board_exponents(board))
+
+    def _q(self, exps: np.ndarray) -> np.ndarray:
+        e, present = self._with_current(exps)
+        x = encode_exponents(e[None], present[None], self._actions[None], self.network.num_values)
+        with torch.no_grad():
+            return self.network(x)[0].numpy()
 
     def _with_current(self, exps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if exps.max() >= self.network.num_values:
@@ -942,18 +956,12 @@ class DQNAgent:
         return e, p
 
     def act(self, board) -> int:
-        values = np.asarray(board)
-        exps = board_exponents(values)
-        legal = np.array(
-            [
-                not np.array_equal(game.slide(values.reshape(4, 4), a)[0], values.reshape(4, 4))
-                for a in range(4)
-            ]
-        )
+        exps = board_exponents(board)
+        legal = legal_from_exponents(exps)
         if not legal.any():
             raise ValueError("no legal action: the game is over")
-        q = torch.from_numpy(self.q_values(values))
-        action = int(masked_argmax(q[None], torch.from_numpy(legal[None]))[0])
+        q = np.where(legal, self._q(exps), -np.inf)
+        action = int(np.argmax(q))
         self._exponents, self._present = self._with_current(exps)
         if len(self._actions):
             self._actions[1:] = self._actions[:-1]

@@ -1,0 +1,146 @@
+"""DQN speed: policy decisions per second (batch of one, CPU) and training steps per second, each with a
+baseline measured in the same run.
+
+  .venv/bin/python benchmarks/bench_dqn.py [--weights PATH] [--seconds 3] [--json PATH]
+
+- decisions/s of DQNAgent.act (validation, legality, bitmap, forward, masking, history) against the
+  same network fed by a naive bitmap (Python loops over cells and values, then torch.tensor) — the
+  "un-optimised encoding" baseline — and against the raw forward pass alone (the ceiling);
+- training steps/s of the train-dqn loop (engine step + replay + one learning iteration a step, the
+  paper's ratio) with torch's fused CPU Adam against the default (for-loop) Adam.
+Timings use one torch thread, as training does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from baxter2048 import dqn, game
+
+
+def boards_from_play(n: int, seed: int = 0) -> list[np.ndarray]:
+    """Realistic boards: positions from greedy DQN-free random play."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        g = game.Game(int(rng.integers(2**31)))
+        while not g.over and len(out) < n:
+            out.append(g.board.copy())
+            legal = g.legal_actions()
+            g.step(legal[rng.integers(len(legal))])
+    return out
+
+
+def per_second(fn, items, seconds: float) -> float:
+    """Calls fn on items cyclically for about `seconds`; returns calls per second."""
+    for x in items[:50]:  # warm-up
+        fn(x)
+    n, start = 0, time.perf_counter()
+    while True:
+        for x in items:
+            fn(x)
+        n += len(items)
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return n / elapsed
+
+
+def naive_act(network: dqn.QNetwork, board: np.ndarray) -> int:
+    """The baseline: the same decision with a straightforward Python bitmap (no history kept)."""
+    bitmap = []
+    for state in range(network.history + 1):
+        for v in range(network.num_values):
+            for r in range(4):
+                for c in range(4):
+                    value = int(board[r][c])
+                    exponent = value.bit_length() - 1 if value else 0
+                    bitmap.append(1.0 if state == 0 and exponent == v else 0.0)
+    bitmap += [0.0] * (4 * network.history)
+    with torch.no_grad():
+        q = network(torch.tensor([bitmap]))[0]
+    legal = [not np.array_equal(game.slide(board, a)[0], board) for a in range(4)]
+    return max((a for a in range(4) if legal[a]), key=lambda a: float(q[a]))
+
+
+def training_steps_per_second(fused: bool, steps: int) -> float:
+    """Steps/s of the training loop once learning has started (epsilon at its floor, so the policy's
+    forward pass runs at nearly every step, as in most of a run)."""
+    cfg = dqn.DQNConfig(
+        steps=steps + 500,
+        learning_starts=500,
+        fused_adam=fused,
+        eval_every=10**9,
+        checkpoint_every=10**9,
+        eval_games=1,
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = dqn.Trainer(cfg, Path(tmp) / "dqn.pt")
+        trainer.learning_iterations = 10**6  # epsilon floor
+        for _ in range(500):  # fill the memory
+            trainer.env_step()
+            trainer.step += 1
+        start = time.perf_counter()
+        for _ in range(steps):
+            trainer.env_step()
+            trainer.step += 1
+            trainer.learn()
+        return steps / (time.perf_counter() - start)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--weights", default=None, help="weights file (default: the shipped assets/dqn.pt)")
+    parser.add_argument("--seconds", type=float, default=3.0, help="time per decision measurement")
+    parser.add_argument("--train-steps", type=int, default=600, help="training steps per measurement")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", default=None, metavar="PATH")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+
+    agent = dqn.DQNAgent.load(args.weights)
+    boards = boards_from_play(500, args.seed)
+    act = per_second(agent.act, boards, args.seconds)
+    naive = per_second(lambda b: naive_act(agent.network, b), boards, args.seconds)
+    x = dqn.encode_exponents(
+        np.zeros((1, 3, 16), np.int64), np.ones((1, 3), bool), np.zeros((1, 2), np.int64)
+    )
+    with torch.no_grad():
+        forward = per_second(lambda _: agent.network(x), list(range(200)), args.seconds)
+    fused = training_steps_per_second(True, args.train_steps)
+    plain = training_steps_per_second(False, args.train_steps)
+    memory = dqn.ReplayMemory(30_000, 2, np.random.default_rng(0))
+
+    figures = {
+        "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
+        "torch_threads": torch.get_num_threads(),
+        "decisions_per_s": act,
+        "decisions_per_s_naive_encoding": naive,
+        "ratio_vs_naive": act / naive,
+        "forward_only_per_s": forward,
+        "train_steps_per_s_fused_adam": fused,
+        "train_steps_per_s_default_adam": plain,
+        "ratio_fused_vs_default_adam": fused / plain,
+        "replay_memory_30000_bytes": memory.nbytes,
+    }
+    print(f"DQN decisions/s (DQNAgent.act, batch 1, CPU): {act:9.0f}")
+    print(f"  baseline, naive Python bitmap:              {naive:9.0f}   ratio {act / naive:.2f}x")
+    print(f"  forward pass alone (ceiling):               {forward:9.0f}")
+    print(f"training steps/s, fused Adam:                 {fused:9.1f}")
+    print(f"  baseline, default Adam:                     {plain:9.1f}   ratio {fused / plain:.2f}x")
+    print(f"replay memory, 30,000 transitions:            {memory.nbytes / 2**20:9.2f} MiB")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
