@@ -93,6 +93,16 @@ void bind_sim(py::module_& m) {
       .def_property_readonly("screen_size", [](const World& w) {
         return py::make_tuple(w.screen_width_px(), w.screen_height_px());
       })
+      .def_property_readonly("screen_half_size", [](const World& w) {
+        const double* s = w.model()->geom_size + 3 * w.touchscreen().screen_geom();
+        return py::make_tuple(s[0], s[1], s[2]);
+      }, "Half sizes (m) of the glass box: x = screen right, y = screen up, z = out of the glass.")
+      .def_property_readonly("servo_gains", [](const World& w) {
+        const mjModel* m = w.model();
+        Eigen::MatrixX2d g(m->nu, 2);
+        for (int i = 0; i < m->nu; ++i) g(i, 0) = -m->actuator_biasprm[mjNBIAS * i + 1], g(i, 1) = -m->actuator_biasprm[mjNBIAS * i + 2];
+        return g;
+      }, "nu x 2: (kp, kv) of each position servo: force = kp (ctrl - q) - kv qdot.")
       .def_property_readonly("max_render_size", [](const World& w) {
         return py::make_tuple(w.max_render_width(), w.max_render_height());
       })

@@ -27,8 +27,8 @@ ARM_JOINTS = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right
 # runs on top of gravity compensation (see GRAVITY_COMPENSATION), as Baxter's own joint controller does.
 KP = {"right_s0": 1500, "right_s1": 2500, "right_e0": 800, "right_e1": 800,
       "right_w0": 150, "right_w1": 150, "right_w2": 60}
-KV = {"right_s0": 60, "right_s1": 90, "right_e0": 25, "right_e1": 25,
-      "right_w0": 4, "right_w1": 4, "right_w2": 1.5}
+KV = {"right_s0": 150, "right_s1": 200, "right_e0": 60, "right_e1": 60,
+      "right_w0": 8, "right_w1": 8, "right_w2": 3}
 # Reflected rotor inertia (kg m^2) of Baxter's series-elastic actuators is not published; a small
 # armature keeps the wrist's tiny link inertias from making the servo stiff at dt = 2 ms.
 ARMATURE = {"right_s0": 0.05, "right_s1": 0.05, "right_e0": 0.03, "right_e1": 0.03,
@@ -182,9 +182,9 @@ def build_robot(urdf_path: Path, worldbody: ET.Element) -> dict:
             if g is None:
                 continue
             if link_name == "stylus" and g.get("type") == "sphere":
-                # The rubber ball tip: the only geom the touchscreen listens to (contact pair below).
+                # The rubber ball tip: the touchscreen listens to it (contact pair below); it also rests
+                # on the phone's bezel and the table like any other arm geom.
                 g.set("name", "stylus_tip_geom")
-                g.set("contype", "0")
             else:
                 g.set("name", f"{link_name}_collision{k}")
             body.append(g)
@@ -266,7 +266,7 @@ def make_scene(urdf_path: Path) -> str:
                            "not this file. "))
     ET.SubElement(root, "compiler", {"angle": "radian", "inertiafromgeom": "false", "boundmass": "1e-6",
                                      "boundinertia": "1e-10"})
-    ET.SubElement(root, "option", {"timestep": "0.002", "integrator": "Euler", "cone": "pyramidal"})
+    ET.SubElement(root, "option", {"timestep": "0.002", "integrator": "Euler", "cone": "elliptic"})
     ET.SubElement(root, "size", {"nconmax": "200", "njmax": "600", "nstack": "1000000"})
     vis = ET.SubElement(root, "visual")
     ET.SubElement(vis, "global", {"offwidth": str(OFFSCREEN[0]), "offheight": str(OFFSCREEN[1]), "fovy": "45"})
@@ -280,8 +280,9 @@ def make_scene(urdf_path: Path) -> str:
     ET.SubElement(custom, "numeric", {"name": "screen_pixel_pitch", "data": fmt([PIXEL_PITCH])})
 
     asset = ET.SubElement(root, "asset")
+    page = "0.98 0.973 0.937"  # the game's page colour, until the first game is drawn
     ET.SubElement(asset, "texture", {"name": "screen", "type": "2d", "builtin": "flat", "width": str(SCREEN_PX[0]),
-                                     "height": str(SCREEN_PX[1]), "rgb1": "0.98 0.973 0.937", "rgb2": "0.98 0.973 0.937"})
+                                     "height": str(SCREEN_PX[1]), "rgb1": page, "rgb2": page})
     # The display is lit from within: mostly emission, little reflected light.
     ET.SubElement(asset, "material", {"name": "screen", "texture": "screen", "emission": "0.75", "specular": "0.02",
                                       "shininess": "0.1", "rgba": "1 1 1 1"})
@@ -314,12 +315,16 @@ def make_scene(urdf_path: Path) -> str:
     limits = build_robot(urdf_path, wb)
 
     contact = ET.SubElement(root, "contact")
-    # Soft rubber tip on glass: direct stiffness/damping (negative solref) so that a ~1 N press indents
-    # about 1 mm (checked by tests/python/test_sim.py::test_tip_is_soft); solimp's low d0 makes the
-    # contact soft from first touch.
+    # Soft rubber tip on glass. A MuJoCo soft contact follows the reference r'' = (1 - d) a0 - b r' - k r
+    # (r: penetration, a0: the unconstrained acceleration), so a low impedance d = 0.1 leaves the arm's
+    # inertia as it is and the contact acts as a spring-damper; its static stiffness k / ((1 - d) A)
+    # scales with the inverse effective mass A at the tip, so (k, b) = (702, 53) was calibrated over
+    # the screen (measured: 0.99 N at 0.99 mm indentation, peak 1.04 N on a 10 mm/s approach, no
+    # bounce; tests/python/test_sim.py::test_tip_is_soft checks it). Elliptic cones keep the normal
+    # force on its own constraint row.
     ET.SubElement(contact, "pair", {"name": "stylus_on_screen", "geom1": "stylus_tip_geom", "geom2": "screen",
-                                    "condim": "3", "friction": "0.3 0.3", "solref": "-1200 -25",
-                                    "solimp": "0.95 0.99 0.001 0.5 2"})
+                                    "condim": "3", "friction": "0.3 0.3", "solref": "-702 -53",
+                                    "solimp": "0.1 0.1 0.001 0.5 2"})
     act = ET.SubElement(root, "actuator")
     for j in ARM_JOINTS:
         lo, hi, effort = limits[j]

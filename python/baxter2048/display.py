@@ -1,0 +1,191 @@
+"""The phone's display: the 2048 screen drawn the way the original web game looks, at the phone's pixels.
+
+The original (Gabriele Cirulli's 2048) on a small screen: page background #faf8ef, board #bbada0 with
+10 CSS px gaps and rounded corners, empty cells #cdc1b4, each tile value with its own colour, dark text
+#776e65 on 2 and 4 and light #f9f6f2 on the rest, Clear Sans Bold whose size shrinks as the number
+gets more digits, a score box, and a translucent "Game over!" overlay on the board.
+
+Our phone is 320 x 690 CSS px at a device pixel ratio of 2, i.e. 640 x 1380 screen pixels of 0.1 mm
+(see scripts/make_scene.py). The board is the original's small-screen board, 280 CSS px square,
+placed so that its centre is near the screen's centre (the hand camera looks at the screen's centre).
+`draw(board, score)` returns the H x W x 3 uint8 image (row 0 = top of the screen) that the world
+uploads as the screen texture; `LAYOUT.board_px` is where the touchscreen expects swipes to start.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+FONT_PATHS = (
+    Path("/usr/share/fonts/truetype/clear-sans/ClearSans-Bold.ttf"),  # Debian fonts-clear-sans
+)
+
+BACKGROUND = "#faf8ef"
+BOARD = "#bbada0"
+EMPTY_CELL = "#cdc1b4"
+DARK_TEXT = "#776e65"
+LIGHT_TEXT = "#f9f6f2"
+SCORE_LABEL = "#eee4da"
+BUTTON = "#8f7a66"
+TILE_COLORS = {
+    2: "#eee4da", 4: "#ede0c8", 8: "#f2b179", 16: "#f59563", 32: "#f67c5f", 64: "#f65e3b",
+    128: "#edcf72", 256: "#edcc61", 512: "#edc850", 1024: "#edc53f", 2048: "#edc22e",
+}
+SUPER_TILE = "#3c3a32"  # every value beyond 2048
+GAME_OVER_OVERLAY = (238, 228, 218, 186)  # rgba(238, 228, 218, 0.73)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where things are, in CSS px; `*_px` properties give screen pixels."""
+
+    css_width: int = 320
+    css_height: int = 690
+    pixel_ratio: int = 2
+    board_left: float = 20.0   # the original's 20 px page margin on small screens
+    board_top: float = 200.0
+    board_size: float = 280.0  # the original's small-screen game container
+    gap: float = 10.0          # grid spacing
+    radius_board: float = 6.0
+    radius_tile: float = 3.0
+
+    @property
+    def size_px(self) -> tuple[int, int]:
+        """(width, height) in screen pixels."""
+        return self.css_width * self.pixel_ratio, self.css_height * self.pixel_ratio
+
+    @property
+    def cell_size(self) -> float:
+        return (self.board_size - 5 * self.gap) / 4  # 57.5 CSS px
+
+    @property
+    def board_px(self) -> tuple[float, float, float, float]:
+        """The board (game container) as (x0, y0, x1, y1) in screen pixels."""
+        s = self.pixel_ratio
+        return (self.board_left * s, self.board_top * s, (self.board_left + self.board_size) * s,
+                (self.board_top + self.board_size) * s)
+
+    def cell_px(self, row: int, col: int) -> tuple[float, float, float, float]:
+        """Cell (row, col) as (x0, y0, x1, y1) in screen pixels."""
+        s, c, g = self.pixel_ratio, self.cell_size, self.gap
+        x0 = self.board_left + g + col * (c + g)
+        y0 = self.board_top + g + row * (c + g)
+        return x0 * s, y0 * s, (x0 + c) * s, (y0 + c) * s
+
+    def cell_center_px(self, row: int, col: int) -> tuple[float, float]:
+        x0, y0, x1, y1 = self.cell_px(row, col)
+        return (x0 + x1) / 2, (y0 + y1) / 2
+
+
+LAYOUT = Layout()
+
+
+def font_path() -> Path:
+    for p in FONT_PATHS:
+        if p.exists():
+            return p
+    raise FileNotFoundError(
+        "Clear Sans Bold not found (looked at " + ", ".join(map(str, FONT_PATHS)) +
+        "); install Debian's fonts-clear-sans")
+
+
+@functools.lru_cache(maxsize=64)
+def _font(size_px: int) -> ImageFont.FreeTypeFont:
+    return ImageFont.truetype(str(font_path()), size_px)
+
+
+def tile_colors(value: int) -> tuple[str, str]:
+    """(background, text) colours of a tile of this value (0 = an empty cell, no text)."""
+    if value == 0:
+        return EMPTY_CELL, EMPTY_CELL
+    bg = TILE_COLORS.get(int(value), SUPER_TILE)
+    return bg, DARK_TEXT if value in (2, 4) else LIGHT_TEXT
+
+
+def tile_font_css(value: int, cell_css: float) -> float:
+    """Font size (CSS px) of a tile's number: the original's 55/45/35/30 px on its 106.25 px desktop
+    cells for 1-2 / 3 / 4 / 5+ digits, scaled to the cell size."""
+    digits = len(str(int(value)))
+    base = 55 if digits <= 2 else 45 if digits == 3 else 35 if digits == 4 else 30
+    return base * cell_css / 106.25
+
+
+def _board_values(board) -> np.ndarray:
+    a = np.asarray(board)
+    if a.shape not in ((4, 4), (16,)):
+        raise ValueError(f"board must have shape (4, 4) or (16,), got {a.shape}")
+    a = a.reshape(4, 4)
+    if a.dtype.kind not in "iu":
+        raise ValueError(f"board must hold integer tile values, got dtype {a.dtype}")
+    bad = [int(v) for v in a.ravel() if v != 0 and (v < 2 or int(v) & (int(v) - 1))]
+    if bad:
+        raise ValueError(f"board values must be 0 or powers of two >= 2, got {sorted(set(bad))}")
+    return a.astype(np.int64)
+
+
+def draw(board, score: int = 0, best: int | None = None, over: bool = False,
+         layout: Layout = LAYOUT) -> np.ndarray:
+    """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB."""
+    values = _board_values(board)
+    s = layout.pixel_ratio
+    w, h = layout.size_px
+    img = Image.new("RGB", (w, h), BACKGROUND)
+    d = ImageDraw.Draw(img)
+
+    # Heading: the title on the left, the score boxes on the right.
+    d.text((layout.board_left * s, 62 * s), "2048", font=_font(40 * s), fill=DARK_TEXT, anchor="ls")
+    boxes = [("SCORE", int(score))] + ([("BEST", int(best))] if best is not None else [])
+    right = (layout.board_left + layout.board_size) * s
+    for label, number in reversed(boxes):
+        text_w = max(_font(18 * s).getlength(str(number)), _font(11 * s).getlength(label))
+        box_w = text_w + 24 * s
+        x0 = right - box_w
+        d.rounded_rectangle((x0, 18 * s, right, 70 * s), radius=3 * s, fill=BOARD)
+        d.text(((x0 + right) / 2, 33 * s), label, font=_font(11 * s), fill=SCORE_LABEL, anchor="mm")
+        d.text(((x0 + right) / 2, 54 * s), str(number), font=_font(18 * s), fill="white", anchor="mm")
+        right = x0 - 5 * s
+    d.text((layout.board_left * s, 110 * s), "Join the tiles, get to 2048!", font=_font(15 * s), fill=DARK_TEXT,
+           anchor="ls")
+    d.text((layout.board_left * s, 134 * s), "Swipe to move the tiles.", font=_font(13 * s), fill=DARK_TEXT,
+           anchor="ls")
+
+    # The board and its cells.
+    bx0, by0, bx1, by1 = layout.board_px
+    d.rounded_rectangle((bx0, by0, bx1 - 1, by1 - 1), radius=layout.radius_board * s, fill=BOARD)
+    for r in range(4):
+        for c in range(4):
+            v = int(values[r, c])
+            bg, fg = tile_colors(v)
+            x0, y0, x1, y1 = layout.cell_px(r, c)
+            d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=bg)
+            if v:
+                size = round(tile_font_css(v, layout.cell_size) * s)
+                d.text(((x0 + x1) / 2, (y0 + y1) / 2), str(v), font=_font(size), fill=fg, anchor="mm")
+
+    d.text((layout.board_left * s, (layout.board_top + layout.board_size + 40) * s),
+           "HOW TO PLAY: swipe to move all tiles.", font=_font(12 * s), fill=DARK_TEXT, anchor="ls")
+    d.text((layout.board_left * s, (layout.board_top + layout.board_size + 60) * s),
+           "Two equal tiles merge into one!", font=_font(12 * s), fill=DARK_TEXT, anchor="ls")
+
+    if over:
+        overlay = Image.new("RGBA", (w, h), (0, 0, 0, 0))
+        od = ImageDraw.Draw(overlay)
+        od.rounded_rectangle((bx0, by0, bx1 - 1, by1 - 1), radius=layout.radius_board * s, fill=GAME_OVER_OVERLAY)
+        img = Image.alpha_composite(img.convert("RGBA"), overlay).convert("RGB")
+        d = ImageDraw.Draw(img)
+        cx, cy = (bx0 + bx1) / 2, (by0 + by1) / 2
+        d.text((cx, cy - 20 * s), "Game over!", font=_font(30 * s), fill=DARK_TEXT, anchor="mm")
+        bw, bh = 100 * s, 40 * s
+        d.rounded_rectangle((cx - bw / 2, cy + 20 * s, cx + bw / 2, cy + 20 * s + bh), radius=3 * s, fill=BUTTON)
+        d.text((cx, cy + 20 * s + bh / 2), "Try again", font=_font(16 * s), fill=LIGHT_TEXT, anchor="mm")
+    return np.asarray(img, dtype=np.uint8).copy()
+
+
+def draw_game(game, best: int | None = None, layout: Layout = LAYOUT) -> np.ndarray:
+    """The screen for a baxter2048.game.Game (its board, score and game-over state)."""
+    return draw(game.board, int(game.score), best=best, over=bool(game.over), layout=layout)
