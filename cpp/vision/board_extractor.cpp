@@ -58,8 +58,6 @@ void BoardExtractor::check_input(const cv::Mat& bgr) const {
                                 std::to_string(bgr.type()));
 }
 
-void BoardExtractor::to_grey(const cv::Mat& bgr) { cv::cvtColor(bgr, grey_, cv::COLOR_BGR2GRAY); }
-
 const Extraction& BoardExtractor::not_found(const std::string& reason) {
   result_.found = false;
   result_.reason = reason;
@@ -74,13 +72,15 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
   result_.candidates = 0;
   result_.colour_distance = 0.0;
   if (bgr.rows < 32 || bgr.cols < 32) return not_found("image smaller than 32 x 32 px");
-  to_grey(bgr);
-  const int longest = std::max(grey_.rows, grey_.cols);
+  // Edges are found on a downscaled grey copy; the full-resolution image is only sampled near the
+  // board's sides (refinement) and converted to grey inside the board's bounding box (tiles).
+  const int longest = std::max(bgr.rows, bgr.cols);
   const double scale = std::min(1.0, static_cast<double>(options_.detect_max_side) / longest);
   if (scale < 1.0) {
-    cv::resize(grey_, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+    cv::resize(bgr, small_bgr_, cv::Size(), scale, scale, cv::INTER_AREA);
+    cv::cvtColor(small_bgr_, small_, cv::COLOR_BGR2GRAY);
   } else {
-    small_ = grey_;
+    cv::cvtColor(bgr, small_, cv::COLOR_BGR2GRAY);
   }
   result_.candidates = finder_.find(small_, candidates_);
   if (candidates_.empty()) return not_found("no quadrilateral outline of plausible size");
@@ -92,7 +92,7 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
   bool touched_border = false;
   for (Quad q : candidates_) {
     for (auto& p : q) p *= static_cast<float>(1.0 / scale);
-    if (!refiner_.refine(grey_, radius, q)) continue;
+    if (!refiner_.refine(bgr, radius, q)) continue;
     if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
       last_reason = "refined outline is not a plausible square";
       continue;
@@ -115,7 +115,7 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
     result_.reason.clear();
     result_.corners = q;
     result_.colour_distance = verdict.colour_distance;
-    cut_tiles(q);
+    cut_tiles(bgr, q);
     return result_;
   }
   if (touched_border) return not_found("the board is cut off by the image border");
@@ -126,30 +126,50 @@ const Extraction& BoardExtractor::extract_at(const cv::Mat& bgr, const Quad& cor
   check_input(bgr);
   if (!is_convex(corners))
     throw std::invalid_argument("BoardExtractor.extract_at: corners must form a convex quadrilateral");
-  to_grey(bgr);
   result_.found = true;
   result_.reason.clear();
   result_.corners = corners;
   result_.candidates = 0;
   result_.colour_distance = 0.0;
-  cut_tiles(corners);
+  cut_tiles(bgr, corners);
   return result_;
 }
 
-void BoardExtractor::cut_tiles(const Quad& corners) {
+void BoardExtractor::cut_tiles(const cv::Mat& bgr, const Quad& corners) {
   const int s = options_.canonical_size;
+  // Only the board's bounding box (plus a little) is converted to grey.
+  float min_x = corners[0].x, max_x = min_x, min_y = corners[0].y, max_y = min_y;
+  for (const auto& p : corners) {
+    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  }
   // Warping a large board straight to the canonical size would alias (bilinear samples skip
-  // pixels): first shrink the image by area averaging so the board is about canonical size.
-  const double shrink = longest_side(corners) / s;
+  // pixels): first shrink by an integer factor k with area averaging (OpenCV's fast path), so that
+  // what is left for the warp is less than 2x.
+  const int k = std::max(1, static_cast<int>(longest_side(corners) / s));
+  // (Corners may lie outside the image -- jittered training corners: the ROI is clipped and the
+  // warp replicates the border.)
+  const auto clamp_int = [](double v, int lo, int hi) {
+    return static_cast<int>(std::clamp(v, static_cast<double>(lo), static_cast<double>(hi)));
+  };
+  const int left = clamp_int(std::floor(min_x) - 2 * k, 0, bgr.cols - 1);
+  const int top = clamp_int(std::floor(min_y) - 2 * k, 0, bgr.rows - 1);
+  const int right = clamp_int(std::ceil(max_x) + 2 * k, left + 1, bgr.cols);
+  const int bottom = clamp_int(std::ceil(max_y) + 2 * k, top + 1, bgr.rows);
+  const cv::Rect roi(left, top, right - left, bottom - top);
+  cv::cvtColor(bgr(roi), grey_, cv::COLOR_BGR2GRAY);
   const cv::Mat* source = &grey_;
-  Quad c = corners;
-  if (shrink > 1.5) {
-    cv::resize(grey_, scaled_, cv::Size(), 1.0 / shrink, 1.0 / shrink, cv::INTER_AREA);
-    const float fx = static_cast<float>(scaled_.cols) / grey_.cols;
-    const float fy = static_cast<float>(scaled_.rows) / grey_.rows;
-    for (auto& p : c) p = cv::Point2f(p.x * fx, p.y * fy);
+  if (k > 1 && grey_.cols >= k && grey_.rows >= k) {
+    // A whole number of k x k blocks (the ROI may have been clipped by the image border).
+    const cv::Rect blocks(0, 0, grey_.cols / k * k, grey_.rows / k * k);
+    cv::resize(grey_(blocks), scaled_, cv::Size(blocks.width / k, blocks.height / k), 0, 0, cv::INTER_AREA);
     source = &scaled_;
   }
+  // Image pixel x (centre at integer x) lies at (x - left - (k - 1) / 2) / k in the shrunk ROI.
+  Quad c = corners;
+  const float kf = static_cast<float>(source == &scaled_ ? k : 1);
+  const float centre_shift = 0.5f * (kf - 1.f);
+  for (auto& p : c) p = cv::Point2f((p.x - left - centre_shift) / kf, (p.y - top - centre_shift) / kf);
   const cv::Point2f src[4] = {c[0], c[1], c[2], c[3]};
   const cv::Point2f dst[4] = {{0.f, 0.f}, {float(s), 0.f}, {float(s), float(s)}, {0.f, float(s)}};
   const cv::Mat h = cv::getPerspectiveTransform(src, dst);

@@ -52,8 +52,7 @@ class BoardExtractor {
 
  private:
   void check_input(const cv::Mat& bgr) const;
-  void to_grey(const cv::Mat& bgr);
-  void cut_tiles(const Quad& corners);
+  void cut_tiles(const cv::Mat& bgr, const Quad& corners);
   const Extraction& not_found(const std::string& reason);
 
   ExtractorOptions options_;
@@ -63,7 +62,7 @@ class BoardExtractor {
   BoardVerifier verifier_;
   TileNormalizer normalizer_;
   Extraction result_;
-  cv::Mat grey_, small_, scaled_, canonical_, cell_;
+  cv::Mat small_bgr_, small_, grey_, scaled_, canonical_, cell_;
   std::vector<Quad> candidates_;
 };
 

@@ -7,15 +7,24 @@
 namespace baxter::vision {
 namespace {
 
-// Bilinear grey value at (x, y); the caller keeps (x, y) at least 1 px inside the image.
-float sample(const cv::Mat& grey, float x, float y) {
+// Bilinear grey value at (x, y) of an 8-bit grey or BGR image (BGR is weighted as cvtColor does:
+// sampling the colour image directly spares converting the whole frame); the caller keeps (x, y) at
+// least 1 px inside the image.
+float sample(const cv::Mat& image, float x, float y) {
   const int x0 = static_cast<int>(std::floor(x));
   const int y0 = static_cast<int>(std::floor(y));
   const float fx = x - x0, fy = y - y0;
-  const uchar* r0 = grey.ptr<uchar>(y0);
-  const uchar* r1 = grey.ptr<uchar>(y0 + 1);
-  const float top = r0[x0] + fx * (r0[x0 + 1] - r0[x0]);
-  const float bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
+  const uchar* r0 = image.ptr<uchar>(y0);
+  const uchar* r1 = image.ptr<uchar>(y0 + 1);
+  if (image.channels() == 1) {
+    const float top = r0[x0] + fx * (r0[x0 + 1] - r0[x0]);
+    const float bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
+    return top + fy * (bottom - top);
+  }
+  auto grey = [](const uchar* p) { return 0.114f * p[0] + 0.587f * p[1] + 0.299f * p[2]; };
+  const int c0 = 3 * x0, c1 = 3 * (x0 + 1);
+  const float top = grey(r0 + c0) + fx * (grey(r0 + c1) - grey(r0 + c0));
+  const float bottom = grey(r1 + c0) + fx * (grey(r1 + c1) - grey(r1 + c0));
   return top + fy * (bottom - top);
 }
 
@@ -67,7 +76,7 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
 }
 
 bool EdgeRefiner::refine(const cv::Mat& grey, double search_radius_px, Quad& quad) {
-  CV_Assert(grey.type() == CV_8UC1);
+  CV_Assert(grey.type() == CV_8UC1 || grey.type() == CV_8UC3);
   cv::Point2f centre(0.f, 0.f);
   for (const auto& c : quad) centre += c;
   centre *= 0.25f;

@@ -19,7 +19,7 @@ int QuadFinder::find(const cv::Mat& grey, std::vector<Quad>& candidates) {
   candidates.clear();
   scored_.clear();
   cv::GaussianBlur(grey, blurred_, cv::Size(5, 5), 0.0);
-  cv::Canny(blurred_, edges_, options_.canny_low, options_.canny_high, 3, true);
+  cv::Canny(blurred_, edges_, options_.canny_low, options_.canny_high, 3, false);
   cv::dilate(edges_, dilated_, kernel_);
   cv::findContours(dilated_, contours_, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
   const double image_area = static_cast<double>(grey.rows) * grey.cols;

@@ -1,0 +1,137 @@
+"""Reading the board from a camera image: the C++ extractor finds the board and cuts 16 normalised
+32x32 tiles; the tile MLP (baxter2048.digits) classifies each.
+
+    from baxter2048 import vision
+    reading = vision.read_board(image_bgr)      # HxWx3 uint8, BGR (what the hand camera gives)
+    if reading.found and reading.confident:
+        board = reading.values                  # 4x4 int64, 0 = empty, row 0 at the top
+
+`found` is False when no board is seen (blank, noise, board cut off by the image border, ...):
+then `values` is all zeros and `confidence` all zeros -- never a guess. A found board's cells whose
+softmax probability is below CONFIDENCE_THRESHOLD should not be trusted (`reading.uncertain`):
+the robot looks again instead of acting on them.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from baxter2048 import _core, digits
+
+_v = _core.vision
+
+# Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at this
+# threshold no confident error was measured on hand-camera renders, web screenshots and the
+# robustness set, while correct reads are above it almost always.
+CONFIDENCE_THRESHOLD = 0.98
+
+ExtractorOptions = _v.ExtractorOptions
+BoardExtractor = _v.BoardExtractor
+
+
+@dataclass(frozen=True)
+class BoardReading:
+    """What the camera says about the board."""
+
+    found: bool
+    values: np.ndarray  # 4x4 int64 tile values (0 = empty); zeros when not found
+    confidence: np.ndarray  # 4x4 float32 softmax probability of each cell's value; zeros when not found
+    corners: np.ndarray  # 4x2 float32 board corners in image pixels (TL, TR, BR, BL); zeros when not found
+    reason: str = ""  # why the board was not found
+    threshold: float = field(default=CONFIDENCE_THRESHOLD)
+
+    @property
+    def uncertain(self) -> np.ndarray:
+        """4x4 bool: cells whose confidence is below the threshold (all True when not found)."""
+        return self.confidence < self.threshold
+
+    @property
+    def confident(self) -> bool:
+        """The board was found and every cell is read with confidence at or above the threshold."""
+        return bool(self.found and not self.uncertain.any())
+
+
+def _not_found(reason: str) -> BoardReading:
+    return BoardReading(
+        found=False,
+        values=np.zeros((4, 4), np.int64),
+        confidence=np.zeros((4, 4), np.float32),
+        corners=np.zeros((4, 2), np.float32),
+        reason=reason,
+    )
+
+
+def _check_image(image_bgr) -> np.ndarray:
+    a = np.asarray(image_bgr)
+    if a.dtype != np.uint8:
+        raise ValueError(f"image must be a uint8 array, got dtype {a.dtype}")
+    if a.ndim != 3 or a.shape[2] != 3:
+        raise ValueError(f"image must be HxWx3 (BGR), got shape {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+class BoardReader:
+    """Extractor + tile classifier. Holds its own buffers: one reader per thread is fastest, but a
+    reader is safe to share (the extractor locks)."""
+
+    def __init__(
+        self, weights: str | Path | None = None, options=None, threshold: float = CONFIDENCE_THRESHOLD
+    ):
+        self.model, self.checkpoint_meta = digits.load_model(weights)
+        self.extractor = BoardExtractor(options if options is not None else ExtractorOptions())
+        self.threshold = float(threshold)
+        self._classes = torch.tensor(digits.CLASSES, dtype=torch.int64)
+
+    def classify_tiles(self, tiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """N x 1024 normalised tiles -> (values[N] int64, confidence[N] float32)."""
+        with torch.inference_mode():
+            probs = torch.softmax(
+                self.model(torch.from_numpy(np.ascontiguousarray(tiles, np.float32))), dim=1
+            )
+            conf, idx = probs.max(dim=1)
+        return self._classes[idx].numpy(), conf.numpy().astype(np.float32)
+
+    def read(self, image_bgr) -> BoardReading:
+        image = _check_image(image_bgr)
+        extraction = self.extractor.extract(image)
+        if not extraction.found:
+            return _not_found(extraction.reason)
+        values, conf = self.classify_tiles(extraction.tiles)
+        return BoardReading(
+            found=True,
+            values=values.reshape(4, 4),
+            confidence=conf.reshape(4, 4),
+            corners=extraction.corners,
+            threshold=self.threshold,
+        )
+
+
+_default_reader: BoardReader | None = None
+_default_lock = threading.Lock()
+
+
+def default_reader() -> BoardReader:
+    """The shared reader with the shipped weights (created on first use)."""
+    global _default_reader
+    with _default_lock:
+        if _default_reader is None:
+            _default_reader = BoardReader()
+        return _default_reader
+
+
+def read_board(image_bgr) -> BoardReading:
+    """Read the 2048 board in an HxWx3 uint8 BGR image with the shipped model."""
+    return default_reader().read(image_bgr)
+
+
+# Image utilities from the C++ core (Python does not import cv2).
+perspective_transform = _v.perspective_transform
+warp_perspective = _v.warp_perspective
+gaussian_blur = _v.gaussian_blur
+resize = _v.resize
+load_bgr = _v.load_bgr

@@ -1,0 +1,135 @@
+"""The tile MLP, its checkpoints, the training data pipeline and a tiny end-to-end training run."""
+
+import argparse
+
+import numpy as np
+import pytest
+import torch
+from baxter2048 import digits, vision
+
+torch.set_num_threads(1)
+
+
+def test_network_shape_is_1024_500_17():
+    m = digits.TileMLP()
+    assert m.hidden.in_features == 1024 and m.hidden.out_features == 500
+    assert m.out.out_features == len(digits.CLASSES) == 17
+    assert digits.CLASSES[0] == 0 and digits.CLASSES[-1] == 65536
+    assert m(torch.zeros(3, 1024)).shape == (3, 17)
+
+
+def test_checkpoint_round_trip(tmp_path):
+    torch.manual_seed(0)
+    m = digits.TileMLP()
+    p = tmp_path / "w.pt"
+    digits.save_checkpoint(m, p, {"note": "test"})
+    loaded, meta = digits.load_model(p)
+    x = torch.randn(5, 1024)
+    torch.testing.assert_close(loaded(x), m(x))
+    assert meta == {"note": "test"}
+
+
+def test_corrupt_or_missing_checkpoints_are_clear_errors(tmp_path):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a checkpoint at all")
+    with pytest.raises(ValueError, match="bad.pt.*corrupt"):
+        digits.load_model(bad)
+    good = tmp_path / "good.pt"
+    digits.save_checkpoint(digits.TileMLP(), good, {})
+    truncated = tmp_path / "truncated.pt"
+    truncated.write_bytes(good.read_bytes()[:5000])
+    with pytest.raises(ValueError, match="truncated.pt"):
+        digits.load_model(truncated)
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"weights": torch.zeros(3)}, foreign)
+    with pytest.raises(ValueError, match="not a baxter2048 digits checkpoint"):
+        digits.load_model(foreign)
+    with pytest.raises(FileNotFoundError, match="missing.pt"):
+        digits.load_model(tmp_path / "missing.pt")
+
+
+def test_shipped_weights_load():
+    model, meta = digits.load_model()
+    assert meta["test"]["tile_accuracy"] >= 0.999
+    assert model.hidden.out_features == 500
+
+
+def test_random_boards_cover_every_class_and_follow_the_seed():
+    rng = np.random.default_rng(3)
+    boards = np.stack([digits.random_board(rng) for _ in range(100)])
+    counts = np.array([(boards == v).sum() for v in digits.CLASSES])
+    assert counts.min() > 0.5 * counts.mean()
+    again = np.stack([digits.random_board(np.random.default_rng(3)) for _ in range(1)])
+    np.testing.assert_array_equal(again[0], boards[0])
+
+
+def test_jittered_corners_stay_close_and_follow_the_seed():
+    c = np.array([[100, 100], [300, 100], [300, 300], [100, 300]], np.float32)
+    a = digits.jitter_corners(c, np.random.default_rng(1))
+    b = digits.jitter_corners(c, np.random.default_rng(1))
+    np.testing.assert_array_equal(a, b)
+    assert 0 < np.abs(a - c).max() < 0.1 * 200
+
+
+@pytest.fixture(scope="module")
+def screen_source():
+    return digits.ScreenCameraSource()
+
+
+def test_screen_views_are_found_where_the_truth_says(screen_source):
+    ex = vision.BoardExtractor()
+    for i in range(4):
+        rng = np.random.default_rng([99, i])
+        view = screen_source.view(digits.random_board(rng), rng)
+        e = ex.extract(view.image_bgr)
+        assert e.found, e.reason
+        assert np.abs(e.corners - view.corners).max() < 2.0
+
+
+def test_harvest_counts_tiles_and_marks_outliers(screen_source):
+    ex = vision.BoardExtractor()
+    views = list(digits.render_views(screen_source, seed=5, count=3))
+    tiles, stats = digits.harvest_tiles(views, ex, np.random.default_rng(0), augment=2, outliers_per_image=2)
+    assert stats["images"] == 3 and stats["not_found"] == 0
+    assert tiles.tiles.shape[1] == 1024 and tiles.tiles.dtype == np.float32
+    assert len(tiles.tiles) == len(tiles.labels) == len(tiles.image_ids)
+    known = tiles.labels >= 0
+    assert known.sum() >= 3 * 16 * 3  # detection + 2 jittered copies of each board, at least
+    assert (tiles.labels == digits.OUTLIER).sum() == stats["outlier_tiles"] > 0
+    assert np.abs(tiles.tiles).max() <= 1.0
+
+
+def test_tiny_training_run_writes_weights_and_report(tmp_path):
+    out = tmp_path / "w.pt"
+    parser = argparse.ArgumentParser()
+    digits.add_arguments(parser)
+    args = parser.parse_args(
+        [
+            "--tiles",
+            "64",
+            "--epochs",
+            "2",
+            "--test-images",
+            "2",
+            "--source",
+            "screen",
+            "--out",
+            str(out),
+            "--report-dir",
+            str(tmp_path / "report"),
+            "--json",
+            str(tmp_path / "f.json"),
+            "--no-progress",
+        ]
+    )
+    assert digits.run(args) == 0
+    model, meta = digits.load_model(out)
+    assert meta["seed"] == 0 and meta["test"]["images"] == 2
+    assert (tmp_path / "report" / "confusion_test.png").stat().st_size > 1000
+    assert "| 2048 |" in (tmp_path / "report" / "accuracy_test.md").read_text()
+
+
+def test_cli_rejects_too_few_tiles(capsys):
+    parser = argparse.ArgumentParser()
+    digits.add_arguments(parser)
+    assert digits.run(parser.parse_args(["--tiles", "3"])) == 2

@@ -1,0 +1,136 @@
+"""read_board and the vision bindings: shipped model on the original web game's screenshots and on
+hand-camera renders, robustness (no board, cut-off board, occluded tile), bad input, image utilities."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from baxter2048 import digits, vision
+
+torch.set_num_threads(1)
+
+
+@pytest.fixture(scope="module")
+def web2048(shared_dir):
+    d = shared_dir / "reference" / "web2048"
+    labels = json.loads((d / "labels.json").read_text())
+    meta = json.loads((d / "meta.json").read_text())
+    return d, labels, meta
+
+
+@pytest.fixture(scope="module")
+def reader():
+    return vision.BoardReader()
+
+
+def test_reads_web_game_screenshots_without_confident_errors(web2048, reader):
+    d, labels, _ = web2048
+    names = sorted(labels)[::5]  # 20 of the 100, every layout and scale among them
+    correct = total = confident_wrong = 0
+    for name in names:
+        r = reader.read(vision.load_bgr(str(d / name)))
+        assert r.found, f"{name}: {r.reason}"
+        truth = np.array(labels[name])
+        ok = r.values == truth
+        correct += ok.sum()
+        total += ok.size
+        confident_wrong += (~ok & ~r.uncertain).sum()
+    assert confident_wrong == 0
+    assert correct / total >= 0.98
+
+
+def test_reads_a_hand_camera_render_exactly():
+    try:
+        source = digits.HandCameraSource()
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo hand camera here: {exc}")
+    rng = np.random.default_rng([12345, 0])  # a seed no training image used
+    board = np.array([[0, 2, 4, 8], [16, 32, 64, 128], [256, 512, 1024, 2048], [4096, 0, 2, 0]])
+    view = source.view(board, rng)
+    r = vision.read_board(view.image_bgr)
+    assert r.found, r.reason
+    assert np.abs(r.corners - view.corners).max() < 2.0
+    np.testing.assert_array_equal(r.values, board)
+    assert r.confident
+
+
+@pytest.mark.parametrize("kind", ["black", "white", "grey", "noise"])
+def test_no_board_means_found_false_and_no_values(kind):
+    rng = np.random.default_rng(5)
+    image = {
+        "black": np.zeros((400, 640, 3), np.uint8),
+        "white": np.full((400, 640, 3), 255, np.uint8),
+        "grey": np.full((400, 640, 3), 128, np.uint8),
+        "noise": rng.integers(0, 256, size=(400, 640, 3), dtype=np.uint8),
+    }[kind]
+    r = vision.read_board(image)
+    assert not r.found and r.reason
+    assert not r.values.any() and not r.confidence.any()
+    assert not r.confident and r.uncertain.all()
+
+
+def test_board_half_out_of_view_is_not_found(web2048):
+    d, _, meta = web2048
+    image = vision.load_bgr(str(d / "0013.png"))
+    x, y, w, h = meta["0013.png"]["board_bbox_px"]
+    cut = np.ascontiguousarray(image[:, : int(x + w / 2)])
+    assert not vision.read_board(cut).found
+
+
+def test_a_bar_over_a_tile_is_never_read_confidently_wrong(web2048, reader):
+    d, labels, meta = web2048
+    name = "0013.png"
+    image = vision.load_bgr(str(d / name)).copy()
+    x, y, w, h = meta[name]["board_bbox_px"]
+    # A dark stylus-like bar from the top edge of the image down to the middle of cell (1, 2).
+    cx, cy = x + w * 0.625, y + h * 0.375
+    half = int(w * 0.04)
+    image[: int(cy), int(cx) - half : int(cx) + half] = (40, 40, 45)
+    r = reader.read(image)
+    if r.found:
+        truth = np.array(labels[name])
+        assert not ((r.values != truth) & ~r.uncertain).any()
+        assert r.uncertain[1, 2] or r.values[1, 2] == truth[1, 2]
+
+
+def test_bad_images_are_value_errors():
+    with pytest.raises(ValueError, match="uint8"):
+        vision.read_board(np.zeros((100, 100, 3), np.float32))
+    with pytest.raises(ValueError, match="HxWx3"):
+        vision.read_board(np.zeros((100, 100), np.uint8))
+    with pytest.raises(ValueError, match="HxWx3"):
+        vision.read_board(np.zeros((100, 100, 4), np.uint8))
+
+
+def test_extractor_binding_errors_name_the_problem():
+    ex = vision.BoardExtractor()
+    with pytest.raises(ValueError, match="uint8"):
+        ex.extract(np.zeros((50, 50, 3), np.int32))
+    with pytest.raises(ValueError, match="4x2"):
+        ex.extract_at(np.zeros((50, 50, 3), np.uint8), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="convex"):
+        ex.extract_at(np.zeros((50, 50, 3), np.uint8), np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="contiguous"):
+        ex.extract(np.zeros((50, 100, 3), np.uint8)[:, ::2])
+
+
+def test_image_utilities_round_trip():
+    rng = np.random.default_rng(1)
+    image = rng.integers(0, 256, size=(60, 80, 3), dtype=np.uint8)
+    src = np.array([[0, 0], [80, 0], [80, 60], [0, 60]], np.float64)
+    ident = vision.perspective_transform(src, src)
+    np.testing.assert_allclose(ident, np.eye(3), atol=1e-9)
+    np.testing.assert_array_equal(vision.warp_perspective(image, ident, 80, 60), image)
+    shift = vision.perspective_transform(src, src + [5, 3])
+    moved = vision.warp_perspective(image, shift, 80, 60, [7, 7, 7])
+    np.testing.assert_array_equal(moved[3:, 5:], image[:-3, :-5])
+    assert (moved[:3] == 7).all()
+    assert vision.resize(image, 40, 30).shape == (30, 40, 3)
+    assert vision.gaussian_blur(image, 1.5).std() < image.std()
+    with pytest.raises(ValueError, match="degenerate"):
+        vision.perspective_transform(src, np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="3x3"):
+        vision.warp_perspective(image, np.eye(2), 10, 10)
+    with pytest.raises(RuntimeError, match="cannot read"):
+        vision.load_bgr("/nonexistent/image.png")
