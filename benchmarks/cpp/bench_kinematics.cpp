@@ -65,7 +65,8 @@ std::vector<Eigen::VectorXd> random_qs(const Arm& arm, int n, std::uint64_t seed
   return out;
 }
 
-// The phone workspace (as in tests/cpp/kinematics/test_ik.cpp): stylus down, any yaw, <= 9 deg tilt.
+// The phone workspace (as in tests/cpp/kinematics/test_ik.cpp): x 0.6-0.8, y -0.45..-0.2, z -0.2..0;
+// stylus down, any yaw, <= 9 deg tilt.
 std::vector<Eigen::Matrix4d> phone_targets(int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -79,7 +80,7 @@ std::vector<Eigen::Matrix4d> phone_targets(int n, std::uint64_t seed) {
          Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
             .toRotationMatrix();
     T(0, 3) = 0.6 + 0.2 * u(rng);
-    T(1, 3) = -0.4 + 0.2 * u(rng);
+    T(1, 3) = -0.45 + 0.25 * u(rng);
     T(2, 3) = -0.2 + 0.2 * u(rng);
     out.push_back(T);
   }

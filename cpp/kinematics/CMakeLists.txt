@@ -9,5 +9,7 @@ else()  # header-only until the folder has sources
   target_include_directories(baxter_kinematics INTERFACE ${CMAKE_SOURCE_DIR}/cpp)
   set(vis INTERFACE)
 endif()
-target_link_libraries(baxter_kinematics ${vis} Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+# Threads: the Arm is meant to be shared between threads (tests do).
+target_link_libraries(baxter_kinematics ${vis} Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+                      Threads::Threads)
 target_include_directories(baxter_kinematics SYSTEM ${vis} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})

@@ -38,7 +38,8 @@ def rot_z(a):
 
 def phone_pose(rng: np.random.Generator) -> np.ndarray:
     """Stylus tip down (any yaw, up to ~9 degrees of tilt) over a phone lying on the table:
-    0.6-0.8 m in front of base, 0.2-0.4 m to its right, z -0.2..0 (table height)."""
+    0.6-0.8 m in front of base, 0.2-0.45 m to its right (scene.xml: y = -0.4), z -0.2..0 (table
+    height)."""
     axis_dir = rng.uniform(0, 2 * np.pi)
     tilt = rng.uniform(0, 0.15)
     k = np.array([np.cos(axis_dir), np.sin(axis_dir), 0.0])
@@ -46,7 +47,7 @@ def phone_pose(rng: np.random.Generator) -> np.ndarray:
     tilt_R = np.eye(3) + np.sin(tilt) * K + (1 - np.cos(tilt)) * K @ K
     T = np.eye(4)
     T[:3, :3] = tilt_R @ rot_z(rng.uniform(-np.pi, np.pi)) @ rot_x(np.pi)
-    T[:3, 3] = [rng.uniform(0.6, 0.8), rng.uniform(-0.4, -0.2), rng.uniform(-0.2, 0.0)]
+    T[:3, 3] = [rng.uniform(0.6, 0.8), rng.uniform(-0.45, -0.2), rng.uniform(-0.2, 0.0)]
     return T
 
 

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <random>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "kinematics/arm.h"
 #include "test_support.h"
@@ -19,7 +21,8 @@ using kinematics_test::rotation_gap;
 namespace {
 
 // A stylus-down pose over the phone: the phone lies on the table in front of the robot,
-// 0.6-0.8 m forward of base, around 0.3 m to its right, screen at table height (z -0.2 .. 0).
+// 0.6-0.8 m forward of base, 0.2-0.45 m to its right (scene.xml puts it at y = -0.4), screen at
+// table height (z -0.2 .. 0).
 Eigen::Matrix4d phone_workspace_pose(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double yaw = (2 * u(rng) - 1) * M_PI;
@@ -32,7 +35,7 @@ Eigen::Matrix4d phone_workspace_pose(std::mt19937_64& rng) {
        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))  // tip's z points down
           .toRotationMatrix();
   T(0, 3) = 0.6 + 0.2 * u(rng);
-  T(1, 3) = -0.4 + 0.2 * u(rng);
+  T(1, 3) = -0.45 + 0.25 * u(rng);
   T(2, 3) = -0.2 + 0.2 * u(rng);
   return T;
 }
@@ -156,4 +159,26 @@ TEST(Ik, BadTargetOrStartIsAnInvalidArgument) {
   IkOptions bad;
   bad.position_tolerance = 0.0;
   EXPECT_THROW(arm.solve_ik(arm.fk(ready_pose()), ready_pose(), bad), std::invalid_argument);
+}
+
+TEST(Ik, OneArmSharedByThreadsGivesTheSequentialResults) {
+  const Arm arm(kinematics_test::project_urdf(), "base", "stylus_tip");
+  std::mt19937_64 rng(24);
+  std::vector<Eigen::Matrix4d> targets;
+  for (int i = 0; i < 200; ++i) targets.push_back(phone_workspace_pose(rng));
+  std::vector<Eigen::VectorXd> sequential;
+  for (int i = 0; i < 200; ++i) sequential.push_back(arm.solve_ik(targets[i], ready_pose(), phone_tolerance(i)).q);
+  std::vector<std::vector<Eigen::VectorXd>> parallel(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 200; ++i) {
+        parallel[t].push_back(arm.solve_ik(targets[i], ready_pose(), phone_tolerance(i)).q);
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) {
+    for (int i = 0; i < 200; ++i) EXPECT_EQ(parallel[t][i], sequential[i]) << "thread " << t << " target " << i;
+  }
 }
