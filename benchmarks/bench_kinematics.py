@@ -36,11 +36,22 @@ def _us_per_call(fn, seconds: float) -> float:
 
 
 def _phone_targets(n: int, seed: int) -> list[np.ndarray]:
-    sys.path.insert(0, str(HERE.parent / "tests" / "python"))
-    from test_kinematics import phone_pose  # the test's workspace, so the figures mean the same
-
+    """Stylus-down poses over the phone, as tests/python/test_kinematics.py draws them: x 0.6-0.8 m,
+    y -0.45..-0.2 m, z -0.2..0 in base, any yaw, tilt up to 0.15 rad about a random horizontal axis."""
     rng = np.random.default_rng(seed)
-    return [phone_pose(rng) for _ in range(n)]
+    out = []
+    for _ in range(n):
+        d, tilt, yaw = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.15), rng.uniform(-np.pi, np.pi)
+        k = np.array([np.cos(d), np.sin(d), 0.0])
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        tilt_R = np.eye(3) + np.sin(tilt) * K + (1 - np.cos(tilt)) * K @ K
+        c, s = np.cos(yaw), np.sin(yaw)
+        down = np.array([[c, s, 0], [s, -c, 0], [0, 0, -1]])  # Rz(yaw) Rx(pi)
+        T = np.eye(4)
+        T[:3, :3] = tilt_R @ down
+        T[:3, 3] = [rng.uniform(0.6, 0.8), rng.uniform(-0.45, -0.2), rng.uniform(-0.2, 0.0)]
+        out.append(T)
+    return out
 
 
 def _median_us(calls) -> tuple[float, float]:
