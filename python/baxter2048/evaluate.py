@@ -26,6 +26,7 @@ def add_arguments(p) -> None:
     p.add_argument("--robot", action="store_true", help="play on the simulated robot (the end-to-end loop)")
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--records", metavar="PATH", help="append each finished game's record to this JSONL file")
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -130,7 +131,7 @@ def format_table(s: dict) -> str:
 
 
 def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1,
-             progress: bool = True) -> dict:
+             progress: bool = True, records_path: str | None = None) -> dict:
     if games < 1:
         raise ValueError("--games must be at least 1")
     from baxter2048.agents import make_agent
@@ -139,17 +140,29 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
     jobs = [(agent, seed + i, max_moves) for i in range(games)]
     bar = tqdm(total=games, desc=f"evaluate {agent}", unit="game", disable=not progress, file=sys.stderr)
     records = []
+    sink = open(records_path, "a") if records_path else None
+
+    def done(r: dict) -> None:
+        records.append(r)
+        if sink:
+            sink.write(json.dumps(r) + "\n")
+            sink.flush()
+        bar.update()
+        bar.set_postfix(best=max(x["max_tile"] for x in records))
+
     if workers <= 1:
         _init_worker(agent)
         for j in jobs:
-            records.append(_play_one(j))
-            bar.update()
+            done(_play_one(j))
     else:
+        # Random games take microseconds: batch them. Searching agents take minutes a game: one at a time.
+        chunk = max(1, min(64, games // (8 * workers))) if agent == "random" else 1
         with mp.get_context("fork").Pool(workers, initializer=_init_worker, initargs=(agent,)) as pool:
-            for r in pool.imap_unordered(_play_one, jobs, chunksize=max(1, min(64, games // (8 * workers)))):
-                records.append(r)
-                bar.update()
+            for r in pool.imap_unordered(_play_one, jobs, chunksize=chunk):
+                done(r)
     bar.close()
+    if sink:
+        sink.close()
     records.sort(key=lambda r: r["seed"])
     return summarize(agent, seed, records)
 
@@ -163,7 +176,8 @@ def run(args) -> int:
                   file=sys.stderr)
             return 2
         return robot.evaluate_command(args)
-    s = evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves, progress=not args.quiet)
+    s = evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves, progress=not args.quiet,
+                 records_path=args.records)
     print(format_table(s))
     if args.json:
         with open(args.json, "w") as f:
