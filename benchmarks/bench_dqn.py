@@ -8,7 +8,8 @@ baseline measured in the same run.
   "un-optimised encoding" baseline — and against the raw forward pass alone (the ceiling);
 - training steps/s of the train-dqn loop (engine step + replay + one learning iteration a step, the
   paper's ratio) with torch's fused CPU Adam against the default (for-loop) Adam.
-Timings use one torch thread, as training does.
+Timings use one torch thread, as training does, and this process's CPU time (time.process_time), so
+that they mean the same on a machine shared with other jobs.
 """
 
 from __future__ import annotations
@@ -39,15 +40,15 @@ def boards_from_play(n: int, seed: int = 0) -> list[np.ndarray]:
 
 
 def per_second(fn, items, seconds: float) -> float:
-    """Calls fn on items cyclically for about `seconds`; returns calls per second."""
+    """Calls fn on items cyclically for about `seconds` of CPU time; returns calls per CPU second."""
     for x in items[:50]:  # warm-up
         fn(x)
-    n, start = 0, time.perf_counter()
+    n, start = 0, time.process_time()
     while True:
         for x in items:
             fn(x)
         n += len(items)
-        elapsed = time.perf_counter() - start
+        elapsed = time.process_time() - start
         if elapsed >= seconds:
             return n / elapsed
 
@@ -86,12 +87,12 @@ def training_steps_per_second(fused: bool, steps: int) -> float:
         for _ in range(500):  # fill the memory
             trainer.env_step()
             trainer.step += 1
-        start = time.perf_counter()
+        start = time.process_time()
         for _ in range(steps):
             trainer.env_step()
             trainer.step += 1
             trainer.learn()
-        return steps / (time.perf_counter() - start)
+        return steps / (time.process_time() - start)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -44,6 +44,8 @@ SHIPPED_WEIGHTS = Path(__file__).resolve().parent / "assets" / "dqn.pt"
 WEIGHTS_FORMAT = "baxter2048-dqn-weights"
 CHECKPOINT_FORMAT = "baxter2048-dqn-checkpoint"
 REACH_TILES = (64, 128, 256, 512, 1024, 2048)
+# Settings a resumed run may change: they decide how long it runs and how it is watched, not what it learns.
+RESUME_MAY_CHANGE = {"steps", "eval_every", "eval_games", "checkpoint_every"}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -557,6 +559,7 @@ class Trainer:
         self.best_rate = -1.0
         self.loss_sum, self.loss_count = 0.0, 0
         self.wall_s = 0.0
+        self.cpu_s = 0.0  # this process's CPU time: the machine is shared, so wall time overstates the cost
 
     # -- episodes --------------------------------------------------------------------------------------
     def episode_seed(self, episode: int) -> int:
@@ -675,6 +678,7 @@ class Trainer:
         entry = {
             "step": self.step,
             "wall_s": round(self.wall_s, 1),
+            "cpu_s": round(self.cpu_s, 1),
             "epsilon": epsilon_at(self.cfg, self.learning_iterations),
             "reach": {t: v["rate"] for t, v in summary["reach"].items()},
             "mean_score": summary["mean_score"],
@@ -764,6 +768,7 @@ class Trainer:
             "log": json.dumps(self.log),
             "best_rate": self.best_rate,
             "wall_s": self.wall_s,
+            "cpu_s": self.cpu_s,
         }
         tmp = self.checkpoint_path().with_name("checkpoint.pt.tmp")
         torch.save(state, tmp)
@@ -775,7 +780,7 @@ class Trainer:
             raise ValueError(f"{path} holds weights only, not a resumable training checkpoint")
         saved = DQNConfig(**state["config"])
         for f in dataclasses.fields(DQNConfig):
-            if f.name != "steps" and getattr(saved, f.name) != getattr(self.cfg, f.name):
+            if f.name not in RESUME_MAY_CHANGE and getattr(saved, f.name) != getattr(self.cfg, f.name):
                 raise ValueError(
                     f"--resume {path}: it was trained with {f.name}={getattr(saved, f.name)!r}, "
                     f"this run asks for {getattr(self.cfg, f.name)!r}"
@@ -787,11 +792,8 @@ class Trainer:
         self.rng.bit_generator.state = state["rng"]
         self.step, self.learning_iterations = int(state["step"]), int(state["learning_iterations"])
         self.episode = int(state["episode"])
-        self.log, self.best_rate, self.wall_s = (
-            json.loads(state["log"]),
-            float(state["best_rate"]),
-            state["wall_s"],
-        )
+        self.log, self.best_rate = json.loads(state["log"]), float(state["best_rate"])
+        self.wall_s, self.cpu_s = float(state["wall_s"]), float(state.get("cpu_s", 0.0))
         self.history.boards[:] = state["history_boards"].numpy().view(np.uint64)
         self.history.actions[:] = state["history_actions"].numpy()
         self.pending = deque(
@@ -804,7 +806,15 @@ class Trainer:
                 self.game.step(a)
             self.episode_actions = list(state["episode_actions"])
             if self.game.bits != int(self.history.boards[0]):
-                raise ValueError(f"{path}: replaying the saved episode did not give the saved board")
+                # Only when the engine's spawn sequence changed since the checkpoint was written (a new
+                # build): the interrupted episode cannot be rebuilt, so it is dropped and the next begins.
+                print(
+                    f"warning: {path}: replaying the interrupted episode did not give the saved board "
+                    "(the game engine changed?); it is dropped and training goes on with a new episode",
+                    file=sys.stderr,
+                )
+                self.game, self.episode_actions = None, []
+                self.pending.clear()
 
     # -- the loop --------------------------------------------------------------------------------------
     def run(self, progress: bool = True) -> dict:
@@ -820,6 +830,7 @@ class Trainer:
             desc=f"train-dqn target {cfg.target}",
         )
         started = time.perf_counter() - self.wall_s
+        cpu_started = time.process_time() - self.cpu_s
         while self.step < cfg.steps:
             self.env_step()
             self.step += 1
@@ -834,6 +845,7 @@ class Trainer:
                 self.loss_sum, self.loss_count = 0.0, 0
             if self.step % cfg.eval_every == 0 or self.step == cfg.steps:
                 self.wall_s = time.perf_counter() - started
+                self.cpu_s = time.process_time() - cpu_started
                 entry = self.evaluate()
                 self.plot()
                 bar.set_postfix(
@@ -844,12 +856,15 @@ class Trainer:
                     f.write(json.dumps(entry) + "\n")
             if self.step % cfg.checkpoint_every == 0 or self.step == cfg.steps:
                 self.wall_s = time.perf_counter() - started
+                self.cpu_s = time.process_time() - cpu_started
                 self.save_checkpoint()
         bar.close()
         self.wall_s = time.perf_counter() - started
+        self.cpu_s = time.process_time() - cpu_started
         return {
             "steps": self.step,
             "wall_s": self.wall_s,
+            "cpu_s": self.cpu_s,
             "episodes": self.episode + 1,
             "learning_iterations": self.learning_iterations,
             "evaluations": self.log["evaluations"],
@@ -1020,7 +1035,10 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"baxter2048 train-dqn: {exc}", file=sys.stderr)
         return 2
-    print(f"trained {result['steps']} steps in {result['wall_s'] / 60:.1f} min; best weights: {args.out}")
+    print(
+        f"trained {result['steps']} steps in {result['wall_s'] / 60:.1f} min "
+        f"({result['cpu_s'] / 60:.1f} CPU min); best weights: {args.out}"
+    )
     if args.final_eval_games > 0:
         agent = DQNAgent.load(args.out)
         t0 = time.perf_counter()
