@@ -43,7 +43,7 @@ PHONE_CENTER_XY = (0.72, -0.40)      # phone centre on the table; its screen's "
 # 320 x 690 CSS-pixel viewport: the original web game's small-screen layout is 280 CSS px wide).
 SCREEN_PX = (640, 1380)      # width, height in pixels
 PIXEL_PITCH = 0.0001         # metres a pixel
-SCREEN_GLASS = 0.0005        # the glass stands 0.5 mm above the phone body's top face
+SCREEN_GLASS = 0.003         # the glass (and bezel) over the phone's body: 3 mm
 
 # --- Cameras ---
 # Baxter's cuff camera streams 1280x800 natively and 640x400 / 320x200 binned modes (16:10). Its
@@ -230,22 +230,32 @@ def build_robot(urdf_path: Path, worldbody: ET.Element) -> dict:
 def phone_xml(worldbody: ET.Element, asset: ET.Element):
     length, width, thick = PHONE_SIZE
     sw, sh = SCREEN_PX[0] * PIXEL_PITCH / 2, SCREEN_PX[1] * PIXEL_PITCH / 2  # screen half sizes
-    z = TABLE_TOP_Z + thick / 2
-    # Phone body frame: x = screen right (robot's -y), y = screen up (robot's +x), z = out of the screen.
-    phone = ET.SubElement(worldbody, "body", {"name": "phone", "pos": fmt([*PHONE_CENTER_XY, z]),
+    # Phone body frame: origin at the centre of the phone's top face; x = screen right (the robot's
+    # -y), y = screen up (the robot's +x), z = out of the screen.
+    phone = ET.SubElement(worldbody, "body", {"name": "phone", "pos": fmt([*PHONE_CENTER_XY, TABLE_TOP_Z + thick]),
                                               "quat": fmt(matrix_to_quat([[0, 1, 0], [-1, 0, 0], [0, 0, 1]]))})
-    ET.SubElement(phone, "geom", {"name": "phone_body", "type": "box", "size": fmt([width / 2, length / 2, thick / 2]),
-                                  "rgba": "0.08 0.08 0.09 1", "contype": "0", "conaffinity": "1"})
-    # The glass: a thin box, the collision surface the stylus presses (only through the contact pair).
-    gz = thick / 2 + SCREEN_GLASS / 2
-    ET.SubElement(phone, "geom", {"name": "screen", "type": "box", "size": fmt([sw, sh, SCREEN_GLASS / 2]),
-                                  "pos": fmt([0, 0, gz]), "group": "3", "rgba": "0.2 0.2 0.2 0.3",
+    dark = "0.08 0.08 0.09 1"
+    g = SCREEN_GLASS
+    ET.SubElement(phone, "geom", {"name": "phone_body", "type": "box", "pos": fmt([0, 0, -(thick + g) / 2]),
+                                  "size": fmt([width / 2, length / 2, (thick - g) / 2]), "rgba": dark,
+                                  "contype": "0", "conaffinity": "1"})
+    # The front is flush: the glass over the display and a bezel around it, both SCREEN_GLASS thick.
+    # Only the glass is touch-sensitive (it collides with the stylus tip through the contact pair only);
+    # it is thick enough that a pressed tip never reaches the body beneath.
+    ET.SubElement(phone, "geom", {"name": "screen", "type": "box", "size": fmt([sw, sh, g / 2]),
+                                  "pos": fmt([0, 0, -g / 2]), "group": "3", "rgba": "0.2 0.2 0.2 0.3",
                                   "contype": "0", "conaffinity": "0"})
-    # What is seen: a flat mesh at the glass surface whose texture coordinates put pixel (0, 0) of the
-    # screen texture at the top-left corner (screen x right, y down), so no mapping is left to guessing.
-    top = thick / 2 + SCREEN_GLASS + 0.00002
+    bx, by = (width / 2 - sw) / 2, (length / 2 - sh) / 2  # bezel half widths
+    bezels = [("bezel_top", (0, sh + by), (width / 2, by)), ("bezel_bottom", (0, -sh - by), (width / 2, by)),
+              ("bezel_right", (sw + bx, 0), (bx, sh)), ("bezel_left", (-sw - bx, 0), (bx, sh))]
+    for name, pos, size in bezels:
+        ET.SubElement(phone, "geom", {"name": name, "type": "box", "pos": fmt([*pos, -g / 2]),
+                                      "size": fmt([*size, g / 2]), "rgba": dark, "contype": "0", "conaffinity": "1"})
+    # What is seen: a flat mesh just above the glass whose texture coordinates put pixel (0, 0) of
+    # the screen texture at the top-left corner (screen x right, y down): no mapping left to guessing.
+    top, bottom = 0.00002, -0.0002
     verts = [(-sw, sh, top), (sw, sh, top), (sw, -sh, top), (-sw, -sh, top),
-             (-sw, sh, top - 0.0002), (sw, sh, top - 0.0002), (sw, -sh, top - 0.0002), (-sw, -sh, top - 0.0002)]
+             (-sw, sh, bottom), (sw, sh, bottom), (sw, -sh, bottom), (-sw, -sh, bottom)]
     uv = [(0, 0), (1, 0), (1, 1), (0, 1)] * 2
     faces = [(0, 3, 2), (0, 2, 1), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4), (1, 2, 6), (1, 6, 5),
              (2, 3, 7), (2, 7, 6), (3, 0, 4), (3, 4, 7)]
@@ -256,8 +266,7 @@ def phone_xml(worldbody: ET.Element, asset: ET.Element):
                                   "face": " ".join(str(i) for f in faces for i in f)})
     ET.SubElement(phone, "geom", {"name": "screen_display", "type": "mesh", "mesh": "screen_mesh",
                                   "material": "screen", "contype": "0", "conaffinity": "0", "mass": "0"})
-    ET.SubElement(phone, "site", {"name": "screen_center", "pos": fmt([0, 0, thick / 2 + SCREEN_GLASS]),
-                                  "size": "0.001"})
+    ET.SubElement(phone, "site", {"name": "screen_center", "pos": "0 0 0", "size": "0.001"})
 
 
 def make_scene(urdf_path: Path) -> str:

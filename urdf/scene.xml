@@ -19,7 +19,7 @@
     <texture name="floor" type="2d" builtin="checker" width="256" height="256" rgb1="0.42 0.44 0.47" rgb2="0.36 0.38 0.41" />
     <material name="floor" texture="floor" texrepeat="6 6" specular="0.05" />
     <material name="table" rgba="0.62 0.50 0.38 1" specular="0.05" />
-    <mesh name="screen_mesh" vertex="-0.032 0.069 0.00452 0.032 0.069 0.00452 0.032 -0.069 0.00452 -0.032 -0.069 0.00452 -0.032 0.069 0.00432 0.032 0.069 0.00432 0.032 -0.069 0.00432 -0.032 -0.069 0.00432" texcoord="0 0 1 0 1 1 0 1 0 0 1 0 1 1 0 1" normal="0 0 1 0 0 1 0 0 1 0 0 1 0 0 -1 0 0 -1 0 0 -1 0 0 -1" face="0 3 2 0 2 1 4 5 6 4 6 7 0 1 5 0 5 4 1 2 6 1 6 5 2 3 7 2 7 6 3 0 4 3 4 7" />
+    <mesh name="screen_mesh" vertex="-0.032 0.069 2e-05 0.032 0.069 2e-05 0.032 -0.069 2e-05 -0.032 -0.069 2e-05 -0.032 0.069 -0.0002 0.032 0.069 -0.0002 0.032 -0.069 -0.0002 -0.032 -0.069 -0.0002" texcoord="0 0 1 0 1 1 0 1 0 0 1 0 1 1 0 1" normal="0 0 1 0 0 1 0 0 1 0 0 1 0 0 -1 0 0 -1 0 0 -1 0 0 -1" face="0 3 2 0 2 1 4 5 6 4 6 7 0 1 5 0 5 4 1 2 6 1 6 5 2 3 7 2 7 6 3 0 4 3 4 7" />
   </asset>
   <worldbody>
     <light name="ceiling" pos="0.6 -0.3 1.8" dir="0 0 -1" directional="false" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1" castshadow="false" cutoff="60" />
@@ -31,11 +31,15 @@
     <geom name="table_leg3" type="box" size="0.02 0.02 0.345" pos="1.15 0.17 -0.585" material="table" contype="0" conaffinity="0" />
     <camera name="overview" mode="targetbody" target="phone" pos="1.9 -1.5 0.75" fovy="40" />
     <camera name="phone_top" pos="0.72 -0.4 0.25" quat="0.707106781187 0 0 -0.707106781187" fovy="30" />
-    <body name="phone" pos="0.72 -0.4 -0.196" quat="0.707106781187 0 0 -0.707106781187">
-      <geom name="phone_body" type="box" size="0.036 0.075 0.004" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
-      <geom name="screen" type="box" size="0.032 0.069 0.00025" pos="0 0 0.00425" group="3" rgba="0.2 0.2 0.2 0.3" contype="0" conaffinity="0" />
+    <body name="phone" pos="0.72 -0.4 -0.192" quat="0.707106781187 0 0 -0.707106781187">
+      <geom name="phone_body" type="box" pos="0 0 -0.0055" size="0.036 0.075 0.0025" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
+      <geom name="screen" type="box" size="0.032 0.069 0.0015" pos="0 0 -0.0015" group="3" rgba="0.2 0.2 0.2 0.3" contype="0" conaffinity="0" />
+      <geom name="bezel_top" type="box" pos="0 0.072 -0.0015" size="0.036 0.003 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
+      <geom name="bezel_bottom" type="box" pos="0 -0.072 -0.0015" size="0.036 0.003 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
+      <geom name="bezel_right" type="box" pos="0.034 0 -0.0015" size="0.002 0.069 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
+      <geom name="bezel_left" type="box" pos="-0.034 0 -0.0015" size="0.002 0.069 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
       <geom name="screen_display" type="mesh" mesh="screen_mesh" material="screen" contype="0" conaffinity="0" mass="0" />
-      <site name="screen_center" pos="0 0 0.0045" size="0.001" />
+      <site name="screen_center" pos="0 0 0" size="0.001" />
     </body>
     <body name="base" pos="0 0 0">
       <body name="torso" pos="0 0 0" quat="1 0 0 0">

@@ -293,7 +293,9 @@ class StylusIK:
         T = self.tip_pose(q)
         return np.concatenate([point - T[:3, 3], np.cross(T[:3, 2], [0.0, 0.0, -1.0])])
 
-    def solve(self, point, q0, tol: float = 1e-7, iterations: int = 100) -> np.ndarray:
+    def solve(self, point, q0, tol: float = 1e-7, accept: float = 1e-5, iterations: int = 100) -> np.ndarray:
+        """Joints putting the tip at `point` (world frame) pointing down, near q0; RuntimeError if the
+        residual (m, plus rad of tilt) stays above `accept`."""
         point = np.asarray(point, dtype=np.float64)
         q = np.clip(np.asarray(q0, dtype=np.float64), self.lower, self.upper)
         q_rest = q.copy()
@@ -310,6 +312,9 @@ class StylusIK:
             step = J.T @ np.linalg.solve(JJt, e)
             null = np.eye(7) - J.T @ np.linalg.solve(JJt, J)
             q = np.clip(q + step + 0.1 * null @ (q_rest - q), self.lower, self.upper)
+        e = self._error(q, point)
+        if np.linalg.norm(e) < accept:
+            return q
         raise RuntimeError(f"StylusIK: no solution for tip at {point} (residual {np.linalg.norm(e):.2e})")
 
 
