@@ -29,6 +29,11 @@ class OsmesaContext : public OffscreenContext {
   OsmesaContext() {
     static const char* const libs[] = {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so", nullptr};
     promote_to_global(libs);
+    // llvmpipe's rasterizer threads belong to a process-wide screen that a fork()ed child inherits
+    // without its threads, so a child of a process that has rendered would wait for them forever.
+    // Rasterizing on the calling thread keeps worlds usable in forked pool workers; measured here it
+    // costs nothing at 320x240 (75 fps either way). An explicit LP_NUM_THREADS is respected.
+    setenv("LP_NUM_THREADS", "0", 0);
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     if (!ctx_) throw std::runtime_error("OSMesaCreateContextExt failed (is Mesa's libOSMesa installed?)");
     make_current();
