@@ -1,5 +1,9 @@
 #include "control/mujoco_dynamics.h"
 
+#include "sim/gravity_compensation.h"
+#include "sim/mujoco_errors.h"
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -24,34 +28,22 @@ MujocoDynamics::MujocoDynamics(const mjModel* model, int workers, MujocoDynamics
   nq_ = model->nq;
   nv_ = model->nv;
   nu_ = model->nu;
-  if (settings_.gravity_compensation < 0) {
-    const int id = mj_name2id(model, mjOBJ_NUMERIC, "gravity_compensation");
-    gravity_compensation_ = id >= 0 && model->numeric_size[id] > 0 &&
-                            model->numeric_data[model->numeric_adr[id]] != 0;
-  } else {
-    gravity_compensation_ = settings_.gravity_compensation != 0;
-  }
+  sim::install_mujoco_handlers();
+  sim::install_gravity_compensation();
   for (int w = 0; w < workers; ++w) {
     mjData* d = mj_makeData(model);
     if (!d) {
       for (mjData* e : data_) mj_deleteData(e);
       throw std::runtime_error("MujocoDynamics: mj_makeData failed");
     }
-    apply_gravity_compensation(d);
     data_.push_back(d);
   }
 }
 
+bool MujocoDynamics::gravity_compensation() const { return sim::wants_gravity_compensation(model_); }
+
 MujocoDynamics::~MujocoDynamics() {
   for (mjData* d : data_) mj_deleteData(d);
-}
-
-void MujocoDynamics::apply_gravity_compensation(mjData* d) const {
-  mju_zero(d->xfrc_applied, 6 * model_->nbody);
-  if (!gravity_compensation_) return;
-  for (int b = 1; b < model_->nbody; ++b) {
-    for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * b + k] = -model_->body_mass[b] * model_->opt.gravity[k];
-  }
 }
 
 Eigen::VectorXd MujocoDynamics::clamp_ctrl(const Eigen::VectorXd& ctrl) const {
@@ -89,11 +81,64 @@ void MujocoDynamics::check_state(const Eigen::VectorXd& x, const Eigen::VectorXd
   }
 }
 
-bool MujocoDynamics::unstable(const mjData* d, int badqacc_before) const {
-  if (d->warning[mjWARN_BADQACC].number != badqacc_before) return true;  // MuJoCo reset the data
-  for (int i = 0; i < nq_; ++i) if (!std::isfinite(d->qpos[i])) return true;
-  for (int i = 0; i < nv_; ++i) if (!std::isfinite(d->qvel[i])) return true;
-  return false;
+Eigen::VectorXd MujocoDynamics::substep_ctrl(const Eigen::VectorXd& c0, const Eigen::VectorXd& u, int s) const {
+  const double f = settings_.ramp_ctrl ? static_cast<double>(s + 1) / settings_.substeps : 1.0;
+  return clamp_ctrl(c0 + f * u);
+}
+
+bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
+                                   const FiniteDifferenceSettings* fd, Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gc,
+                                   Eigen::MatrixXd* Gu) const {
+  const int n = 2 * nv_;  // MuJoCo's tangent state (dq, dv); nq == nv here
+  const bool differentiate = fd != nullptr;
+  // mjd_transitionFD writes C-order (row-major) matrices.
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMat As, Bs;
+  if (differentiate) {
+    As.resize(n, n);
+    Bs.resize(n, nu_);
+    Phi->setIdentity(n, n);
+    Gc->setZero(n, nu_);
+    Gu->setZero(n, nu_);
+  }
+  sim::clear_warnings(d);
+  const mjModel* m = model_;
+  const mjtNum eps = fd ? fd->epsilon : 0;
+  const mjtByte centered = fd && fd->mode == FiniteDifferenceMode::kCentral;
+  const int S = settings_.substeps;
+  const int linearized = std::max(1, std::min(S, settings_.linearized_substeps));
+  for (int s = 0; s < S; ++s) {
+    const Eigen::VectorXd c = substep_ctrl(c0, u, s);
+    for (int i = 0; i < nu_; ++i) d->ctrl[i] = c[i];
+    const bool fd_here = differentiate && s < linearized;
+    mjtNum* a = As.data();
+    mjtNum* b = Bs.data();
+    try {
+      sim::call_guarded("mj_step", [m, d, fd_here, eps, centered, a, b] {
+        // Derivatives at this substep's state; d comes back unchanged (warm start included), so the
+        // nominal step below advances exactly the state the perturbations were measured from.
+        if (fd_here) mjd_transitionFD(m, d, eps, centered, a, b, nullptr, nullptr);
+        mj_step(m, d);
+      });
+    } catch (const sim::MujocoError&) {
+      return false;
+    }
+    if (differentiate) {
+      // The substep's ctrl = clamp(c0 + f u): d/dc0 = D, d/du = f D (D = 1 where not clamped).
+      const double f = settings_.ramp_ctrl ? static_cast<double>(s + 1) / S : 1.0;
+      const Eigen::VectorXd raw = c0 + f * u;
+      Eigen::VectorXd D(nu_);
+      for (int i = 0; i < nu_; ++i) D[i] = raw[i] == c[i] ? 1.0 : 0.0;
+      const Eigen::MatrixXd BD = Bs * D.asDiagonal();
+      *Phi = As * *Phi;
+      *Gc = As * *Gc + BD;
+      *Gu = As * *Gu + f * BD;
+    }
+    for (int i = 0; i < mjNWARNING; ++i) if (d->warning[i].number > 0) return false;
+    for (int i = 0; i < nq_; ++i) if (!std::isfinite(d->qpos[i])) return false;
+    for (int i = 0; i < nv_; ++i) if (!std::isfinite(d->qvel[i])) return false;
+  }
+  return true;
 }
 
 bool MujocoDynamics::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& x_next,
@@ -101,15 +146,9 @@ bool MujocoDynamics::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Ei
   check_state(x, u);
   if (!x.allFinite() || !u.allFinite()) return false;
   mjData* d = data_.at(worker);
-  Eigen::VectorXd xs = x;
-  xs.tail(nu_) = clamp_ctrl(x.tail(nu_) + u);
-  set_state(d, xs);
-  const int bad = d->warning[mjWARN_BADQACC].number;
-  for (int s = 0; s < settings_.substeps; ++s) {
-    mj_step(model_, d);
-    if (unstable(d, bad)) return false;
-  }
-  x_next = state_of(d);
+  set_state(d, x);
+  if (!step_substeps(d, x.tail(nu_), u, nullptr, nullptr, nullptr, nullptr)) return false;
+  x_next = state_of(d);  // ctrl = the last substep's target = clamp(ctrl + u)
   return true;
 }
 
@@ -119,40 +158,23 @@ bool MujocoDynamics::linearize(const Eigen::VectorXd& x, const Eigen::VectorXd& 
   if (!settings_.use_transition_fd) return Dynamics::linearize(x, u, fd, A, B, worker);
   check_state(x, u);
   if (!x.allFinite() || !u.allFinite()) return false;
-  const int n = 2 * nv_;  // MuJoCo's tangent state (dq, dv); nq == nv here
+  const int n = 2 * nv_;
   mjData* d = data_.at(worker);
-  const Eigen::VectorXd c_raw = x.tail(nu_) + u;
-  Eigen::VectorXd xs = x;
-  xs.tail(nu_) = clamp_ctrl(c_raw);
-  set_state(d, xs);
-  const int bad = d->warning[mjWARN_BADQACC].number;
-
-  // Row-major scratch: mjd_transitionFD writes C-order (row-major) matrices.
-  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMat As(n, n), Bs(n, nu_);
-  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(n, n);  // d(q,v)_s / d(q,v)_0
-  Eigen::MatrixXd Gam = Eigen::MatrixXd::Zero(n, nu_);    // d(q,v)_s / d ctrl
-  const int centered = fd.mode == FiniteDifferenceMode::kCentral;
-  for (int s = 0; s < settings_.substeps; ++s) {
-    // Derivatives at the current substep state; d comes back unchanged (warm start included) ...
-    mjd_transitionFD(model_, d, fd.epsilon, centered, As.data(), Bs.data(), nullptr, nullptr);
-    Phi = As * Phi;
-    Gam = As * Gam + Bs;
-    // ... and the nominal step then advances it exactly as the perturbed ones were measured from.
-    mj_step(model_, d);
-    if (unstable(d, bad)) return false;
-  }
-  // The held target: ctrl' = clamp(ctrl + u), so its derivative is 1 inside the range, 0 when clamped.
-  Eigen::VectorXd dclamp(nu_);
-  for (int i = 0; i < nu_; ++i) dclamp[i] = (c_raw[i] == xs[nq_ + nv_ + i]) ? 1.0 : 0.0;
-  const Eigen::MatrixXd G = Gam * dclamp.asDiagonal();
+  set_state(d, x);
+  Eigen::MatrixXd Phi, Gc, Gu;
+  if (!step_substeps(d, x.tail(nu_), u, &fd, &Phi, &Gc, &Gu)) return false;
+  // The carried target ctrl' = clamp(ctrl + u): derivative 1 inside the range, 0 when clamped.
+  const Eigen::VectorXd raw = x.tail(nu_) + u;
+  const Eigen::VectorXd end = clamp_ctrl(raw);
+  Eigen::VectorXd D(nu_);
+  for (int i = 0; i < nu_; ++i) D[i] = raw[i] == end[i] ? 1.0 : 0.0;
   A.setZero(state_dim(), state_dim());
   B.setZero(state_dim(), nu_);
   A.topLeftCorner(n, n) = Phi;
-  A.topRightCorner(n, nu_) = G;
-  A.bottomRightCorner(nu_, nu_) = dclamp.asDiagonal();
-  B.topRows(n) = G;
-  B.bottomRows(nu_) = dclamp.asDiagonal();
+  A.topRightCorner(n, nu_) = Gc;
+  A.bottomRightCorner(nu_, nu_) = D.asDiagonal();
+  B.topRows(n) = Gu;
+  B.bottomRows(nu_) = D.asDiagonal();
   return A.allFinite() && B.allFinite();
 }
 

@@ -1,13 +1,21 @@
 // MuJoCo as iLQR dynamics. One knot = `substeps` physics steps (6 x 2 ms = 12 ms in the project).
 // State x = (qpos, qvel, ctrl) -- for the Baxter world (q, qdot, q_target) of the 7 arm joints, the
 // actuators being position servos -- and control u = delta ctrl (the paper's joint-angle increments):
-// ctrl' = ctrl + u is held over the knot's substeps. Keeping q_target in the state makes the effort
+// over the knot the target ramps linearly from ctrl to ctrl' = ctrl + u (substep s of S applies
+// ctrl + u (s+1)/S). The ramp (a first-order hold) matters in stiff contact: a target that jumps at
+// every knot kicks the servo torque and makes the stylus hop off the glass for a physics step. Keeping q_target in the state makes the effort
 // term R u penalise changes of the servo target, i.e. it smooths the commanded trajectory.
 //
 // Linearization differentiates the full physics step, contacts included: per substep by MuJoCo's
 // mjd_transitionFD (one step, stage-skipping finite differences that restore the warm start between
 // perturbations), chained over the substeps; or, as a reference, by the generic central/forward
 // difference of the whole knot. Each worker thread owns a preallocated mjData.
+//
+// Gravity compensation is cpp/sim's: a process-wide mjcb_passive hook for models that ask for it
+// (<numeric name="gravity_compensation">), installed by the constructor, so the planning model and
+// the World step the same physics and every finite-difference perturbation sees it too.
+// MuJoCo errors inside a step become a failed step (cpp/sim's call_guarded), as do MuJoCo warnings
+// (bad qacc, full contact buffers), so the optimizer rejects the trajectory instead of crashing.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -23,10 +31,12 @@ struct MujocoDynamicsSettings {
   int substeps = 6;  // physics steps per knot: 6 x 2 ms = 12 ms, 250 knots = 3 s (the paper's horizon)
   // true: chained mjd_transitionFD (fast); false: Dynamics::linearize's generic FD over a whole knot.
   bool use_transition_fd = true;
-  // Apply gravity compensation as body forces m_b * (-g) at each body's centre of mass
-  // (xfrc_applied), which is exact for every configuration and so differentiates correctly.
-  // -1: follow the model's <numeric name="gravity_compensation"> (absent = off); 0 off; 1 on.
-  int gravity_compensation = -1;
+  // How many of the knot's substeps get their own mjd_transitionFD; the rest reuse the last one's
+  // (A_s, B_s) while the nominal still steps exactly. substeps = exact chain; 1 = six times cheaper,
+  // accurate while the state changes little within 12 ms.
+  int linearized_substeps = 6;
+  // Ramp the target over the knot (first-order hold) instead of holding ctrl' (zero-order hold).
+  bool ramp_ctrl = true;
 };
 
 class MujocoDynamics : public Dynamics {
@@ -49,7 +59,7 @@ class MujocoDynamics : public Dynamics {
 
   const mjModel* model() const { return model_; }
   const MujocoDynamicsSettings& settings() const { return settings_; }
-  bool gravity_compensation() const { return gravity_compensation_; }
+  bool gravity_compensation() const;
   double knot_duration() const { return settings_.substeps * model_->opt.timestep; }
 
   // x = (qpos, qvel, ctrl) of a MuJoCo data.
@@ -57,22 +67,27 @@ class MujocoDynamics : public Dynamics {
   // Writes x into d (qpos, qvel, ctrl) and zeroes the warm start (a knot always starts from the same
   // solver state, so step() is a pure function of (x, u)); runs no physics.
   void set_state(mjData* d, const Eigen::VectorXd& x) const;
-  // The body forces that realise gravity compensation (also for a world stepping on its own).
-  void apply_gravity_compensation(mjData* d) const;
   // ctrl clamped to the actuators' ranges, as mj_step would apply it.
   Eigen::VectorXd clamp_ctrl(const Eigen::VectorXd& ctrl) const;
+  // The target applied during substep s (0-based) of a knot from ctrl c0 with increment u.
+  Eigen::VectorXd substep_ctrl(const Eigen::VectorXd& c0, const Eigen::VectorXd& u, int s) const;
 
   // Per-worker scratch (for costs that share the dynamics' data layout, e.g. to evaluate contacts).
   mjData* data(int worker) const { return data_.at(worker); }
 
  private:
   void check_state(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const;
-  bool unstable(const mjData* d, int badqacc_before) const;
+  // Runs `substeps` mj_step on d, each followed by on_substep(s) (may be empty); false on a MuJoCo
+  // error or warning or a non-finite state.
+  // Runs the knot's substeps on d from ctrl c0 with increment u (ctrl clamped); with `fd`, also
+  // the chained Jacobians: Phi = d(q,v)/d(q,v)_0, Gc = d(q,v)/dc0, Gu = d(q,v)/du.
+  bool step_substeps(mjData* d, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
+                     const FiniteDifferenceSettings* fd, Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gc,
+                     Eigen::MatrixXd* Gu) const;
 
   const mjModel* model_;
   MujocoDynamicsSettings settings_;
   int nq_, nv_, nu_;
-  bool gravity_compensation_ = false;
   std::vector<mjData*> data_;
 };
 

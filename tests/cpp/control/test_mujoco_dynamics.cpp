@@ -102,7 +102,11 @@ TEST(MujocoDynamics, StepIsAPureFunctionOfStateAndControl) {
 
 TEST(MujocoDynamics, GravityCompensationHoldsThePose) {
   ModelPtr m = load_xml(kTwoLinkArm);
-  MujocoDynamics with(m.get(), 1), without(m.get(), 1, MujocoDynamicsSettings{6, true, 0});
+  std::string xml = kTwoLinkArm;
+  const std::string numeric = R"(<custom><numeric name="gravity_compensation" data="1"/></custom>)";
+  xml.erase(xml.find(numeric), numeric.size());
+  ModelPtr m_plain = load_xml(xml);
+  MujocoDynamics with(m.get(), 1), without(m_plain.get(), 1);
   EXPECT_TRUE(with.gravity_compensation());
   EXPECT_FALSE(without.gravity_compensation());
   Eigen::VectorXd x(6), xa, xb;
@@ -126,7 +130,7 @@ void expect_transition_fd_matches_central(const Eigen::VectorXd& x, const Eigen:
                                           const mjModel* m, bool expect_contact,
                                           double forward_relative_tolerance) {
   MujocoDynamics fast(m, 1);
-  MujocoDynamics reference(m, 1, MujocoDynamicsSettings{6, false, -1});
+  MujocoDynamics reference(m, 1, MujocoDynamicsSettings{6, false, 6, true});
   FiniteDifferenceSettings forward;  // the solver's default: forward, 1e-6
   FiniteDifferenceSettings central;
   central.mode = FiniteDifferenceMode::kCentral;

@@ -1,0 +1,142 @@
+#include "control/swipe_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace baxter::control {
+namespace {
+
+std::string format_point(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "(%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+  return buf;
+}
+
+double smoothstep(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * (3 - 2 * s);
+}
+
+}  // namespace
+
+SwipeReference shift_reference(const SwipeReference& r, int k) {
+  if (k < 0 || k >= static_cast<int>(r.tip.size()) - 1) {
+    throw std::invalid_argument("shift_reference: knots_elapsed must be in [0, horizon)");
+  }
+  SwipeReference s = r;
+  s.tip.erase(s.tip.begin(), s.tip.begin() + k);
+  s.phase.erase(s.phase.begin(), s.phase.begin() + k);
+  for (auto& w : s.waypoints) w.knot = std::max(0, w.knot - k);
+  return s;
+}
+
+SwipePlanner::SwipePlanner(const mjModel* model, SwipePlannerSettings settings)
+    : model_(model), settings_(std::move(settings)) {
+  if (!model) throw std::invalid_argument("SwipePlanner: model is null");
+  dynamics_ = std::make_unique<MujocoDynamics>(model, std::max(1, settings_.ilqr.threads), settings_.dynamics);
+  ik_ = std::make_unique<StylusIk>(model, settings_.cost.tip_body, settings_.ik);
+  scratch_ = mj_makeData(model);
+  if (!scratch_) throw std::runtime_error("SwipePlanner: mj_makeData failed");
+}
+
+SwipePlanner::~SwipePlanner() { mj_deleteData(scratch_); }
+
+SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
+                             int height_px) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::VectorXd x0 = dynamics_->state_of(data);
+  const int nq = model_->nq;
+  const Eigen::VectorXd q0 = x0.head(nq);
+  const SwipeTaskSettings& task = settings_.task;
+  const int N = task.horizon;
+
+  // Where things are now: the screen, and the tip and its axis at the current joints.
+  const ScreenFrame screen = screen_frame(model_, data, settings_.cost.screen_geom, width_px, height_px);
+  Eigen::Vector3d tip0, axis0;
+  ik_->forward(scratch_, q0, tip0, axis0);
+  SwipeReference ref = make_swipe_reference(screen, board, direction, tip0, task);
+  const Eigen::Vector3d down = -screen.normal;
+
+  // Reachability: each waypoint by IK, seeded by the previous one's solution.
+  Eigen::VectorXd seed = q0;
+  for (const Waypoint& w : ref.waypoints) {
+    const StylusIkResult r = ik_->solve(scratch_, w.position, down, seed);
+    if (r.position_error > settings_.reach_tolerance) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), ": the closest the stylus tip gets is %.1f mm away (axis error %.3f)",
+                    1e3 * r.position_error, r.axis_error);
+      throw UnreachableWaypoint(w.name, "swipe " + std::string(to_string(direction)) + ": waypoint '" + w.name +
+                                            "' at " + format_point(w.position) + " is out of the arm's reach" + buf);
+    }
+    seed = r.q;
+  }
+
+  // The IK joint path along the whole reference (the posture prior and the initial guess). On the
+  // approach the tool axis turns smoothly from its current direction to straight down.
+  std::vector<Eigen::VectorXd> posture(N + 1);
+  posture[0] = q0;
+  const int kh = ref.waypoints[0].knot;
+  for (int t = 1; t <= N; ++t) {
+    Eigen::Vector3d axis = down;
+    if (t < kh) axis = (axis0 + smoothstep(static_cast<double>(t) / kh) * (down - axis0)).normalized();
+    const Eigen::Vector3d target =
+        ref.phase[t] == SwipePhase::kContact ? Eigen::Vector3d(ref.tip[t] - task.target_depth * screen.normal) : ref.tip[t];
+    posture[t] = ik_->solve(scratch_, target, axis, posture[t - 1]).q;
+  }
+  // Initial servo targets follow the IK path, leading it by the servo lag.
+  std::vector<Eigen::VectorXd> u(N);
+  Eigen::VectorXd target = x0.tail(model_->nu);
+  for (int t = 0; t < N; ++t) {
+    const Eigen::VectorXd next = posture[std::min(N, t + 1 + settings_.servo_lead_knots)];
+    u[t] = next - target;
+    target = next;
+  }
+  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u));
+  plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return plan;
+}
+
+SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, int knots_elapsed) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::VectorXd x0 = dynamics_->state_of(data);
+  SwipeReference ref = shift_reference(previous.reference, knots_elapsed);
+  std::vector<Eigen::VectorXd> posture(previous.posture.begin() + knots_elapsed, previous.posture.end());
+  std::vector<Eigen::VectorXd> u(previous.ilqr.u.begin() + knots_elapsed, previous.ilqr.u.end());
+  // The state's servo target may differ from the nominal's: the first increment absorbs the gap so
+  // that the initial rollout starts on the previous target path.
+  u[0] += previous.ilqr.x[knots_elapsed].tail(model_->nu) - x0.tail(model_->nu);
+  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u));
+  plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return plan;
+}
+
+SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
+                              std::vector<Eigen::VectorXd> u_initial) {
+  SwipePlan plan;
+  plan.substeps = dynamics_->settings().substeps;
+  plan.ramp_ctrl = dynamics_->settings().ramp_ctrl;
+  const int workers = dynamics_->max_workers();
+  SwipeCost cost(model_, workers, reference, posture, settings_.cost);
+  Ilqr solver(*dynamics_, cost, settings_.ilqr);
+  plan.ilqr = solver.solve(x0, u_initial);
+  plan.reference = std::move(reference);
+  plan.posture = std::move(posture);
+  for (const auto& w : plan.ilqr.diagnostics.warnings) plan.warnings.push_back("iLQR: " + w);
+  if (plan.ilqr.status != IlqrStatus::kConverged) {
+    plan.warnings.push_back(std::string("iLQR stopped without converging (") + to_string(plan.ilqr.status) +
+                            "); the plan is the best trajectory found");
+  }
+  const auto terms = cost.breakdown(plan.ilqr.x, plan.ilqr.u);
+  for (int i = 0; i < SwipeCost::kTermCount; ++i) {
+    plan.cost_terms.emplace_back(SwipeCost::term_name(static_cast<SwipeCost::Term>(i)), terms[i]);
+  }
+  for (const auto& x : plan.ilqr.x) {
+    plan.predicted_tip.push_back(cost.tip_position(x, 0));
+    plan.predicted_force.push_back(cost.contact_force(x, 0));
+  }
+  return plan;
+}
+
+}  // namespace baxter::control

@@ -1,0 +1,111 @@
+// Plans a swipe with the iLQR over the MuJoCo world: IK checks that the five waypoints are in reach
+// and seeds a joint path, then the iLQR optimizes the servo-target increments against SwipeCost
+// through the full physics (contacts included). The plan carries the feedback gains for execution.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "control/ilqr.h"
+#include "control/mujoco_dynamics.h"
+#include "control/stylus_ik.h"
+#include "control/swipe_cost.h"
+#include "control/swipe_task.h"
+
+namespace baxter::control {
+
+// A waypoint the arm cannot reach (the phone is out of reach); what() names the waypoint.
+class UnreachableWaypoint : public std::invalid_argument {
+ public:
+  UnreachableWaypoint(const std::string& waypoint, const std::string& message)
+      : std::invalid_argument(message), waypoint_(waypoint) {}
+  const std::string& waypoint() const { return waypoint_; }
+
+ private:
+  std::string waypoint_;
+};
+
+struct SwipePlannerSettings {
+  SwipeTaskSettings task;
+  SwipeCostSettings cost;
+  MujocoDynamicsSettings dynamics = default_dynamics();
+  StylusIkSettings ik;
+  IlqrSettings ilqr = default_ilqr();
+  double reach_tolerance = 0.001;  // m: an IK residual above this makes a waypoint unreachable
+  int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms)
+
+  static MujocoDynamicsSettings default_dynamics() {
+    MujocoDynamicsSettings s;
+    // One mjd_transitionFD a knot, reused for its 6 substeps: 6x cheaper than the exact chain and,
+    // measured on the four swipes, as good a solve (benchmarks/RESULTS.md).
+    s.linearized_substeps = 1;
+    return s;
+  }
+  static IlqrSettings default_ilqr() {
+    IlqrSettings s;
+    s.max_iterations = 15;      // the IK seed is good: most of the gain comes in the first few steps
+    s.cost_tolerance = 1e-3;    // relative: below this the tip path changes by far less than 0.1 mm
+    s.gradient_tolerance = 1e-5;
+    // Through stiff contact the quadratic model stops predicting once the easy gains are made; a
+    // lower ceiling on mu ends a stalled solve early instead of after tens of futile rollouts.
+    s.mu_max = 1e4;
+    s.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
+    return s;
+  }
+};
+
+struct SwipePlan {
+  SwipeReference reference;
+  std::vector<Eigen::VectorXd> posture;  // IK joint path, one a knot
+  IlqrResult ilqr;                       // x = (q, qdot, q_target), u = delta q_target, K
+  std::vector<Eigen::Vector3d> predicted_tip;  // tip along the optimized trajectory, one a knot
+  std::vector<double> predicted_force;         // N, stylus-screen normal force, one a knot
+  double solve_s = 0;                    // wall time of plan(): IK + iLQR
+  int substeps = 6;                      // physics steps a knot (as the dynamics planned them)
+  bool ramp_ctrl = true;                 // targets ramp over each knot (MujocoDynamicsSettings)
+  std::vector<std::string> warnings;     // non-converged solve, etc.
+  std::vector<std::pair<std::string, double>> cost_terms;  // final cost split by term
+};
+
+class SwipePlanner {
+ public:
+  // The model (the World's) must outlive the planner; `settings.ilqr.threads` worker copies of
+  // mjData are made once.
+  explicit SwipePlanner(const mjModel* model, SwipePlannerSettings settings = {});
+
+  const SwipePlannerSettings& settings() const { return settings_; }
+  const MujocoDynamics& dynamics() const { return *dynamics_; }
+
+  // Plans a swipe from the state in `data` (same model; its kinematics must be current, e.g. after
+  // mj_forward). `board` in screen pixels; width/height: the display's pixel grid.
+  // Throws UnreachableWaypoint if a waypoint is out of reach.
+  SwipePlan plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px, int height_px);
+
+  // Warm re-solve: the same swipe from the current state in `data`, `knots_elapsed` knots after the
+  // previous plan began, starting from the previous plan's (shifted) controls.
+  SwipePlan replan(const mjData* data, const SwipePlan& previous, int knots_elapsed = 0);
+
+ private:
+  SwipePlan solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
+                  std::vector<Eigen::VectorXd> u_initial);
+
+  const mjModel* model_;
+  SwipePlannerSettings settings_;
+  std::unique_ptr<MujocoDynamics> dynamics_;
+  std::unique_ptr<StylusIk> ik_;
+  mjData* scratch_ = nullptr;  // for IK
+ public:
+  ~SwipePlanner();
+  SwipePlanner(const SwipePlanner&) = delete;
+  SwipePlanner& operator=(const SwipePlanner&) = delete;
+};
+
+// The reference of a swipe `k` knots later (the first k knots dropped).
+SwipeReference shift_reference(const SwipeReference& reference, int k);
+
+}  // namespace baxter::control

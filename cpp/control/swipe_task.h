@@ -1,0 +1,100 @@
+// The swipe task: where the stylus tip must go for a swipe in one of the four screen directions. From
+// the screen's pose, the board rectangle and the direction, five waypoints -- hover above the start,
+// touch the start, midway, touch the end, lift off -- and the expected polyline through them, timed
+// over the horizon's knots (the paper: 3 s in 250 steps).
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace baxter::control {
+
+// The screen directions, numbered as the game's actions (0 up, 1 right, 2 down, 3 left); the paper's
+// forward / right / backward / left.
+enum class SwipeDirection : int { kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
+
+// "up"/"right"/"down"/"left" (any case) or "0".."3"; std::invalid_argument otherwise.
+SwipeDirection parse_swipe_direction(const std::string& text);
+const char* to_string(SwipeDirection direction);
+
+// The glass as seen by a person reading the phone, in world coordinates.
+struct ScreenFrame {
+  Eigen::Vector3d center;  // centre of the glass' outer surface
+  Eigen::Vector3d right, up, normal;  // unit axes; normal points out of the glass
+  double half_width = 0, half_height = 0;  // m
+  int width_px = 0, height_px = 0;
+
+  Eigen::Vector3d point_at_pixel(double x_px, double y_px, double height_above = 0) const;
+};
+
+// Reads the screen box geom's frame from data (kinematics must be current). The geom's local x is
+// right, y is up, z out of the glass (cpp/sim's touchscreen convention).
+ScreenFrame screen_frame(const mjModel* m, const mjData* d, const std::string& screen_geom, int width_px,
+                         int height_px);
+
+// Where a swipe goes on the board (pixels as cpp/sim's Touchscreen: x right, y down).
+struct BoardRect {
+  double x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // negative x1/y1: the whole screen
+};
+
+enum class SwipePhase : int {
+  kApproach = 0,  // from the start pose to the hover point above the swipe start
+  kDescend = 1,   // down to the glass
+  kContact = 2,   // on the glass: knots knot_touch_start .. knot_touch_end, dragging along it
+  kLift = 3,      // up off the glass
+  kHold = 4,      // waiting above the end point
+};
+
+struct SwipeTaskSettings {
+  int horizon = 250;            // knots (x 12 ms = 3 s)
+  // Knots at which the tip should be at each waypoint (0-based, <= horizon). The approach gets the
+  // most time because the start pose (the camera's viewing pose) may be far above the phone.
+  int knot_hover = 90;          // 1.08 s: above the start point
+  int knot_touch_start = 125;   // 1.50 s: on the glass at the start point
+  int knot_touch_end = 205;     // 2.46 s: on the glass at the end point (midway halfway between)
+  int knot_lift = 235;          // 2.82 s: lifted above the end point, then held
+  double swipe_length = 0.024;  // m; 240 px = 120 CSS px, 12x the game's 10-CSS-px threshold
+  double max_board_fraction = 0.7;  // the swipe spans at most this fraction of the board's extent
+  double hover_height = 0.012;  // m above the glass at the hover and lift-off waypoints
+  // The touch waypoints lie this far into the glass. The scene's contact is stiff (solimp 0.95-0.99:
+  // ~4 N at 0.1 mm), so the tip itself stays on the surface and the force is set by how far below
+  // it the servo targets are: `target_depth` is where the seed joint path puts them (about 1 N with
+  // the arm's servo stiffness); the force-band term of the cost refines it.
+  double press_depth = 0.0;
+  double target_depth = 0.0003;
+};
+
+struct Waypoint {
+  std::string name;          // "hover above start", "touch start", "midway", "touch end", "lift off"
+  Eigen::Vector3d position;  // world
+  int knot;
+};
+
+struct SwipeReference {
+  SwipeDirection direction = SwipeDirection::kUp;
+  ScreenFrame screen;
+  std::array<Waypoint, 5> waypoints;
+  std::vector<Eigen::Vector3d> tip;  // horizon + 1 reference tip positions, one a knot
+  std::vector<SwipePhase> phase;     // horizon + 1
+  Eigen::Vector3d start_tip;         // where the tip was when the plan began
+  Eigen::Vector2d start_px, end_px;  // the intended touch start and end on the screen, pixels
+  double press_depth = 0;
+
+  // The expected polyline: hover, touch start, midway, touch end, lift off.
+  std::vector<Eigen::Vector3d> polyline() const;
+  // Distance from p to the polyline's contact segment (touch start -> touch end), and to the whole
+  // polyline.
+  double distance_to_contact_segment(const Eigen::Vector3d& p) const;
+  double distance_to_polyline(const Eigen::Vector3d& p) const;
+};
+
+// Builds the reference for a swipe from the tip's current position. std::invalid_argument for a bad
+// direction/board/settings.
+SwipeReference make_swipe_reference(const ScreenFrame& screen, const BoardRect& board, SwipeDirection direction,
+                                    const Eigen::Vector3d& start_tip, const SwipeTaskSettings& settings);
+
+}  // namespace baxter::control
