@@ -4,10 +4,13 @@
 #include <dlfcn.h>
 
 #include <cstdlib>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
-#ifdef BAXTER_SIM_HAVE_EGL
+#if __has_include(<EGL/egl.h>) && __has_include(<EGL/eglext.h>)
+#define BAXTER_SIM_HAVE_EGL 1
+#define EGL_EGL_PROTOTYPES 0  // function pointers only: libEGL is opened at run time
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #endif
@@ -53,52 +56,76 @@ class OsmesaContext : public OffscreenContext {
 };
 
 #ifdef BAXTER_SIM_HAVE_EGL
+// libEGL is opened at run time, not linked: MuJoCo picks its GL loader by which of eglGetProcAddress /
+// OSMesaGetProcAddress it finds in the global scope, so a linked libEGL would hijack the OSMesa path.
 class EglContext : public OffscreenContext {
  public:
   EglContext() {
-    static const char* const libs[] = {"libEGL.so.1", "libEGL.so", nullptr};
-    promote_to_global(libs);
+    lib_ = dlopen("libEGL.so.1", RTLD_NOW | RTLD_GLOBAL);
+    if (!lib_) throw std::runtime_error(std::string("EGL: cannot open libEGL.so.1: ") + dlerror());
+    load(get_proc_, "eglGetProcAddress");
+    load(get_display_, "eglGetDisplay");
+    load(initialize_, "eglInitialize");
+    load(choose_config_, "eglChooseConfig");
+    load(bind_api_, "eglBindAPI");
+    load(create_context_, "eglCreateContext");
+    load(make_current_, "eglMakeCurrent");
+    load(destroy_context_, "eglDestroyContext");
     display_ = device_display();
-    if (display_ == EGL_NO_DISPLAY) display_ = eglGetDisplay(EGL_DEFAULT_DISPLAY);
+    if (display_ == EGL_NO_DISPLAY) display_ = get_display_(EGL_DEFAULT_DISPLAY);
     if (display_ == EGL_NO_DISPLAY) throw std::runtime_error("EGL: no display");
     EGLint major = 0, minor = 0;
-    if (!eglInitialize(display_, &major, &minor)) throw std::runtime_error("EGL: eglInitialize failed");
+    if (!initialize_(display_, &major, &minor)) throw std::runtime_error("EGL: eglInitialize failed");
     const EGLint attribs[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
                               EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
                               EGL_NONE};
     EGLConfig config;
     EGLint n = 0;
-    if (!eglChooseConfig(display_, attribs, &config, 1, &n) || n < 1) {
+    if (!choose_config_(display_, attribs, &config, 1, &n) || n < 1) {
       throw std::runtime_error("EGL: no RGBA8/depth24 OpenGL config");
     }
-    if (!eglBindAPI(EGL_OPENGL_API)) throw std::runtime_error("EGL: eglBindAPI(EGL_OPENGL_API) failed");
-    ctx_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, nullptr);
+    if (!bind_api_(EGL_OPENGL_API)) throw std::runtime_error("EGL: eglBindAPI(EGL_OPENGL_API) failed");
+    ctx_ = create_context_(display_, config, EGL_NO_CONTEXT, nullptr);
     if (ctx_ == EGL_NO_CONTEXT) throw std::runtime_error("EGL: eglCreateContext failed");
     make_current();
   }
   ~EglContext() override {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    eglDestroyContext(display_, ctx_);
+    make_current_(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    destroy_context_(display_, ctx_);
   }
   void make_current() override {
     // Surfaceless (EGL_KHR_surfaceless_context): MuJoCo renders into its own framebuffer object.
-    if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx_)) {
+    if (!make_current_(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx_)) {
       throw std::runtime_error("EGL: eglMakeCurrent (surfaceless) failed");
     }
   }
   std::string backend() const override { return "egl"; }
 
  private:
-  static EGLDisplay device_display() {
-    auto query = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-    auto get_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!query || !get_display) return EGL_NO_DISPLAY;
+  template <class F>
+  void load(F& f, const char* name) {
+    f = reinterpret_cast<F>(dlsym(lib_, name));
+    if (!f) throw std::runtime_error(std::string("EGL: libEGL has no ") + name);
+  }
+  EGLDisplay device_display() {
+    auto query = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(get_proc_("eglQueryDevicesEXT"));
+    auto platform_display =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(get_proc_("eglGetPlatformDisplayEXT"));
+    if (!query || !platform_display) return EGL_NO_DISPLAY;
     EGLDeviceEXT devices[8];
     EGLint n = 0;
     if (!query(8, devices, &n) || n < 1) return EGL_NO_DISPLAY;
-    return get_display(EGL_PLATFORM_DEVICE_EXT, devices[0], nullptr);
+    return platform_display(EGL_PLATFORM_DEVICE_EXT, devices[0], nullptr);
   }
+  void* lib_ = nullptr;
+  PFNEGLGETPROCADDRESSPROC get_proc_ = nullptr;
+  PFNEGLGETDISPLAYPROC get_display_ = nullptr;
+  PFNEGLINITIALIZEPROC initialize_ = nullptr;
+  PFNEGLCHOOSECONFIGPROC choose_config_ = nullptr;
+  PFNEGLBINDAPIPROC bind_api_ = nullptr;
+  PFNEGLCREATECONTEXTPROC create_context_ = nullptr;
+  PFNEGLMAKECURRENTPROC make_current_ = nullptr;
+  PFNEGLDESTROYCONTEXTPROC destroy_context_ = nullptr;
   EGLDisplay display_ = EGL_NO_DISPLAY;
   EGLContext ctx_ = EGL_NO_CONTEXT;
 };

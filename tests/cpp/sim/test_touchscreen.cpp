@@ -1,0 +1,153 @@
+// The touchscreen's gesture rule and its touch state machine, fed by real contacts of a small inline
+// scene (a ball on a slider pressed onto a glass box by a position servo), and its config checks.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
+#include "sim/mujoco_errors.h"
+#include "sim/touchscreen.h"
+
+namespace baxter::sim {
+namespace {
+
+TEST(GestureRule, DominantAxisBeyondTenCssPixels) {
+  EXPECT_EQ(Touchscreen::gesture_of(0, -11, 10), kUp);
+  EXPECT_EQ(Touchscreen::gesture_of(11, 0, 10), kRight);
+  EXPECT_EQ(Touchscreen::gesture_of(0, 11, 10), kDown);
+  EXPECT_EQ(Touchscreen::gesture_of(-11, 0, 10), kLeft);
+  EXPECT_EQ(Touchscreen::gesture_of(10, 0, 10), kNoGesture);  // must exceed, as the original's ">"
+  EXPECT_EQ(Touchscreen::gesture_of(-7, 7, 10), kNoGesture);
+  EXPECT_EQ(Touchscreen::gesture_of(30, 30, 10), kDown);  // a tie is vertical: absDx > absDy is false
+  EXPECT_EQ(Touchscreen::gesture_of(31, -30, 10), kRight);
+}
+
+// A 200 x 100 px glass (20 x 10 mm); a ball (r = 5 mm) on x/y/z slide joints with position servos.
+const char* kScene = R"(
+<mujoco>
+  <option timestep="0.002" gravity="0 0 0"/>
+  <worldbody>
+    <geom name="screen" type="box" size="0.01 0.005 0.001" pos="0 0 -0.001" contype="0" conaffinity="0"/>
+    <body name="pen" pos="0 0 0.005">
+      <joint name="x" type="slide" axis="1 0 0" damping="5"/>
+      <joint name="y" type="slide" axis="0 1 0" damping="5"/>
+      <joint name="z" type="slide" axis="0 0 1" damping="5"/>
+      <geom name="tip" type="sphere" size="0.005" mass="0.1" contype="0" conaffinity="0"/>
+    </body>
+  </worldbody>
+  <contact><pair geom1="tip" geom2="screen" solref="-2000 -40" solimp="0.1 0.1 0.001"/></contact>
+  <actuator>
+    <position joint="x" kp="500"/><position joint="y" kp="500"/><position joint="z" kp="1000"/>
+  </actuator>
+</mujoco>)";
+
+struct Pen {
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  std::unique_ptr<Touchscreen> screen;
+  Pen() {
+    install_mujoco_handlers();
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    mj_makeEmptyFileVFS(&vfs, "pen.xml", int(std::strlen(kScene)));
+    std::memcpy(vfs.filedata[0], kScene, std::strlen(kScene));
+    char err[500] = "";
+    m = mj_loadXML("pen.xml", &vfs, err, sizeof(err));
+    mj_deleteVFS(&vfs);
+    if (!m) throw std::runtime_error(err);
+    d = mj_makeData(m);
+    screen = std::make_unique<Touchscreen>(m, "tip", "screen", 200, 100);
+    TouchscreenConfig c;
+    c.pixels_per_css_pixel = 1.0;
+    screen->set_config(c);
+    mj_forward(m, d);
+  }
+  ~Pen() {
+    mj_deleteData(d);
+    mj_deleteModel(m);
+  }
+  // Servo the pen to (x, y) mm from the centre with its tip z mm above the glass, for `seconds`.
+  void go(double x, double y, double z, double seconds) {
+    d->ctrl[0] = x * 1e-3, d->ctrl[1] = y * 1e-3, d->ctrl[2] = z * 1e-3;
+    for (int i = 0; i < int(seconds / m->opt.timestep); ++i) {
+      double t = d->time;
+      mj_step(m, d);
+      screen->update(m, d, t);
+    }
+  }
+};
+
+TEST(Touchscreen, PressAndDragGivesOneGestureInScreenPixels) {
+  Pen pen;
+  pen.go(0, 0, 1, 0.3);  // hover 1 mm above: no contact
+  EXPECT_TRUE(pen.screen->samples().empty());
+  pen.go(0, 0, -1, 0.3);  // press
+  ASSERT_TRUE(pen.screen->touching());
+  for (int k = 1; k <= 40; ++k) pen.go(5.0 * k / 40, 0, -1, 0.01);  // drag 5 mm = 50 px to the right
+  pen.go(5, 0, 2, 0.3);  // lift
+  ASSERT_EQ(pen.screen->touches().size(), 1u);
+  const Touch& t = pen.screen->touches()[0];
+  EXPECT_EQ(t.gesture, kRight);
+  EXPECT_NEAR(t.x_down, 100, 2);  // the centre of a 200 x 100 px screen
+  EXPECT_NEAR(t.y_down, 50, 2);
+  EXPECT_NEAR(t.x_up - t.x_down, 50, 5);
+  EXPECT_GT(t.peak_force, 0.5);
+  EXPECT_FALSE(t.unsafe);
+  EXPECT_FALSE(pen.screen->touching());
+}
+
+TEST(Touchscreen, ScreenUpIsPixelYDown) {
+  Pen pen;
+  pen.go(0, 0, -1, 0.3);
+  for (int k = 1; k <= 40; ++k) pen.go(0, 3.0 * k / 40, -1, 0.01);  // +y of the glass = up on the screen
+  pen.go(0, 3, 2, 0.3);
+  ASSERT_EQ(pen.screen->touches().size(), 1u);
+  EXPECT_EQ(pen.screen->touches()[0].gesture, kUp);
+  EXPECT_LT(pen.screen->touches()[0].y_up, pen.screen->touches()[0].y_down);
+}
+
+TEST(Touchscreen, TouchMustStartOnTheBoard) {
+  Pen pen;
+  TouchscreenConfig c = pen.screen->config();
+  c.board_x0 = 150;  // the board is the right quarter only
+  pen.screen->set_config(c);
+  pen.go(0, 0, -1, 0.3);
+  for (int k = 1; k <= 40; ++k) pen.go(5.0 * k / 40, 0, -1, 0.01);
+  pen.go(5, 0, 2, 0.3);
+  ASSERT_EQ(pen.screen->touches().size(), 1u);
+  EXPECT_FALSE(pen.screen->touches()[0].started_on_board);
+  EXPECT_EQ(pen.screen->touches()[0].gesture, kNoGesture);
+}
+
+TEST(Touchscreen, HardPressIsUnsafeAndClearForgets) {
+  Pen pen;
+  for (int k = 1; k <= 50; ++k) pen.go(0, 0, -30.0 * k / 50, 0.01);  // the servo pushes 30 mm in
+  pen.go(0, 0, 2, 0.3);
+  ASSERT_GE(pen.screen->touches().size(), 1u);  // the light toy pen may bounce as it lifts
+  const Touch& hard = pen.screen->touches()[0];
+  EXPECT_GT(hard.peak_force, 5.0);
+  EXPECT_TRUE(hard.unsafe);
+  for (std::size_t i = 1; i < pen.screen->touches().size(); ++i) {
+    EXPECT_EQ(pen.screen->touches()[i].unsafe, pen.screen->touches()[i].peak_force > 5.0);
+  }
+  pen.screen->clear();
+  EXPECT_TRUE(pen.screen->touches().empty());
+  EXPECT_TRUE(pen.screen->samples().empty());
+}
+
+TEST(Touchscreen, RejectsBadConfigAndGeoms) {
+  Pen pen;
+  TouchscreenConfig c;
+  c.up_force = 1.0, c.down_force = 0.5;
+  EXPECT_THROW(pen.screen->set_config(c), std::invalid_argument);
+  c = TouchscreenConfig{};
+  c.board_x0 = 300;
+  EXPECT_THROW(pen.screen->set_config(c), std::invalid_argument);
+  EXPECT_THROW(Touchscreen(pen.m, "nib", "screen", 200, 100), std::invalid_argument);
+  EXPECT_THROW(Touchscreen(pen.m, "tip", "tip", 200, 100), std::invalid_argument);  // not a box
+}
+
+}  // namespace
+}  // namespace baxter::sim

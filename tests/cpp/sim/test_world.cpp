@@ -1,0 +1,126 @@
+// The World on the project's scene: loading errors, stepping and state, gravity compensation, MuJoCo
+// warnings as MujocoError, rendering and the screen texture, two worlds at once.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include "sim/world.h"
+
+namespace baxter::sim {
+namespace {
+
+const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
+
+Eigen::VectorXd viewing_q() {
+  Eigen::VectorXd q(7);
+  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
+  return q;
+}
+
+TEST(World, LoadsTheScene) {
+  World w(kScene);
+  EXPECT_EQ(w.nq(), 7);
+  EXPECT_EQ(w.nu(), 7);
+  EXPECT_DOUBLE_EQ(w.timestep(), 0.002);
+  EXPECT_EQ(w.actuator_names().front(), "right_s0");
+  EXPECT_EQ(w.screen_width_px(), 640);
+  EXPECT_EQ(w.screen_height_px(), 1380);
+  // right_hand at q = 0, Rethink's published figures (Pinocchio on baxter.urdf).
+  Eigen::Vector3d hand = w.body_pose("right_hand").block<3, 1>(0, 3);
+  EXPECT_NEAR((hand - Eigen::Vector3d(0.797461795, -0.992464634, 0.320976000)).norm(), 0, 1e-6);
+}
+
+TEST(World, LoadErrorsCarryMuJoCosText) {
+  EXPECT_THROW(World("/nonexistent/scene.xml"), std::runtime_error);
+  std::string bad = testing::TempDir() + "/bad_scene.xml";
+  std::ofstream(bad) << "<mujoco><worldbody><geom type=\"sphere\" size=\"x\"/></worldbody></mujoco>";
+  try {
+    World w(bad);
+    FAIL() << "loaded a broken scene";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_scene.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("size"), std::string::npos) << e.what();  // MuJoCo's own words
+  }
+}
+
+TEST(World, GravityCompensatedServosHoldStill) {
+  World w(kScene);
+  w.set_qpos(viewing_q());
+  w.step(500);
+  EXPECT_LT((w.state().qpos - viewing_q()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_NEAR(w.time(), 1.0, 1e-9);
+}
+
+TEST(World, StateRoundTripsAndReplaysExactly) {
+  World w(kScene);
+  w.set_qpos(viewing_q());
+  Eigen::VectorXd target = viewing_q().array() + 0.1;
+  w.step(target, 20);
+  WorldState s = w.state();
+  w.step(30);
+  Eigen::VectorXd q1 = w.state().qpos;
+  w.set_state(s);
+  w.step(30);
+  EXPECT_EQ((w.state().qpos - q1).cwiseAbs().maxCoeff(), 0.0);  // deterministic
+}
+
+TEST(World, WarningsAndDivergenceThrowMujocoError) {
+  World w(kScene);
+  w.set_qpos(viewing_q());
+  WorldState s = w.state();
+  s.qvel[1] = 1e12;
+  w.set_state(s);
+  try {
+    w.step(1);
+    FAIL() << "no error for a huge velocity";
+  } catch (const MujocoError& e) {
+    EXPECT_NE(std::string(e.what()).find("QVEL"), std::string::npos) << e.what();
+  }
+  w.set_qpos(viewing_q());  // usable again
+  EXPECT_NO_THROW(w.step(5));
+}
+
+TEST(World, BadInputsAreInvalidArguments) {
+  World w(kScene);
+  EXPECT_THROW(w.set_ctrl(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  Eigen::VectorXd nan = Eigen::VectorXd::Constant(7, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_THROW(w.set_ctrl(nan), std::invalid_argument);
+  EXPECT_THROW(w.step(-1), std::invalid_argument);
+  EXPECT_THROW(w.body_pose("left_hand"), std::invalid_argument);
+  EXPECT_THROW(w.render("right_hand_camera", 0, 10), std::invalid_argument);
+  std::vector<std::uint8_t> small(10 * 10 * 3);
+  EXPECT_THROW(w.set_screen_texture(small.data(), 10, 10), std::invalid_argument);
+}
+
+TEST(World, RendersTheScreenTextureItWasGiven) {
+  World a(kScene), b(kScene);
+  std::vector<std::uint8_t> red(640 * 1380 * 3), blue(640 * 1380 * 3);
+  for (std::size_t i = 0; i < red.size(); i += 3) red[i] = 255, blue[i + 2] = 255;
+  a.set_screen_texture(red.data(), 640, 1380);
+  b.set_screen_texture(blue.data(), 640, 1380);
+  for (int round = 0; round < 2; ++round) {  // interleaved renders of two worlds in one process
+    auto ia = a.render("phone_top", 64, 48);
+    auto ib = b.render("phone_top", 64, 48);
+    ASSERT_EQ(ia.size(), 64u * 48 * 3);
+    const std::size_t centre = (24 * 64 + 32) * 3;
+    EXPECT_GT(ia[centre], 200);
+    EXPECT_LT(ia[centre + 2], 60);
+    EXPECT_GT(ib[centre + 2], 200);
+    EXPECT_LT(ib[centre], 60);
+  }
+  EXPECT_EQ(a.render_backend(), "osmesa");
+}
+
+TEST(World, CameraIntrinsicsFollowFovy) {
+  World w(kScene);
+  Eigen::Matrix3d K = w.camera_intrinsics("right_hand_camera", 640, 400);
+  EXPECT_NEAR(K(0, 0), 200.0 / std::tan(0.5 * 52.7 * M_PI / 180.0), 1e-9);
+  EXPECT_DOUBLE_EQ(K(0, 2), 320.0);
+  EXPECT_DOUBLE_EQ(K(1, 2), 200.0);
+}
+
+}  // namespace
+}  // namespace baxter::sim
