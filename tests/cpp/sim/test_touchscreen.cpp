@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -126,10 +127,13 @@ TEST(Touchscreen, HardPressIsUnsafeAndClearForgets) {
   for (int k = 1; k <= 50; ++k) pen.go(0, 0, -30.0 * k / 50, 0.01);  // the servo pushes 30 mm in
   pen.go(0, 0, 2, 0.3);
   ASSERT_GE(pen.screen->touches().size(), 1u);  // the light toy pen may bounce as it lifts
-  const Touch& hard = pen.screen->touches()[0];
+  const auto& all = pen.screen->touches();
+  const Touch& hard = *std::max_element(all.begin(), all.end(), [](const Touch& a, const Touch& b) {
+    return a.peak_force < b.peak_force;
+  });
   EXPECT_GT(hard.peak_force, 5.0);
   EXPECT_TRUE(hard.unsafe);
-  for (std::size_t i = 1; i < pen.screen->touches().size(); ++i) {
+  for (std::size_t i = 0; i < pen.screen->touches().size(); ++i) {
     EXPECT_EQ(pen.screen->touches()[i].unsafe, pen.screen->touches()[i].peak_force > 5.0);
   }
   pen.screen->clear();
