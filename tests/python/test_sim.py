@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from baxter2048 import display, game, sim
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -1,0 +1,96 @@
+"""The phone display: the original web game's colours, fonts and layout at the phone's pixels."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from baxter2048 import display, game
+
+L = display.LAYOUT
+
+
+def hex_rgb(h: str) -> tuple[int, int, int]:
+    return tuple(int(h[i:i + 2], 16) for i in (1, 3, 5))
+
+
+def cell_corner_colour(img, r, c):
+    """Colour just inside a cell's corner (the tile's background, clear of its number and rounding)."""
+    x0, y0, _, _ = (int(v) for v in L.cell_px(r, c))
+    return tuple(int(v) for v in img[y0 + 12, x0 + 12])
+
+
+BOARD = np.array([[2, 4, 8, 16], [32, 64, 128, 256], [512, 1024, 2048, 4096], [0, 0, 8, 131072]])
+
+
+def test_size_and_type():
+    img = display.draw(BOARD, 1234)
+    assert img.shape == (1380, 640, 3) and img.dtype == np.uint8
+    assert L.size_px == (640, 1380)
+    assert L.board_px == (40, 400, 600, 960)  # 280 CSS px at a pixel ratio of 2
+
+
+def test_the_original_colours():
+    img = display.draw(BOARD, 0)
+    for r in range(4):
+        for c in range(4):
+            v = int(BOARD[r, c])
+            want = hex_rgb(display.TILE_COLORS.get(v, display.SUPER_TILE) if v else display.EMPTY_CELL)
+            assert cell_corner_colour(img, r, c) == want, (r, c, v)
+    # board background between cells, page background outside
+    x0, y0, x1, y1 = (int(v) for v in L.board_px)
+    assert tuple(img[y0 + 8, (x0 + x1) // 2]) == hex_rgb("#bbada0")
+    assert tuple(img[y1 + 20, 5]) == hex_rgb("#faf8ef")
+
+
+@pytest.mark.parametrize("value, text", [(2, "#776e65"), (4, "#776e65"), (8, "#f9f6f2"), (2048, "#f9f6f2"),
+                                         (8192, "#f9f6f2")])
+def test_text_colour_is_dark_on_2_and_4_light_otherwise(value, text):
+    img = display.draw(np.full((4, 4), value), 0)
+    x0, y0, x1, y1 = (int(v) for v in L.cell_px(0, 0))
+    cell = img[y0:y1, x0:x1].reshape(-1, 3).astype(int)
+    bg = np.array(hex_rgb(display.TILE_COLORS.get(value, display.SUPER_TILE)))
+    ink = cell[np.abs(cell - bg).sum(1) > 60]  # pixels of the number
+    assert len(ink) > 50
+    # the most distinct ink pixels are the text colour itself (anti-aliasing blends towards the tile)
+    far = ink[np.argsort(-np.abs(ink - bg).sum(1))[:20]]
+    assert np.abs(far.mean(0) - hex_rgb(text)).max() < 12
+
+
+def test_font_shrinks_with_digits():
+    sizes = [display.tile_font_css(v, L.cell_size) for v in (2, 64, 128, 1024, 16384)]
+    assert sizes[0] == sizes[1] > sizes[2] > sizes[3] > sizes[4]
+
+    def ink_height(value):
+        img = display.draw(np.full((4, 4), value), 0)
+        x0, y0, x1, y1 = (int(v) for v in L.cell_px(0, 0))
+        m = (x1 - x0) // 8  # clear of the rounded corners
+        cell = img[y0 + m:y1 - m, x0 + m:x1 - m].astype(int)
+        bg = np.array(hex_rgb(display.TILE_COLORS.get(value, display.SUPER_TILE)))
+        rows = np.where((np.abs(cell - bg).sum(2) > 60).any(1))[0]
+        return rows.max() - rows.min()
+
+    assert ink_height(8) > ink_height(128) > ink_height(1024)
+
+
+def test_score_and_game_over_change_the_picture():
+    a, b = display.draw(BOARD, 10), display.draw(BOARD, 20)
+    x0, y0, x1, y1 = (int(v) for v in L.board_px)
+    assert np.any(a[:y0] != b[:y0]) and np.all(a[y0:] == b[y0:])  # only the score box differs
+    over = display.draw(BOARD, 10, over=True)
+    diff = np.abs(over.astype(int) - a).sum(2)
+    assert diff[y0:y1, x0:x1].mean() > 20 and diff[:y0].max() == 0  # the overlay covers the board only
+
+
+def test_draw_game_matches_draw():
+    g = game.Game(seed=5)
+    assert np.array_equal(display.draw_game(g), display.draw(g.board, g.score, over=g.over))
+
+
+@pytest.mark.parametrize("board", [np.zeros((3, 3), int), np.full((4, 4), 3), np.full((4, 4), 2.5)])
+def test_bad_boards_are_value_errors(board):
+    with pytest.raises(ValueError):
+        display.draw(board)
+
+
+def test_uses_clear_sans_bold():
+    assert display.font_path().name == "ClearSans-Bold.ttf"
