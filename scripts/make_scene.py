@@ -266,7 +266,7 @@ def phone_xml(worldbody: ET.Element, asset: ET.Element):
                                   "face": " ".join(str(i) for f in faces for i in f)})
     ET.SubElement(phone, "geom", {"name": "screen_display", "type": "mesh", "mesh": "screen_mesh",
                                   "material": "screen", "contype": "0", "conaffinity": "0", "mass": "0"})
-    ET.SubElement(phone, "site", {"name": "screen_center", "pos": "0 0 0", "size": "0.001"})
+    ET.SubElement(phone, "site", {"name": "screen_center", "pos": "0 0 0", "size": "0.001", "group": "4"})
 
 
 def make_scene(urdf_path: Path) -> str:
@@ -317,7 +317,7 @@ def make_scene(urdf_path: Path) -> str:
                                    "contype": "0", "conaffinity": "0"})
     # Third-person camera for videos: in front of the robot and to its right, looking at the arm and phone.
     ET.SubElement(wb, "camera", {"name": "overview", "mode": "targetbody", "target": "phone",
-                                 "pos": "1.9 -1.5 0.75", "fovy": "40"})
+                                 "pos": "1.3 -0.95 0.3", "fovy": "45"})
     ET.SubElement(wb, "camera", {"name": "phone_top", "pos": fmt([*PHONE_CENTER_XY, TABLE_TOP_Z + 0.45]),
                                  "quat": fmt(matrix_to_quat([[0, 1, 0], [-1, 0, 0], [0, 0, 1]])), "fovy": "30"})
     phone_xml(wb, asset)

@@ -29,7 +29,7 @@
     <geom name="table_leg1" type="box" size="0.02 0.02 0.345" pos="0.41 0.17 -0.585" material="table" contype="0" conaffinity="0" />
     <geom name="table_leg2" type="box" size="0.02 0.02 0.345" pos="1.15 -0.77 -0.585" material="table" contype="0" conaffinity="0" />
     <geom name="table_leg3" type="box" size="0.02 0.02 0.345" pos="1.15 0.17 -0.585" material="table" contype="0" conaffinity="0" />
-    <camera name="overview" mode="targetbody" target="phone" pos="1.9 -1.5 0.75" fovy="40" />
+    <camera name="overview" mode="targetbody" target="phone" pos="1.3 -0.95 0.3" fovy="45" />
     <camera name="phone_top" pos="0.72 -0.4 0.25" quat="0.707106781187 0 0 -0.707106781187" fovy="30" />
     <body name="phone" pos="0.72 -0.4 -0.192" quat="0.707106781187 0 0 -0.707106781187">
       <geom name="phone_body" type="box" pos="0 0 -0.0055" size="0.036 0.075 0.0025" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
@@ -39,7 +39,7 @@
       <geom name="bezel_right" type="box" pos="0.034 0 -0.0015" size="0.002 0.069 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
       <geom name="bezel_left" type="box" pos="-0.034 0 -0.0015" size="0.002 0.069 0.0015" rgba="0.08 0.08 0.09 1" contype="0" conaffinity="1" />
       <geom name="screen_display" type="mesh" mesh="screen_mesh" material="screen" contype="0" conaffinity="0" mass="0" />
-      <site name="screen_center" pos="0 0 0" size="0.001" />
+      <site name="screen_center" pos="0 0 0" size="0.001" group="4" />
     </body>
     <body name="base" pos="0 0 0">
       <body name="torso" pos="0 0 0" quat="1 0 0 0">

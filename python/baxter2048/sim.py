@@ -375,3 +375,44 @@ def scripted_swipe(world: World, start_px, end_px, depth: float = 0.0012, hover:
     qdot = np.gradient(qs, knot, axis=0)
     lo, hi = world.ctrl_range.T
     return np.clip(qs + (kv / kp) * qdot, lo, hi)
+
+
+# -------------------------------------------------------------------- README pictures
+def save_screenshots(folder, seed: int = 0, moves: int = 60) -> list[Path]:
+    """display.png (the phone's screen, half size), hand_camera.png (the viewing pose's hand-camera
+    image) and overview.png (the third-person camera, the stylus on the screen) of a game after
+    `moves` seeded random moves."""
+    from PIL import Image
+
+    from baxter2048 import game as game_mod
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    g = game_mod.Game(seed=seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(moves):
+        if g.over:
+            break
+        g.step(int(rng.choice(g.legal_actions())))
+    world = World(game=g)
+    screen = display.draw_game(g)
+    out = [folder / "display.png", folder / "hand_camera.png", folder / "overview.png"]
+    Image.fromarray(screen).resize((screen.shape[1] // 2, screen.shape[0] // 2), Image.LANCZOS).save(out[0])
+    world.set_qpos(VIEWING_Q)
+    Image.fromarray(world.hand_image(*HAND_CAMERA_SIZE)).save(out[1])
+    ik = StylusIK(world.scene)
+    x0, y0, x1, y1 = world.layout.board_px
+    world.set_qpos(ik.solve(world.pixel_to_world((x0 + x1) / 2, (y0 + y1) / 2) + [0, 0, 0.004], PRESS_SEED_Q))
+    Image.fromarray(world.render(OVERVIEW_CAMERA, 640, 480)).save(out[2])
+    return out
+
+
+if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Write the README pictures of the world.")
+    ap.add_argument("--screenshots", default="docs/images", help="folder for display/hand_camera/overview.png")
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    for p in save_screenshots(a.screenshots, seed=a.seed):
+        print(p)
