@@ -261,9 +261,11 @@ def test_viewing_pose_sees_the_whole_screen(world):
 
 
 def test_hand_camera_sees_the_display(world):
-    """The hand-camera image, warped back to screen pixels by the known camera pose, matches the
-    display image on the board: mean absolute difference <= 6 grey levels, and every cell's median
-    colour within 12 levels of the display's (lighting and sampling blur are what differ)."""
+    """The hand-camera image (640 x 400), warped back to screen pixels by the known camera pose and
+    intrinsics, matches the display image on the board: mean absolute difference <= 8 levels (measured
+    5.7: each camera pixel covers ~4.3 screen pixels, so tile and glyph edges blur) and every cell's
+    median colour within 4 levels of the display's (measured 0.85: the screen's emission and the
+    lights reproduce the texture's colours)."""
     board = np.array([[2, 4, 8, 16], [32, 64, 128, 256], [512, 1024, 2048, 4096], [0, 2, 0, 8]])
     shown = display.draw(board, score=1234)
     world.set_screen(shown)
@@ -275,13 +277,13 @@ def test_hand_camera_sees_the_display(world):
     back = warp_to_screen(image, screen_to_image_homography(world, w, h), world.screen_size, step)
     x0, y0, x1, y1 = (int(v) // step for v in display.LAYOUT.board_px)
     diff = np.abs(back[y0:y1, x0:x1] - shown[::step, ::step][y0:y1, x0:x1])
-    assert diff.mean() <= 6.0, f"mean abs difference {diff.mean():.2f}"
+    assert diff.mean() <= 8.0, f"mean abs difference {diff.mean():.2f}"
     for r in range(4):
         for c in range(4):
             cx0, cy0, cx1, cy1 = (int(v) // step for v in display.LAYOUT.cell_px(r, c))
             seen = np.median(back[cy0:cy1, cx0:cx1].reshape(-1, 3), axis=0)
             truth = np.median(shown[::step, ::step][cy0:cy1, cx0:cx1].reshape(-1, 3), axis=0)
-            assert np.abs(seen - truth).max() <= 12, (r, c, seen, truth)
+            assert np.abs(seen - truth).max() <= 4, (r, c, seen, truth)
 
 
 # ------------------------------------------------------------------------ MuJoCo's errors and warnings
