@@ -155,6 +155,7 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
     return finish(IlqrStatus::kInitialRolloutFailed);
   }
   result.cost.push_back(nominal.cost);
+  if (s.keep_iterates) result.iterates.push_back(nominal.u);
 
   const int batch = pool_->size();
   std::vector<Trajectory> candidates(batch);
@@ -231,6 +232,7 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
       const double previous = nominal.cost;
       std::swap(nominal, candidates[accepted]);
       result.cost.push_back(nominal.cost);
+      if (s.keep_iterates) result.iterates.push_back(nominal.u);
       diag.step_size.push_back(accepted_step);
       ++diag.accepted_iterations;
       last_relative_improvement = (previous - nominal.cost) / std::max(1e-12, std::abs(previous));
@@ -247,6 +249,46 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
   // Out of iterations. If the last iteration accepted a step, the gains belong to the previous
   // nominal; they are still the best local feedback available without another linearization.
   return finish(IlqrStatus::kMaxIterations);
+}
+
+IlqrResult Ilqr::stabilize(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u) {
+  const auto start = Clock::now();
+  const int nx = dynamics_.state_dim(), nu = dynamics_.control_dim();
+  if (x0.size() != nx || !x0.allFinite()) throw std::invalid_argument("Ilqr::stabilize: bad x0");
+  if (u.empty()) throw std::invalid_argument("Ilqr::stabilize: empty control sequence");
+  const int N = static_cast<int>(u.size());
+  IlqrResult result;
+  IlqrDiagnostics& diag = result.diagnostics;
+  Trajectory nominal;
+  rollout_open_loop(dynamics_, cost_, x0, u, settings_.max_state_norm, 0, nominal);
+  diag.time_forward_s += seconds_since(start);
+  result.x = nominal.x;
+  result.u = nominal.u;
+  result.K.assign(N, Eigen::MatrixXd::Zero(nu, nx));
+  result.status = IlqrStatus::kInitialRolloutFailed;
+  if (nominal.ok) {
+    result.cost.push_back(nominal.cost);
+    result.status = IlqrStatus::kRegularizationMax;
+    if (linearize(nominal, diag)) {
+      BackwardPassResult bp;
+      const auto t0 = Clock::now();
+      double mu = std::max(settings_.mu_min, settings_.mu_initial);
+      bool ok = false;
+      while (mu <= settings_.mu_max && !(ok = backward_pass(model_, mu, settings_.regularization, bp))) {
+        ++diag.factorization_failures;
+        mu *= 10;
+      }
+      diag.time_backward_s += seconds_since(t0);
+      diag.iterations = 1;
+      diag.mu.push_back(mu);
+      if (ok) {
+        result.K = bp.K;
+        result.status = IlqrStatus::kConverged;
+      }
+    }
+  }
+  diag.time_total_s = seconds_since(start);
+  return result;
 }
 
 }  // namespace baxter::control

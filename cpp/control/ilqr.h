@@ -31,6 +31,12 @@ class Ilqr {
   // if no step can be accepted the best trajectory found returns, with a warning in diagnostics.
   IlqrResult solve(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u_initial);
 
+  // The nominal trajectory of u from x0 with feedback gains from one linearization and backward
+  // pass around it (mu raised until the factorization succeeds); no optimization step is taken.
+  // Diagnostics count this one iteration. status is kConverged, or kInitialRolloutFailed /
+  // kRegularizationMax (zero gains) when the rollout or the factorization fails.
+  IlqrResult stabilize(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u);
+
  private:
   // Fills model_ at the nominal trajectory (parallel over knots); false if a linearization failed.
   bool linearize(const Trajectory& nominal, IlqrDiagnostics& diag);

@@ -36,6 +36,8 @@ struct IlqrResult {
   std::vector<Eigen::VectorXd> u;  // N controls
   std::vector<Eigen::MatrixXd> K;  // N feedback gains: u_t = u[t] + K[t] (x_t - x[t])
   std::vector<double> cost;        // total cost of the initial rollout and after each accepted step
+  // With IlqrSettings::keep_iterates: iterates[i] are the controls whose cost is cost[i].
+  std::vector<std::vector<Eigen::VectorXd>> iterates;
   IlqrStatus status = IlqrStatus::kMaxIterations;
   IlqrDiagnostics diagnostics;
 

@@ -56,6 +56,10 @@ struct IlqrSettings {
 
   // Worker threads for the per-knot linearization and cost derivatives (this machine has 2 cores).
   int threads = 2;
+
+  // Keep the controls of the initial rollout and of every accepted iterate in the result (for a
+  // caller that validates the plan by a criterion the cost cannot see and may fall back).
+  bool keep_iterates = false;
 };
 
 }  // namespace baxter::control

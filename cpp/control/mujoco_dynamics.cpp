@@ -141,6 +141,33 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
   return true;
 }
 
+bool MujocoDynamics::simulate(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
+                              const std::function<void(int, int, const mjData*)>& observe, int worker) const {
+  check_state(x0, u.empty() ? Eigen::VectorXd::Zero(nu_) : u[0]);
+  mjData* d = data_.at(worker);
+  set_state(d, x0);
+  const mjModel* m = model_;
+  for (int t = 0; t < static_cast<int>(u.size()); ++t) {
+    check_state(x0, u[t]);
+    // Each knot starts from a zero warm start, exactly as step() does.
+    mju_zero(d->qacc_warmstart, nv_);
+    const Eigen::VectorXd c0 = Eigen::Map<const Eigen::VectorXd>(d->ctrl, nu_);
+    sim::clear_warnings(d);
+    for (int s = 0; s < settings_.substeps; ++s) {
+      const Eigen::VectorXd c = substep_ctrl(c0, u[t], s);
+      for (int i = 0; i < nu_; ++i) d->ctrl[i] = c[i];
+      try {
+        sim::call_guarded("mj_step", [m, d] { mj_step(m, d); });
+      } catch (const sim::MujocoError&) {
+        return false;
+      }
+      for (int i = 0; i < mjNWARNING; ++i) if (d->warning[i].number > 0) return false;
+      observe(t, s, d);
+    }
+  }
+  return true;
+}
+
 bool MujocoDynamics::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& x_next,
                           int worker) const {
   check_state(x, u);

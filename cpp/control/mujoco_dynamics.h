@@ -21,6 +21,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Dense>
+#include <functional>
 #include <vector>
 
 #include "control/dynamics.h"
@@ -56,6 +57,11 @@ class MujocoDynamics : public Dynamics {
             int worker) const override;
   bool linearize(const Eigen::VectorXd& x, const Eigen::VectorXd& u, const FiniteDifferenceSettings& fd,
                  Eigen::MatrixXd& A, Eigen::MatrixXd& B, int worker) const override;
+
+  // Plays u from x0 at physics-step resolution, calling observe(knot, substep, data) after every
+  // mj_step (the data's contacts are those of that step). Returns false if a step failed.
+  bool simulate(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
+                const std::function<void(int, int, const mjData*)>& observe, int worker) const;
 
   const mjModel* model() const { return model_; }
   const MujocoDynamicsSettings& settings() const { return settings_; }

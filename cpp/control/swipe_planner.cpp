@@ -112,6 +112,59 @@ SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, in
   return plan;
 }
 
+TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
+                                       const SwipeReference& ref) const {
+  TouchCheck c;
+  const auto& cfg = settings_.touchscreen;
+  const int tip = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.tip_geom.c_str());
+  const int screen = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.screen_geom.c_str());
+  const ScreenFrame& sf = ref.screen;
+  bool touching = false;
+  Eigen::Vector2d down_px(0, 0), last_px(0, 0);
+  auto finish = [&] {
+    touching = false;
+    ++c.touches;
+    const Eigen::Vector2d d = (last_px - down_px) / cfg.pixels_per_css_pixel;
+    const int g = sim::Touchscreen::gesture_of(d.x(), d.y(), cfg.swipe_threshold_css);
+    if (g != sim::kNoGesture) {
+      if (c.gestures == 0) c.gesture = g;
+      ++c.gestures;
+    }
+  };
+  c.simulated = dynamics_->simulate(x0, u, [&](int, int, const mjData* d) {
+    double f = 0;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& con = d->contact[i];
+      const bool ours = (con.geom1 == tip && con.geom2 == screen) || (con.geom1 == screen && con.geom2 == tip);
+      if (!ours || con.efc_address < 0) continue;
+      mjtNum w[6];
+      mj_contactForce(model_, d, i, w);
+      if (w[0] <= 0) continue;
+      f += w[0];
+      p += w[0] * Eigen::Map<const Eigen::Vector3d>(con.pos);
+    }
+    c.peak_force = std::max(c.peak_force, f);
+    if (f > 0) {
+      p /= f;
+      const double lx = (p - sf.center).dot(sf.right), ly = (p - sf.center).dot(sf.up);
+      const Eigen::Vector2d px((lx + sf.half_width) / (2 * sf.half_width) * sf.width_px,
+                               (sf.half_height - ly) / (2 * sf.half_height) * sf.height_px);
+      if (!touching && f >= cfg.down_force) {
+        touching = true;
+        down_px = px;
+      }
+      if (touching && f >= cfg.up_force) {
+        last_px = px;
+        return;
+      }
+    }
+    if (touching) finish();
+  }, 0);
+  c.still_touching = touching;
+  return c;
+}
+
 SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
                               std::vector<Eigen::VectorXd> u_initial) {
   SwipePlan plan;
@@ -119,15 +172,62 @@ SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference referenc
   plan.ramp_ctrl = dynamics_->settings().ramp_ctrl;
   const int workers = dynamics_->max_workers();
   SwipeCost cost(model_, workers, reference, posture, settings_.cost);
-  Ilqr solver(*dynamics_, cost, settings_.ilqr);
+  IlqrSettings is = settings_.ilqr;
+  is.keep_iterates = settings_.validate;
+  Ilqr solver(*dynamics_, cost, is);
   plan.ilqr = solver.solve(x0, u_initial);
-  plan.reference = std::move(reference);
-  plan.posture = std::move(posture);
   for (const auto& w : plan.ilqr.diagnostics.warnings) plan.warnings.push_back("iLQR: " + w);
   if (plan.ilqr.status != IlqrStatus::kConverged) {
     plan.warnings.push_back(std::string("iLQR stopped without converging (") + to_string(plan.ilqr.status) +
                             "); the plan is the best trajectory found");
   }
+  const int direction = static_cast<int>(reference.direction);
+  const double unsafe = settings_.touchscreen.unsafe_force;
+  if (settings_.validate && plan.ilqr.status != IlqrStatus::kInitialRolloutFailed) {
+    // The newest (cheapest) iterate whose simulation makes exactly one gesture, the intended one
+    // (extra taps without a gesture leave the game alone); failing that, the last.
+    const auto& iterates = plan.ilqr.iterates;
+    const int last = static_cast<int>(iterates.size()) - 1;
+    int best = -1;
+    TouchCheck best_check;
+    for (int i = last; i >= 0; --i) {
+      const TouchCheck c = check_touches(x0, iterates[i], reference);
+      if (i == last) plan.touch_check = c;
+      if (c.intended(direction, unsafe)) {
+        best = i;
+        best_check = c;
+        break;
+      }
+    }
+    if (best >= 0 && best != last) {
+      IlqrResult chosen = solver.stabilize(x0, iterates[best]);
+      char buf[200];
+      std::snprintf(buf, sizeof(buf),
+                    "the optimized plan made %d touch(es) / %d gesture(s) in simulation; kept iterate %d "
+                    "of %d instead (%d touch(es), the intended gesture only)",
+                    plan.touch_check.touches, plan.touch_check.gestures, best, last, best_check.touches);
+      plan.warnings.push_back(buf);
+      // Keep the solve's history and timings; take the chosen trajectory and its gains.
+      chosen.cost = plan.ilqr.cost;
+      chosen.iterates.clear();
+      const IlqrDiagnostics solve_diag = plan.ilqr.diagnostics;
+      const IlqrDiagnostics stab = chosen.diagnostics;
+      chosen.diagnostics = solve_diag;
+      chosen.diagnostics.time_linearize_s += stab.time_linearize_s;
+      chosen.diagnostics.time_backward_s += stab.time_backward_s;
+      chosen.diagnostics.time_forward_s += stab.time_forward_s;
+      chosen.diagnostics.time_total_s += stab.time_total_s;
+      chosen.status = plan.ilqr.status;
+      plan.ilqr = std::move(chosen);
+      plan.touch_check = best_check;
+      plan.chosen_iterate = best;
+    } else if (best < 0) {
+      plan.warnings.push_back("no iterate makes exactly the intended gesture in simulation; keeping the last");
+    }
+    plan.ilqr.iterates.clear();
+  }
+  plan.reference = std::move(reference);
+  plan.posture = std::move(posture);
   const auto terms = cost.breakdown(plan.ilqr.x, plan.ilqr.u);
   for (int i = 0; i < SwipeCost::kTermCount; ++i) {
     plan.cost_terms.emplace_back(SwipeCost::term_name(static_cast<SwipeCost::Term>(i)), terms[i]);

@@ -16,6 +16,7 @@
 #include "control/stylus_ik.h"
 #include "control/swipe_cost.h"
 #include "control/swipe_task.h"
+#include "sim/touchscreen.h"
 
 namespace baxter::control {
 
@@ -30,6 +31,20 @@ class UnreachableWaypoint : public std::invalid_argument {
   std::string waypoint_;
 };
 
+// What a plan does on the touchscreen when simulated at physics-step resolution (the cost only sees
+// knots; a touch that breaks between knots is found here).
+struct TouchCheck {
+  int touches = 0;            // touches by the touchscreen's hysteresis rule
+  int gestures = 0;           // touches that made a gesture
+  int gesture = -1;           // the first gesture
+  double peak_force = 0;      // N
+  bool still_touching = false;
+  bool simulated = false;     // false if the simulation failed
+  bool intended(int direction, double unsafe_force) const {
+    return simulated && gestures == 1 && gesture == direction && !still_touching && peak_force <= unsafe_force;
+  }
+};
+
 struct SwipePlannerSettings {
   SwipeTaskSettings task;
   SwipeCostSettings cost;
@@ -38,6 +53,11 @@ struct SwipePlannerSettings {
   IlqrSettings ilqr = default_ilqr();
   double reach_tolerance = 0.001;  // m: an IK residual above this makes a waypoint unreachable
   int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms)
+  // The touchscreen the plan is validated against (thresholds, pixel ratio); the World's own.
+  sim::TouchscreenConfig touchscreen;
+  // Validate the optimized plan by simulating it; if it does not make exactly one gesture, the
+  // intended one, fall back to the newest iterate (or the IK seed) that does.
+  bool validate = true;
 
   static MujocoDynamicsSettings default_dynamics() {
     MujocoDynamicsSettings s;
@@ -70,6 +90,8 @@ struct SwipePlan {
   bool ramp_ctrl = true;                 // targets ramp over each knot (MujocoDynamicsSettings)
   std::vector<std::string> warnings;     // non-converged solve, etc.
   std::vector<std::pair<std::string, double>> cost_terms;  // final cost split by term
+  TouchCheck touch_check;                // the chosen plan, simulated
+  int chosen_iterate = -1;               // index into ilqr.cost of the plan kept (-1: the last)
 };
 
 class SwipePlanner {
@@ -91,6 +113,8 @@ class SwipePlanner {
   SwipePlan replan(const mjData* data, const SwipePlan& previous, int knots_elapsed = 0);
 
  private:
+  TouchCheck check_touches(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
+                           const SwipeReference& reference) const;
   SwipePlan solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
                   std::vector<Eigen::VectorXd> u_initial);
 
