@@ -76,13 +76,14 @@ class EglContext : public OffscreenContext {
     if (display_ == EGL_NO_DISPLAY) throw std::runtime_error("EGL: no display");
     EGLint major = 0, minor = 0;
     if (!initialize_(display_, &major, &minor)) throw std::runtime_error("EGL: eglInitialize failed");
-    const EGLint attribs[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                              EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+    // EGL_SURFACE_TYPE defaults to EGL_WINDOW_BIT, which a headless display has none of.
+    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8,
+                              EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
                               EGL_NONE};
     EGLConfig config;
     EGLint n = 0;
     if (!choose_config_(display_, attribs, &config, 1, &n) || n < 1) {
-      throw std::runtime_error("EGL: no RGBA8/depth24 OpenGL config");
+      throw std::runtime_error("EGL: no RGB8/depth24 desktop-OpenGL pbuffer config");
     }
     if (!bind_api_(EGL_OPENGL_API)) throw std::runtime_error("EGL: eglBindAPI(EGL_OPENGL_API) failed");
     ctx_ = create_context_(display_, config, EGL_NO_CONTEXT, nullptr);

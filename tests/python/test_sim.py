@@ -4,6 +4,7 @@ the hand camera, MuJoCo's warnings as exceptions, several worlds per process and
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import re
 import subprocess
 import sys
@@ -368,3 +369,18 @@ def test_one_world_per_process_in_a_pool(method):
     assert results[0] == results[2]  # same seed, same picture
     assert results[0] != results[1]
     assert {r[1] for r in results} == {"osmesa"}
+
+
+def test_egl_backend_when_asked():
+    """MUJOCO_GL=egl renders through EGL (a GPU's driver, or Mesa's on a CPU) the same picture."""
+    code = ("import numpy as np\nfrom baxter2048 import sim\nw = sim.World()\nw.set_qpos(sim.VIEWING_Q)\n"
+            "img = w.hand_image(160, 100)\nprint(w.render_backend, int(img.astype(np.int64).sum()))\n")
+    egl = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "MUJOCO_GL": "egl"})
+    if egl.returncode != 0 and "EGL" in egl.stderr:
+        pytest.skip(f"no usable EGL here: {egl.stderr.strip().splitlines()[-1]}")
+    osmesa = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                            env={**os.environ, "MUJOCO_GL": "osmesa"})
+    backend, total = egl.stdout.split()
+    assert backend == "egl" and osmesa.stdout.split()[0] == "osmesa"
+    assert abs(int(total) - int(osmesa.stdout.split()[1])) / int(total) < 0.01
