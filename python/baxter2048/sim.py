@@ -86,6 +86,11 @@ class World:
         self._applied = 0  # touches [0, _applied) have been offered to the game
         self.attach_game(game)
 
+    @property
+    def core(self):
+        """The C++ World (baxter2048._core.sim.World) for bindings that work on the same model."""
+        return self._w
+
     # ---------------------------------------------------------------- the game on the phone
     def attach_game(self, game) -> None:
         """Show `game` (a baxter2048.game.Game, or None for a blank game screen) on the phone."""

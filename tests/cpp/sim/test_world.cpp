@@ -83,6 +83,25 @@ TEST(World, WarningsAndDivergenceThrowMujocoError) {
   EXPECT_NO_THROW(w.step(5));
 }
 
+TEST(MujocoErrors, ErrorsInsideMuJoCoBecomeExceptionsNotExits) {
+  install_mujoco_handlers();
+  try {
+    call_guarded("a test", [] { mju_error("boom from inside MuJoCo"); });
+    FAIL() << "mju_error returned";
+  } catch (const MujocoError& e) {
+    EXPECT_EQ(std::string(e.what()), "MuJoCo error in a test: boom from inside MuJoCo");
+  }
+  // MuJoCo's own compiler swaps in its handler while loading and puts ours back afterwards.
+  World w(kScene);
+  try {
+    call_guarded("a test", [] { mju_error_i("error number %d", 7); });
+    FAIL() << "mju_error_i returned";
+  } catch (const MujocoError& e) {
+    EXPECT_NE(std::string(e.what()).find("error number 7"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(w.step(3));
+}
+
 TEST(World, BadInputsAreInvalidArguments) {
   World w(kScene);
   EXPECT_THROW(w.set_ctrl(Eigen::VectorXd::Zero(3)), std::invalid_argument);
