@@ -113,6 +113,21 @@ def test_tip_is_soft(world, ik):
     assert world.touches() == [] and world.touching  # one touch, still down
 
 
+def test_the_whole_screen_is_reachable_stylus_down(world, ik):
+    """The phone lies in the arm's dexterous workspace: the tip reaches every corner of the glass
+    and every cell, pointing straight down, with every joint at least 0.3 rad inside its limits."""
+    w, h = world.screen_size
+    points = [(0, 0), (w, 0), (w, h), (0, h)] + [display.LAYOUT.cell_center_px(r, c) for r in range(4)
+                                                  for c in range(4)]
+    lo, hi = world.ctrl_range.T
+    for x, y in points:
+        q = ik.solve(world.pixel_to_world(x, y), sim.PRESS_SEED_Q)
+        assert np.minimum(q - lo, hi - q).min() > 0.3, (x, y, q)
+        T = ik.tip_pose(q)
+        assert np.allclose(T[:3, 3], world.pixel_to_world(x, y), atol=1e-5)
+        assert T[2, 2] < -0.99999
+
+
 # ------------------------------------------------------------------------ the touchscreen
 @pytest.mark.parametrize("direction, delta", [("up", (0, -150)), ("right", (150, 0)), ("down", (0, 150)),
                                               ("left", (-150, 0))])

@@ -2,6 +2,8 @@
 // warnings as MujocoError, rendering and the screen texture, two worlds at once.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -31,6 +33,24 @@ TEST(World, LoadsTheScene) {
   // right_hand at q = 0, Rethink's published figures (Pinocchio on baxter.urdf).
   Eigen::Vector3d hand = w.body_pose("right_hand").block<3, 1>(0, 3);
   EXPECT_NEAR((hand - Eigen::Vector3d(0.797461795, -0.992464634, 0.320976000)).norm(), 0, 1e-6);
+}
+
+TEST(World, InertialsAndDampingAreTheUrdfs) {
+  World w(kScene);
+  const mjModel* m = w.model();
+  int b = mj_name2id(m, mjOBJ_BODY, "right_upper_shoulder");
+  EXPECT_NEAR(m->body_mass[b], 5.70044, 1e-9);
+  // URDF tensor of right_upper_shoulder; MuJoCo keeps its principal moments and the COM.
+  Eigen::Matrix3d I;
+  I << 0.04709102262, 0.00012787556, 0.00614870039, 0.00012787556, 0.03766976455, 0.00078086899, 0.00614870039,
+      0.00078086899, 0.03595988478;
+  Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+  Eigen::Vector3d mj(m->body_inertia[3 * b], m->body_inertia[3 * b + 1], m->body_inertia[3 * b + 2]);
+  std::sort(mj.data(), mj.data() + 3);
+  EXPECT_LT((mj - principal).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(m->body_ipos[3 * b + 2], 0.19127, 1e-12);
+  for (int j = 0; j < m->njnt; ++j) EXPECT_DOUBLE_EQ(m->dof_damping[m->jnt_dofadr[j]], 0.7);
+  EXPECT_EQ(m->opt.timestep, 0.002);
 }
 
 TEST(World, LoadErrorsCarryMuJoCosText) {
