@@ -1,0 +1,236 @@
+"""`baxter2048 swipes`: optimize the four iLQR swipes from the viewing pose, execute them in the full
+world, run randomized trials, and report (the paper's actuation; its Fig. 3 with --plot).
+
+Randomized trials perturb the start joints by U(-0.02, 0.02) rad each and the phone's pose by
+U(-5, 5) mm along each world axis and U(-3, 3) degrees about each; the planner sees the perturbed
+world (as the robot would after locating the phone) and plans from the perturbed arm state.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+DIRECTIONS = ("up", "right", "down", "left")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--direction", default=None, help="one of up/right/down/left (default: all four)")
+    parser.add_argument("--trials", type=int, default=20,
+                        help="randomized trials after the nominal swipes (the issue's figure is for 400)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the trials' perturbations")
+    parser.add_argument("--plot", default=None, help="write the Fig. 3 plot (PNG/PDF) here")
+    parser.add_argument("--json", default=None, help="write the figures as JSON here")
+    parser.add_argument("--threads", type=int, default=2, help="iLQR worker threads")
+    parser.add_argument("--max-iterations", type=int, default=15, help="iLQR iteration budget a swipe")
+    parser.add_argument("--scene", default=None, help="MuJoCo scene (default: the project's urdf/scene.xml)")
+
+
+# ------------------------------------------------------------------------------------------ scenes
+def _quat_mul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def _rotvec_quat(v):
+    angle = float(np.linalg.norm(v))
+    if angle < 1e-15:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    axis = np.asarray(v) / angle
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+
+
+_PHONE = re.compile(r'<body name="phone" pos="([^"]+)" quat="([^"]+)"')
+
+
+def perturbed_scene(scene_text: str, dpos, drot) -> str:
+    """The scene with the phone body moved by dpos (m, world) and turned by the rotation vector drot."""
+    m = _PHONE.search(scene_text)
+    if m is None:
+        raise ValueError('the scene has no <body name="phone" pos="..." quat="..."> to perturb')
+    pos = np.array([float(v) for v in m.group(1).split()]) + np.asarray(dpos, dtype=float)
+    quat = _quat_mul(_rotvec_quat(drot), np.array([float(v) for v in m.group(2).split()]))
+    quat /= np.linalg.norm(quat)
+    new = '<body name="phone" pos="{}" quat="{}"'.format(" ".join(f"{v:.9g}" for v in pos),
+                                                        " ".join(f"{v:.12g}" for v in quat))
+    return scene_text[:m.start()] + new + scene_text[m.end():]
+
+
+# ------------------------------------------------------------------------------------------ running
+def _summary(plan, result) -> dict:
+    return {
+        "iterations": int(plan.iterations),
+        "accepted_iterations": int(plan.accepted_iterations),
+        "status": plan.status,
+        "solve_s": float(plan.solve_s),
+        "cost": [float(c) for c in plan.cost],
+        "tracking_rms_mm": float(result.tracking_rms_mm),
+        "tracking_max_mm": float(result.tracking_max_mm),
+        "tracking_plane_rms_mm": float(result.tracking_plane_rms_mm),
+        "tracking_plane_max_mm": float(result.tracking_plane_max_mm),
+        "peak_force_n": float(result.peak_force_n),
+        "registered": result.gesture,
+        "registered_intended": bool(result.registered_intended),
+        "touches": len(result.touches),
+        "fallback_warnings": [w for w in plan.warnings if "kept iterate" in w],
+        "timings": {k: float(v) for k, v in plan.timings.items()},
+    }
+
+
+def _classify(result) -> str:
+    if result.registered_intended:
+        return "correct"
+    if any(t["gesture"] >= 0 for t in result.touches):
+        return "wrong"
+    return "none"
+
+
+def run(args) -> int:
+    import warnings
+
+    from baxter2048 import control, sim
+
+    warnings.simplefilter("ignore", RuntimeWarning)  # non-converged solves are counted, not printed
+    directions = [control.direction_name(args.direction)] if args.direction else list(DIRECTIONS)
+    if args.trials < 0:
+        print("--trials must be >= 0", file=sys.stderr)
+        return 2
+    scene = sim.scene_path(args.scene)
+    report: dict = {"directions": {}, "scene": str(scene)}
+
+    # The four nominal swipes from the viewing pose (kept for the plot).
+    nominal = {}
+    for d in directions:
+        world = sim.World(scene)
+        world.set_qpos(sim.VIEWING_Q)
+        ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations)
+        try:
+            plan, result = ctl.swipe(d)
+        except control.UnreachableWaypoint as e:
+            print(f"swipe {d}: {e}", file=sys.stderr)
+            return 1
+        nominal[d] = (plan, result)
+        s = _summary(plan, result)
+        report["directions"][d] = s
+        print(f"{d:>5}: {s['iterations']} iterations ({s['status']}), solve {s['solve_s']:.2f} s, "
+              f"cost {s['cost'][0]:.4g} -> {s['cost'][-1]:.4g}, registered {result.gesture} "
+              f"({len(result.touches)} touch(es)), tracking {s['tracking_rms_mm']:.3f} mm RMS / "
+              f"{s['tracking_max_mm']:.3f} mm max, peak force {s['peak_force_n']:.2f} N")
+
+    # Randomized trials.
+    counts = {"correct": 0, "wrong": 0, "none": 0}
+    unsafe = 0
+    details = []
+    rng = np.random.default_rng(args.seed)
+    scene_text = Path(scene).read_text()
+    if args.trials:
+        from tqdm import tqdm
+
+        with tempfile.TemporaryDirectory(prefix="baxter2048-swipes-") as tmp:
+            for i in tqdm(range(args.trials), desc="trials", unit="swipe"):
+                d = directions[i % len(directions)]
+                dq = rng.uniform(-0.02, 0.02, size=7)
+                dpos = rng.uniform(-0.005, 0.005, size=3)
+                drot = np.deg2rad(rng.uniform(-3.0, 3.0, size=3))
+                path = Path(tmp) / f"scene_{i}.xml"
+                path.write_text(perturbed_scene(scene_text, dpos, drot))
+                world = sim.World(path)
+                world.set_qpos(sim.VIEWING_Q + dq)
+                ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations)
+                entry = {"trial": i, "direction": d, "dq": dq.tolist(), "phone_dpos_m": dpos.tolist(),
+                         "phone_drot_deg": np.rad2deg(drot).tolist()}
+                try:
+                    plan, result = ctl.swipe(d)
+                except control.UnreachableWaypoint as e:
+                    entry.update(outcome="unreachable", error=str(e))
+                    counts["none"] += 1
+                    details.append(entry)
+                    continue
+                outcome = _classify(result)
+                counts[outcome] += 1
+                is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
+                unsafe += int(is_unsafe)
+                entry.update(outcome=outcome, unsafe_force=bool(is_unsafe), **_summary(plan, result))
+                entry.pop("timings", None)
+                details.append(entry)
+
+    report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
+                  not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed))
+    if details:
+        ok = [e for e in details if "tracking_rms_mm" in e]
+        report["trial_stats"] = {
+            "solve_s_median": float(np.median([e["solve_s"] for e in ok])) if ok else None,
+            "solve_s_max": float(np.max([e["solve_s"] for e in ok])) if ok else None,
+            "tracking_rms_mm_max": float(np.max([e["tracking_rms_mm"] for e in ok])) if ok else None,
+            "tracking_max_mm_max": float(np.max([e["tracking_max_mm"] for e in ok])) if ok else None,
+            "peak_force_n_max": float(np.max([e["peak_force_n"] for e in ok])) if ok else None,
+            "fallbacks": int(sum(bool(e["fallback_warnings"]) for e in ok)),
+        }
+        report["trial_details"] = details
+        print(f"trials: {args.trials}, registered correctly {counts['correct']}, wrong {counts['wrong']}, "
+              f"not registered {counts['none']}, unsafe force {unsafe}")
+    if args.plot:
+        plot_fig3(nominal, args.plot)
+        print(f"wrote {args.plot}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(report, indent=2))
+        print(f"wrote {args.json}")
+    all_nominal = all(r.registered_intended for _, r in nominal.values())
+    return 0 if all_nominal and counts["wrong"] == 0 and counts["none"] == 0 else 1
+
+
+# ------------------------------------------------------------------------------------------ Fig. 3
+def _screen_coords(points, screen) -> np.ndarray:
+    """World points -> (right, up, height above the glass) in mm, screen centre at the origin."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3) - screen["center"]
+    axes = np.stack([screen["right"], screen["up"], screen["normal"]])
+    return 1e3 * p @ axes.T
+
+
+def plot_fig3(nominal: dict, path) -> None:
+    """The paper's Fig. 3 for each direction: the expected polyline through the 5 waypoints, the
+    optimized stylus path (the iLQR's nominal), the executed path and where it touched the glass."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(12, 10))
+    for k, (d, (plan, result)) in enumerate(nominal.items()):
+        ax = fig.add_subplot(2, 2, k + 1, projection="3d")
+        screen = plan.screen
+        poly = _screen_coords(plan.polyline, screen)
+        opt = _screen_coords(plan.predicted_tip, screen)
+        exe = _screen_coords(result.tip, screen)
+        touch = _screen_coords(result.touch_points(), screen)
+        start = np.argmax(np.asarray(plan.phases) >= 1)  # from the hover's approach on
+        ax.plot(poly[:, 0], poly[:, 1], poly[:, 2], "k--o", lw=1.2, ms=4, label="expected polyline (5 waypoints)")
+        ax.plot(opt[start:, 0], opt[start:, 1], opt[start:, 2], color="tab:blue", lw=1.5, label="optimized stylus path")
+        t0 = start * 6
+        ax.plot(exe[t0:, 0], exe[t0:, 1], exe[t0:, 2], color="tab:orange", lw=1.0, alpha=0.8, label="executed path")
+        if len(touch):
+            ax.scatter(touch[::6, 0], touch[::6, 1], touch[::6, 2], s=4, color="tab:red", label="touching the screen")
+        ax.set_title(f"swipe {d}: registered {result.gesture}, peak {result.peak_force_n:.2f} N, "
+                     f"RMS {result.tracking_rms_mm:.3f} mm")
+        ax.set_xlim(-16, 16)  # equal scales in the glass' plane: the swipe is 24 mm long
+        ax.set_ylim(-16 + poly[2, 1], 16 + poly[2, 1])
+        ax.set_zlim(-1, 14)
+        ax.set_xlabel("screen right (mm)")
+        ax.set_ylabel("screen up (mm)")
+        ax.set_zlabel("height (mm)")
+        if k == 0:
+            ax.legend(loc="upper left", fontsize=7)
+    fig.suptitle("iLQR swipes (3 s, 250 knots): expected vs optimized vs executed stylus-tip paths")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
