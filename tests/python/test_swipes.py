@@ -1,0 +1,39 @@
+"""`baxter2048 swipes`: the phone-pose perturbation and the command's JSON report."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from baxter2048 import cli, sim, swipes
+
+
+def test_perturbed_scene_moves_and_turns_the_phone(tmp_path):
+    text = sim.scene_path().read_text()
+    out = tmp_path / "scene.xml"
+    out.write_text(swipes.perturbed_scene(text, [0.004, -0.003, 0.002], np.deg2rad([0.0, 0.0, 3.0])))
+    base, moved = sim.World(), sim.World(out)
+    T0, T1 = base.body_pose("phone"), moved.body_pose("phone")
+    assert np.allclose(T1[:3, 3] - T0[:3, 3], [0.004, -0.003, 0.002], atol=1e-9)
+    angle = np.degrees(np.arccos(np.clip((np.trace(T0[:3, :3].T @ T1[:3, :3]) - 1) / 2, -1, 1)))
+    assert abs(angle - 3.0) < 1e-6
+    with pytest.raises(ValueError, match="phone"):
+        swipes.perturbed_scene("<mujoco/>", [0, 0, 0], [0, 0, 0])
+
+
+def test_swipes_command_writes_the_schema(tmp_path):
+    path = tmp_path / "swipes.json"
+    rc = cli.main(["swipes", "--direction", "right", "--trials", "1", "--seed", "5", "--max-iterations", "4",
+                   "--json", str(path)])
+    report = json.loads(path.read_text())
+    d = report["directions"]["right"]
+    for key, kind in (("iterations", int), ("solve_s", float), ("cost", list), ("tracking_rms_mm", float),
+                      ("tracking_max_mm", float), ("peak_force_n", float)):
+        assert isinstance(d[key], kind), key
+    for key in ("trials", "registered_correct", "registered_wrong", "not_registered", "unsafe_force"):
+        assert isinstance(report[key], int), key
+    assert report["trials"] == 1
+    assert report["registered_correct"] + report["registered_wrong"] + report["not_registered"] == 1
+    assert rc == (0 if d["registered_intended"] and report["registered_correct"] == 1 else 1)
+    assert d["registered_intended"], d
