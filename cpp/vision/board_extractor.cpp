@@ -75,9 +75,11 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
   // Edges are found on a downscaled grey copy; the full-resolution image is only sampled near the
   // board's sides (refinement) and converted to grey inside the board's bounding box (tiles).
   const int longest = std::max(bgr.rows, bgr.cols);
-  const double scale = std::min(1.0, static_cast<double>(options_.detect_max_side) / longest);
-  if (scale < 1.0) {
-    cv::resize(bgr, small_bgr_, cv::Size(), scale, scale, cv::INTER_AREA);
+  // An integer factor: OpenCV's area-averaging fast path (a fractional one costs several times more).
+  const int factor = (longest + options_.detect_max_side - 1) / options_.detect_max_side;
+  const double scale = 1.0 / factor;
+  if (factor > 1) {
+    cv::resize(bgr, small_bgr_, cv::Size(bgr.cols / factor, bgr.rows / factor), 0, 0, cv::INTER_AREA);
     cv::cvtColor(small_bgr_, small_, cv::COLOR_BGR2GRAY);
   } else {
     cv::cvtColor(bgr, small_, cv::COLOR_BGR2GRAY);
@@ -91,8 +93,13 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
   std::string last_reason = "no candidate outline could be refined";
   bool touched_border = false;
   for (Quad q : candidates_) {
-    for (auto& p : q) p *= static_cast<float>(1.0 / scale);
-    if (!refiner_.refine(bgr, radius, q)) continue;
+    // Small pixel i covers full-resolution pixels factor*i .. factor*i + factor - 1.
+    for (auto& p : q) p = p * static_cast<float>(factor) + cv::Point2f(0.5f, 0.5f) * static_cast<float>(factor - 1);
+    if (!refiner_.refine(bgr, radius, q)) {
+      if (std::getenv("BAXTER_VISION_DEBUG"))
+        std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f): refinement failed\n", q[0].x, q[0].y, q[2].x, q[2].y);
+      continue;
+    }
     if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
       last_reason = "refined outline is not a plausible square";
       continue;
@@ -105,8 +112,9 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
     }
     const Verdict verdict = verifier_.verify(bgr, q);
     if (std::getenv("BAXTER_VISION_DEBUG"))
-      std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f) colour %.3f cells %d: %s\n", q[0].x, q[0].y, q[2].x,
-                   q[2].y, verdict.colour_distance, verdict.contrasting_cells, verdict.reason.c_str());
+      std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f) colour %.3f uniform %.3f/%d cells %d: %s\n", q[0].x,
+                   q[0].y, q[2].x, q[2].y, verdict.colour_distance, verdict.uniform_fraction,
+                   verdict.uniform_segments, verdict.contrasting_cells, verdict.reason.c_str());
     if (!verdict.is_board) {
       last_reason = verdict.reason;
       continue;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 
@@ -24,6 +26,7 @@ BoardVerifier::BoardVerifier(const ExtractorOptions& options, const BoardLayout&
     : options_(options), layout_(layout) {
   warped_.create(kSide, kSide, CV_8UC3);
   gap_pixels_.reserve(10 * kSide);
+  segment_ends_.reserve(40);
   channel_.reserve(10 * kSide);
 }
 
@@ -38,16 +41,18 @@ Verdict BoardVerifier::verify(const cv::Mat& bgr, const Quad& quad) {
   // Gap pixels: the centre lines of the 5 horizontal and 5 vertical gaps, between the cells only
   // (the crossings are where neighbouring tiles' glow gathers).
   gap_pixels_.clear();
+  segment_ends_.clear();
   for (int k = 0; k <= 4; ++k) {
     const int g = std::clamp(static_cast<int>(layout_.gap_centre(k) * kSide), 0, kSide - 1);
     for (int c = 0; c < 4; ++c) {
       const int a = static_cast<int>(std::ceil(layout_.cell_start(c) * kSide)) + 1;
       const int b = static_cast<int>((layout_.cell_start(c) + layout_.cell_size()) * kSide) - 1;
-      for (int t = a; t <= b; ++t) {
-        const cv::Vec3b& p1 = warped_.at<cv::Vec3b>(g, t);
-        const cv::Vec3b& p2 = warped_.at<cv::Vec3b>(t, g);
-        gap_pixels_.emplace_back(p1[0], p1[1], p1[2]);
-        gap_pixels_.emplace_back(p2[0], p2[1], p2[2]);
+      for (int horizontal = 0; horizontal < 2; ++horizontal) {
+        for (int t = a; t <= b; ++t) {
+          const cv::Vec3b& p = horizontal ? warped_.at<cv::Vec3b>(g, t) : warped_.at<cv::Vec3b>(t, g);
+          gap_pixels_.emplace_back(p[0], p[1], p[2]);
+        }
+        segment_ends_.push_back(static_cast<int>(gap_pixels_.size()));
       }
     }
   }
@@ -70,13 +75,29 @@ Verdict BoardVerifier::verify(const cv::Mat& bgr, const Quad& quad) {
     v.reason = "gaps are not the board's colour";
     return v;
   }
-  // Uniform gaps: most gap pixels within 15% of the median grey.
+  // Uniform gaps: most gap pixels within 15% of the median grey, and nearly every one of the 40 gap
+  // segments (between two cells, or a cell and the border) with its own median close to it. A wrong
+  // quadrilateral -- the page around the board, a screen -- puts some "gaps" on tiles or text.
   int close = 0;
   for (const auto& p : gap_pixels_) {
     const double g = (p[0] + p[1] + p[2]) / 3.0;
     if (std::abs(g - grey) < 0.15 * grey + 4.0) ++close;
   }
-  if (close < 0.6 * static_cast<double>(gap_pixels_.size())) {
+  v.uniform_fraction = close / static_cast<double>(gap_pixels_.size());
+  int start = 0, good_segments = 0;
+  for (const int end : segment_ends_) {
+    channel_.clear();
+    for (int i = start; i < end; ++i) {
+      const cv::Vec3f& p = gap_pixels_[i];
+      channel_.push_back((p[0] + p[1] + p[2]) / 3.f);
+    }
+    if (!channel_.empty() && std::abs(median_of(channel_) - grey) < 0.1 * grey + 4.0) ++good_segments;
+    start = end;
+  }
+  v.uniform_segments = good_segments;
+  if (v.uniform_fraction < 0.75 || good_segments < 36) {
+    if (std::getenv("BAXTER_VISION_DEBUG"))
+      std::fprintf(stderr, "  gaps: uniform %.3f, segments %d\n", v.uniform_fraction, good_segments);
     v.reason = "gaps are not uniform";
     return v;
   }

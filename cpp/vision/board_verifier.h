@@ -19,6 +19,8 @@ struct Verdict {
   std::string reason;       // why not, when is_board is false
   double colour_distance = 0.0;  // chromaticity distance of the gaps from the board colour
   int contrasting_cells = 0;     // cells whose mean differs clearly from the gaps
+  double uniform_fraction = 0.0; // gap pixels close to the gaps' median brightness
+  int uniform_segments = 0;      // of the 40 gap segments, those whose median is close to it
 };
 
 class BoardVerifier {
@@ -32,6 +34,7 @@ class BoardVerifier {
   BoardLayout layout_;
   cv::Mat warped_;  // small rectified colour board, reused
   std::vector<cv::Vec3f> gap_pixels_;
+  std::vector<int> segment_ends_;  // gap_pixels_ holds 40 segments back to back
   std::vector<float> channel_;
 };
 

@@ -1,6 +1,9 @@
 #include "vision/edge_refiner.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 
@@ -37,6 +40,7 @@ constexpr int kMinPointsPerSide = 6;
 EdgeRefiner::EdgeRefiner(int samples_per_side) : samples_per_side_(samples_per_side) {
   points_.reserve(samples_per_side);
   profile_.reserve(512);
+  magnitude_.reserve(512);
 }
 
 bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
@@ -46,26 +50,45 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
   const float lo_x = 1.f, lo_y = 1.f;
   const float hi_x = grey.cols - 2.f, hi_y = grey.rows - 2.f;
   profile_.resize(count);
+  // The part of the profile inside the image (a board a few pixels from the image border still has
+  // its edge inside).
+  int first = count, last = -1;
   for (int i = 0; i < count; ++i) {
     const float s = (i - half) * kStep;
     const float x = p.x + s * n.x, y = p.y + s * n.y;
-    if (x < lo_x || y < lo_y || x > hi_x || y > hi_y) return false;
+    if (x < lo_x || y < lo_y || x > hi_x || y > hi_y) {
+      if (last >= 0) break;
+      continue;
+    }
+    if (first == count) first = i;
+    last = i;
     profile_[i] = sample(grey, x, y);
   }
-  // Central difference over +-1 px (2 samples each side), per px.
+  if (last - first < 8) return false;
+  // Central difference over +-1 px (2 samples each side), per px, signed: positive = brighter
+  // outward. The board (#bbada0) is darker than the page around it (#faf8ef), so its edge is a
+  // positive step; the tiles' edges just inside are mostly negative (light tiles) but positive for
+  // dark ones, and further out the page may end against a background. The board's edge is therefore
+  // the outermost strong positive local maximum within the search.
+  magnitude_.assign(count, 0.f);
+  float strongest = 0.f;
+  for (int i = first + 2; i + 2 <= last; ++i) {
+    magnitude_[i] = (profile_[i + 2] - profile_[i - 2]) / (4 * kStep);
+  }
+  for (int i = first + 3; i + 3 <= last; ++i)
+    if (magnitude_[i] >= magnitude_[i - 1] && magnitude_[i] >= magnitude_[i + 1])
+      strongest = std::max(strongest, magnitude_[i]);
   int best = -1;
   float best_mag = 0.f;
-  for (int i = 2; i + 2 < count; ++i) {
-    const float mag = std::abs(profile_[i + 2] - profile_[i - 2]) / (4 * kStep);
-    if (mag > best_mag) {
-      best_mag = mag;
-      best = i;
-    }
+  for (int i = last - 3; i >= first + 3; --i) {
+    const float m = magnitude_[i];
+    if (m < kMinStep || m < 0.4f * strongest || m < magnitude_[i - 1] || m < magnitude_[i + 1]) continue;
+    best = i;
+    best_mag = m;
+    break;
   }
-  if (best < 3 || best + 3 >= count || best_mag < kMinStep) return false;
-  const float m0 = std::abs(profile_[best + 1] - profile_[best - 3]);
-  const float m1 = std::abs(profile_[best + 2] - profile_[best - 2]);
-  const float m2 = std::abs(profile_[best + 3] - profile_[best - 1]);
+  if (best < first + 3 || best + 3 > last || best_mag < kMinStep) return false;
+  const float m0 = magnitude_[best - 1], m1 = magnitude_[best], m2 = magnitude_[best + 1];
   const float denom = m0 - 2.f * m1 + m2;
   float offset = 0.f;
   if (std::abs(denom) > 1e-6f) offset = 0.5f * (m0 - m2) / denom;
@@ -75,8 +98,27 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
   return true;
 }
 
-bool EdgeRefiner::refine(const cv::Mat& grey, double search_radius_px, Quad& quad) {
-  CV_Assert(grey.type() == CV_8UC1 || grey.type() == CV_8UC3);
+bool EdgeRefiner::refine(const cv::Mat& image, double search_radius_px, Quad& quad) {
+  CV_Assert(image.type() == CV_8UC1 || image.type() == CV_8UC3);
+  double shortest = 1e300;
+  for (int i = 0; i < 4; ++i) shortest = std::min(shortest, cv::norm(quad[(i + 1) % 4] - quad[i]));
+  Quad q = quad;
+  // Two passes: the second searches around the lines of the first.
+  if (!refine_pass(image, search_radius_px, q)) return false;
+  if (!refine_pass(image, std::min(search_radius_px, 3.0), q)) return false;
+  for (int i = 0; i < 4; ++i) {
+    // A corner that moved further than the search allows belongs to a different edge.
+    if (cv::norm(q[i] - quad[i]) > 0.05 * shortest + 4.0 * search_radius_px) {
+      if (std::getenv("BAXTER_VISION_DEBUG"))
+        std::fprintf(stderr, "  refine: corner %d moved %.1f px\n", i, cv::norm(q[i] - quad[i]));
+      return false;
+    }
+  }
+  quad = q;
+  return true;
+}
+
+bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad& quad) {
   cv::Point2f centre(0.f, 0.f);
   for (const auto& c : quad) centre += c;
   centre *= 0.25f;
@@ -97,7 +139,11 @@ bool EdgeRefiner::refine(const cv::Mat& grey, double search_radius_px, Quad& qua
       cv::Point2f e;
       if (edge_point(grey, a + t * d, n, search_radius_px, e)) points_.push_back(e);
     }
-    if (static_cast<int>(points_.size()) < kMinPointsPerSide) return false;
+    if (static_cast<int>(points_.size()) < kMinPointsPerSide) {
+      if (std::getenv("BAXTER_VISION_DEBUG"))
+        std::fprintf(stderr, "  refine: side %d has %zu edge points\n", side, points_.size());
+      return false;
+    }
     cv::fitLine(points_, lines[side], cv::DIST_HUBER, 0, 0.01, 0.01);
   }
   Quad refined;
@@ -111,11 +157,6 @@ bool EdgeRefiner::refine(const cv::Mat& grey, double search_radius_px, Quad& qua
     const double t = (dx * l2[1] - dy * l2[0]) / cross;
     refined[i] = cv::Point2f(static_cast<float>(l1[2] + t * l1[0]),
                              static_cast<float>(l1[3] + t * l1[1]));
-  }
-  // A refinement that moves a corner further than the search allows is a different edge.
-  for (int i = 0; i < 4; ++i) {
-    const cv::Point2f d = refined[i] - quad[i];
-    if (std::hypot(d.x, d.y) > 4.0 * search_radius_px + 4.0) return false;
   }
   quad = refined;
   return true;

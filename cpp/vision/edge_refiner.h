@@ -20,16 +20,18 @@ class EdgeRefiner {
 
   // Refines `quad` in place on the 8-bit grey (CV_8UC1) or BGR (CV_8UC3) image. Returns false (quad unchanged) when a side has
   // too few clear edge points or neighbouring lines are (nearly) parallel.
-  bool refine(const cv::Mat& grey, double search_radius_px, Quad& quad);
+  bool refine(const cv::Mat& image, double search_radius_px, Quad& quad);
 
  private:
+  // One pass: edge points within search_radius_px of each side, a line per side, the corners.
+  bool refine_pass(const cv::Mat& image, double search_radius_px, Quad& quad);
   // Strongest step across the side at point p along unit normal n; false when it is too weak.
   bool edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
                   cv::Point2f& found);
 
   int samples_per_side_;
   std::vector<cv::Point2f> points_;  // reused: no allocation per call in steady state
-  std::vector<float> profile_;
+  std::vector<float> profile_, magnitude_;
 };
 
 }  // namespace baxter::vision

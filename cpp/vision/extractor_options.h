@@ -14,7 +14,8 @@ struct ExtractorOptions {
   double max_area_fraction = 0.98;
   double min_side_ratio = 0.55;    // shortest / longest side of the quadrilateral (perspective)
   double border_margin_px = 2.0;   // a corner closer than this to the image edge: board cut off
-  double colour_tolerance = 0.05;  // allowed distance of the gaps' chromaticity from the board's
+  double colour_tolerance = 0.08;  // allowed distance of the gaps' chromaticity from the board's (white
+                                   // balance; the gap structure tells the board from the page)
   int max_candidates = 12;         // quadrilaterals verified per image, largest first
   double normalise_sigma = 6.0;    // Gaussian sigma (tile pixels) of the local-mean subtraction
   double normalise_floor = 6.0;    // grey levels: contrast floor, so a flat (empty) cell stays flat

@@ -12,7 +12,49 @@ QuadFinder::QuadFinder(const ExtractorOptions& options) : options_(options) {
   contours_.reserve(256);
   hull_.reserve(256);
   poly_.reserve(16);
+  side_points_.reserve(1024);
   scored_.reserve(64);
+}
+
+void QuadFinder::fit_sides(const std::vector<cv::Point>& contour, Quad& q) {
+  // The polygon's vertices are contour points somewhere in the rounded corners, so a side from vertex
+  // to vertex can be skewed by pixels; a line fitted to the contour points along the middle of each
+  // side is not. Neighbouring lines meet in the (virtual, sharp) corners.
+  std::array<cv::Vec4f, 4> lines;
+  for (int side = 0; side < 4; ++side) {
+    const cv::Point2f a = q[side], b = q[(side + 1) % 4];
+    const cv::Point2f d = b - a;
+    const float len2 = d.dot(d);
+    const float len = std::sqrt(len2);
+    side_points_.clear();
+    for (const cv::Point& p : contour) {
+      const cv::Point2f r = cv::Point2f(p) - a;
+      const float t = r.dot(d) / len2;
+      // Contour points are run ends (CHAIN_APPROX_SIMPLE): a straight side's ends lie just inside
+      // the rounded corners (2% of the side), so keep 4%..96%.
+      if (t < 0.04f || t > 0.96f) continue;
+      const float off = std::abs(r.x * d.y - r.y * d.x) / len;
+      if (off < 0.03f * len + 2.f) side_points_.emplace_back(p);
+    }
+    float t_min = 1.f, t_max = 0.f;
+    for (const auto& p : side_points_) {
+      const float t = (p - a).dot(d) / len2;
+      t_min = std::min(t_min, t), t_max = std::max(t_max, t);
+    }
+    if (side_points_.size() < 2 || t_max - t_min < 0.3f) return;  // keep the polygon's own corners
+    cv::fitLine(side_points_, lines[side], cv::DIST_HUBER, 0, 0.01, 0.01);
+  }
+  Quad fitted;
+  for (int i = 0; i < 4; ++i) {
+    const cv::Vec4f& l1 = lines[(i + 3) % 4];
+    const cv::Vec4f& l2 = lines[i];
+    const double cross = static_cast<double>(l1[0]) * l2[1] - static_cast<double>(l1[1]) * l2[0];
+    if (std::abs(cross) < 0.2) return;
+    const double t = ((l2[2] - l1[2]) * l2[1] - (l2[3] - l1[3]) * l2[0]) / cross;
+    fitted[i] = cv::Point2f(static_cast<float>(l1[2] + t * l1[0]), static_cast<float>(l1[3] + t * l1[1]));
+    if (cv::norm(fitted[i] - q[i]) > 0.1 * std::sqrt(quad_area(q))) return;
+  }
+  q = fitted;
 }
 
 int QuadFinder::find(const cv::Mat& grey, std::vector<Quad>& candidates) {
@@ -51,22 +93,22 @@ int QuadFinder::find(const cv::Mat& grey, std::vector<Quad>& candidates) {
     const double qa = quad_area(q);
     if (qa < 0.85 * area || qa > 1.15 * area) continue;
     if (side_ratio(q) < options_.min_side_ratio) continue;
-    scored_.emplace_back(qa, q);
+    scored_.push_back({qa, q, static_cast<int>(&contour - contours_.data())});
   }
   std::sort(scored_.begin(), scored_.end(),
-            [](const auto& a, const auto& b) { return a.first > b.first; });
-  // Drop near-duplicates (the inner and outer outline of one dilated edge).
-  for (const auto& [area, q] : scored_) {
+            [](const Scored& a, const Scored& b) { return a.area > b.area; });
+  // Drop near-duplicates (the inner and outer outline of one dilated edge); fit the sides of the rest.
+  for (Scored& c : scored_) {
     bool duplicate = false;
     for (const auto& kept : candidates) {
       double worst = 0.0;
-      for (int i = 0; i < 4; ++i) {
-        const cv::Point2f d = kept[i] - q[i];
-        worst = std::max(worst, static_cast<double>(std::hypot(d.x, d.y)));
-      }
-      if (worst < 0.03 * std::sqrt(area)) duplicate = true;
+      for (int i = 0; i < 4; ++i) worst = std::max(worst, cv::norm(kept[i] - c.quad[i]));
+      if (worst < 0.03 * std::sqrt(c.area)) duplicate = true;
     }
-    if (!duplicate) candidates.push_back(q);
+    if (duplicate) continue;
+    fit_sides(contours_[c.contour], c.quad);
+    if (!is_convex(c.quad)) continue;
+    candidates.push_back(c.quad);
     if (static_cast<int>(candidates.size()) >= options_.max_candidates) break;
   }
   return static_cast<int>(candidates.size());

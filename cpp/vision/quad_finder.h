@@ -20,11 +20,20 @@ class QuadFinder {
   int find(const cv::Mat& grey, std::vector<Quad>& candidates);
 
  private:
+  // Replaces q's corners by intersections of lines fitted to the contour along each side.
+  void fit_sides(const std::vector<cv::Point>& contour, Quad& q);
+
   ExtractorOptions options_;
+  std::vector<cv::Point2f> side_points_;
   cv::Mat blurred_, edges_, dilated_, kernel_;
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<cv::Point> hull_, poly_;
-  std::vector<std::pair<double, Quad>> scored_;
+  struct Scored {
+    double area;
+    Quad quad;
+    int contour;  // index into contours_
+  };
+  std::vector<Scored> scored_;
 };
 
 }  // namespace baxter::vision

@@ -218,7 +218,7 @@ def _render_screen(display, board: np.ndarray, rng: np.random.Generator) -> tupl
 
 
 REPO = Path(__file__).resolve().parents[2]
-HAND_CAMERA = "right_hand_camera"
+HAND_CAMERA = "right_hand_camera"  # = sim.HAND_CAMERA
 # The camera frame that looks straight down at the screen, image "up" = the screen's top (+x of
 # Baxter's base): MuJoCo cameras look along -z with +y up, so the columns are x = -y_base,
 # y = +x_base, z = +z_base.
@@ -238,23 +238,19 @@ class HandCameraSource:
     """The MuJoCo world's hand camera looking at the phone from random arm poses around the viewing
     pose (camera straight above the screen centre), with camera noise, blur and lighting changes.
 
-    A random pose: the camera target is moved from the viewing pose (distance: see `distances`,
+    A random pose: the camera target is moved from the viewing pose (distance: see `poses`,
     sideways up to 8 mm, tilted up to 8 degrees, rolled up to 6 degrees) and the arm's joints are solved for it
     by damped Gauss-Newton on the world's own forward kinematics (finite differences of the camera
     pose), so the pose is exactly what MuJoCo renders."""
 
-    sizes = ((640, 400), (1280, 800))  # the cuff camera's binned and native 16:10 modes
-
     def __init__(self, scene: str | Path | None = None):
-        from baxter2048 import display  # noqa: F401  (the screen texture)
+        from baxter2048 import display, sim  # imported here: only this source needs them
 
         self.display = display
-        self.world = _core.sim.World(str(scene or REPO / "urdf" / "scene.xml"))
+        self.world = _core.sim.World(str(sim.scene_path(scene)))  # the bare world: no game attached
         self.lower, self.upper = np.asarray(self.world.ctrl_range).T
-        phone = self.world.body_pose("phone")
-        self.phone = phone
-        self.screen_centre = phone[:3, 3] + phone[:3, 2] * 0.0045
-        self.q_view = self.viewing_pose(0.15)
+        self.screen_centre = self.screen_to_world(np.array([[w / 2, h / 2] for w, h in [self.world.screen_size]]))[0]
+        self.q_view = np.asarray(sim.VIEWING_Q, np.float64)
 
     def _camera_error(self, q, p_star, r_star):
         self.world.set_qpos(q)
@@ -277,30 +273,24 @@ class HandCameraSource:
             q = np.clip(q + np.linalg.solve(jac.T @ jac + 1e-6 * np.eye(7), -jac.T @ r), self.lower, self.upper)
         return q, float(np.linalg.norm(self._camera_error(q, p_star, r_star)))
 
-    def viewing_pose(self, distance: float) -> np.ndarray:
-        """Joint angles with the hand camera `distance` m straight above the screen centre."""
-        best = None
-        for q0 in ([0.5, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0], [-0.3, -0.8, 0.5, 1.8, -0.3, 1.0, 0.2]):
-            q, err = self.solve_pose(q0, self.screen_centre + [0, 0, distance], _LOOK_DOWN, iterations=60)
-            if best is None or err < best[1]:
-                best = (q, err)
-        if best[1] > 1e-4:
-            raise RuntimeError(f"no arm pose puts the hand camera above the phone (error {best[1]:.2e})")
-        return best[0]
+    # Where the camera goes: half the images near the robot's own viewing pose (sim.VIEWING_Q: 17 cm
+    # above the screen centre at 640 x 400, where the board is ~135 px wide), the rest closer or at
+    # the camera's native 1280 x 800, so that the reader also works for other viewing poses.
+    # (size, distance range in metres, probability)
+    poses = (((640, 400), (0.15, 0.19), 0.5), ((640, 400), (0.08, 0.15), 0.25), ((1280, 800), (0.09, 0.22), 0.25))
 
-    # Camera distance ranges per render size, so that the board spans about 170-500 px (below that the
-    # smallest digits -- 5-digit tiles -- are a few pixels tall).
-    distances = {(640, 400): (0.08, 0.13), (1280, 800): (0.09, 0.22)}
-
-    def random_pose(self, rng: np.random.Generator, size=(640, 400)) -> np.ndarray:
-        d = rng.uniform(*self.distances[size])
+    def random_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, tuple[int, int]]:
+        """(joint angles, render size) of a random camera pose around the viewing pose."""
+        k = rng.choice(len(self.poses), p=[p[2] for p in self.poses])
+        size, distances, _ = self.poses[k]
+        d = rng.uniform(*distances)
         p = self.screen_centre + np.r_[rng.uniform(-0.008, 0.008, 2), d]
         tilt = rng.normal(0, 1, 3)
         tilt[2] = 0
         tilt *= math.radians(rng.uniform(0, 8)) / max(np.linalg.norm(tilt), 1e-9)
         r = _rotation(tilt) @ _LOOK_DOWN @ _rotation(np.r_[0, 0, math.radians(rng.uniform(-6, 6))])
         q, _ = self.solve_pose(self.q_view, p, r, iterations=12)
-        return q
+        return q, size
 
     def project(self, points_world: np.ndarray, width: int, height: int) -> np.ndarray:
         t = self.world.camera_pose(HAND_CAMERA)
@@ -311,17 +301,19 @@ class HandCameraSource:
         return np.c_[x, y].astype(np.float32) - 0.5  # pixel centres at integer coordinates
 
     def screen_to_world(self, px: np.ndarray) -> np.ndarray:
-        """Screen-texture pixels (u right, v down) -> world points on the glass."""
+        """Screen-texture pixels (u right, v down, continuous) -> world points on the glass (as
+        sim.World.pixel_to_world)."""
+        hx, hy, hz = self.world.screen_half_size
         w_px, h_px = self.world.screen_size
-        pitch = 0.0001
-        local = np.c_[(px[:, 0] - w_px / 2) * pitch, (h_px / 2 - px[:, 1]) * pitch, np.full(len(px), 0.00452)]
-        return local @ self.phone[:3, :3].T + self.phone[:3, 3]
+        local = np.c_[px[:, 0] / w_px * 2 * hx - hx, hy - px[:, 1] / h_px * 2 * hy, np.full(len(px), hz)]
+        pose = self.world.geom_pose("screen")
+        return local @ pose[:3, :3].T + pose[:3, 3]
 
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
         screen_rgb, corners_px = _render_screen(self.display, board, rng)
         self.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
-        width, height = self.sizes[rng.integers(len(self.sizes))]
-        self.world.set_qpos(self.random_pose(rng, (width, height)))
+        q, (width, height) = self.random_pose(rng)
+        self.world.set_qpos(q)
         rgb = self.world.render(HAND_CAMERA, width, height)
         corners = self.project(self.screen_to_world(np.asarray(corners_px, np.float64)), width, height)
         bgr = np.ascontiguousarray(rgb[..., ::-1])
@@ -656,7 +648,8 @@ def web2048_views(directory: Path = WEB2048, warped: bool = False, seed: int = 0
     for i, name in enumerate(sorted(labels)):
         bgr = _v.load_bgr(str(directory / name))
         x, y, w, h = meta[name]["board_bbox_px"]
-        corners = np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], np.float32)
+        # Pixel centres at integer coordinates (the extractor's convention): edges at x - 0.5.
+        corners = np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], np.float32) - 0.5
         board = np.array(labels[name], np.int64)
         if warped:
             rng = np.random.default_rng([seed, i])
