@@ -1,7 +1,8 @@
 """DQN speed: policy decisions per second (batch of one, CPU) and training steps per second, each with a
 baseline measured in the same run.
 
-  .venv/bin/python benchmarks/bench_dqn.py [--weights PATH] [--seconds 3] [--json PATH]
+  baxter2048 bench dqn [--quick] [--json PATH]
+  .venv/bin/python benchmarks/bench_dqn.py [--weights PATH] [--quick] [--json PATH]
 
 - decisions/s of DQNAgent.act (validation, legality, bitmap, forward, masking, history) against the
   same network fed by a naive bitmap (Python loops over cells and values, then torch.tensor) — the
@@ -95,34 +96,28 @@ def training_steps_per_second(fused: bool, steps: int) -> float:
         return steps / (time.process_time() - start)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    parser.add_argument("--weights", default=None, help="weights file (default: the shipped assets/dqn.pt)")
-    parser.add_argument("--seconds", type=float, default=3.0, help="time per decision measurement")
-    parser.add_argument("--train-steps", type=int, default=600, help="training steps per measurement")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--json", default=None, metavar="PATH")
-    args = parser.parse_args(argv)
+def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0) -> dict:
+    seconds, train_steps = (0.5, 150) if quick else (3.0, 600)
+    threads = torch.get_num_threads()
     torch.set_num_threads(1)
-
-    agent = dqn.DQNAgent.load(args.weights)
-    boards = boards_from_play(500, args.seed)
-    act = per_second(agent.act, boards, args.seconds)
-    naive = per_second(lambda b: naive_act(agent.network, b), boards, args.seconds)
-    x = dqn.encode_exponents(
-        np.zeros((1, 3, 16), np.int64), np.ones((1, 3), bool), np.zeros((1, 2), np.int64)
-    )
-    with torch.no_grad():
-        forward = per_second(lambda _: agent.network(x), list(range(200)), args.seconds)
-    fused = training_steps_per_second(True, args.train_steps)
-    plain = training_steps_per_second(False, args.train_steps)
+    try:
+        agent = dqn.DQNAgent.load(weights)
+        boards = boards_from_play(500, seed)
+        act = per_second(agent.act, boards, seconds)
+        naive = per_second(lambda b: naive_act(agent.network, b), boards, seconds)
+        x = dqn.encode_exponents(
+            np.zeros((1, 3, 16), np.int64), np.ones((1, 3), bool), np.zeros((1, 2), np.int64)
+        )
+        with torch.no_grad():
+            forward = per_second(lambda _: agent.network(x), list(range(200)), seconds)
+        fused = training_steps_per_second(True, train_steps)
+        plain = training_steps_per_second(False, train_steps)
+    finally:
+        torch.set_num_threads(threads)
     memory = dqn.ReplayMemory(30_000, 2, np.random.default_rng(0))
-
-    figures = {
+    return {
         "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
-        "torch_threads": torch.get_num_threads(),
+        "timing": "CPU seconds of this process, one torch thread",
         "decisions_per_s": act,
         "decisions_per_s_naive_encoding": naive,
         "ratio_vs_naive": act / naive,
@@ -132,14 +127,37 @@ def main(argv: list[str] | None = None) -> int:
         "ratio_fused_vs_default_adam": fused / plain,
         "replay_memory_30000_bytes": memory.nbytes,
     }
-    print(f"DQN decisions/s (DQNAgent.act, batch 1, CPU): {act:9.0f}")
-    print(f"  baseline, naive Python bitmap:              {naive:9.0f}   ratio {act / naive:.2f}x")
-    print(f"  forward pass alone (ceiling):               {forward:9.0f}")
-    print(f"training steps/s, fused Adam:                 {fused:9.1f}")
-    print(f"  baseline, default Adam:                     {plain:9.1f}   ratio {fused / plain:.2f}x")
-    print(f"replay memory, 30,000 transitions:            {memory.nbytes / 2**20:9.2f} MiB")
+
+
+def format_result(r: dict) -> str:
+    return "\n".join(
+        [
+            f"DQN decisions/s (DQNAgent.act, batch 1, CPU): {r['decisions_per_s']:9.0f}",
+            f"  baseline, naive Python bitmap:              {r['decisions_per_s_naive_encoding']:9.0f}"
+            f"   ratio {r['ratio_vs_naive']:.2f}x",
+            f"  forward pass alone (ceiling):               {r['forward_only_per_s']:9.0f}",
+            f"training steps/s, fused Adam:                 {r['train_steps_per_s_fused_adam']:9.1f}",
+            f"  baseline, default Adam:                     {r['train_steps_per_s_default_adam']:9.1f}"
+            f"   ratio {r['ratio_fused_vs_default_adam']:.2f}x",
+            f"replay memory, 30,000 transitions:            {r['replay_memory_30000_bytes'] / 2**20:9.2f} MiB",
+            f"({r['timing']})",
+        ]
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--weights", default=None, help="weights file (default: the shipped assets/dqn.pt)")
+    parser.add_argument("--quick", action="store_true", help="shorter measurements")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", default=None, metavar="PATH")
+    args = parser.parse_args(argv)
+    result = run_benchmark(args.quick, args.weights, args.seed)
+    print(format_result(result))
     if args.json:
-        Path(args.json).write_text(json.dumps(figures, indent=2))
+        Path(args.json).write_text(json.dumps(result, indent=2))
     return 0
 
 

@@ -730,7 +730,8 @@ class Trainer:
         ax2.set_xlabel("environment steps")
         ax2.set_ylabel("max tile (epsilon-greedy, goal-capped)")
         ax2.grid(alpha=0.3)
-        ax2.legend()
+        if eps:
+            ax2.legend()
         fig.suptitle(f"DQN on 2048: target {self.cfg.target}, seed {self.cfg.seed}")
         fig.tight_layout()
         fig.savefig(self.run_dir / "learning_curve.png", dpi=100)
