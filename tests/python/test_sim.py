@@ -371,6 +371,28 @@ def test_several_worlds_render_their_own_screens():
         assert centre_b[2] > 200 and centre_b[0] < 60
 
 
+def test_worlds_render_in_parallel_threads():
+    """World.render releases the GIL; each world's GL context is made current on the calling thread."""
+    import threading
+
+    worlds = [sim.World(game=game.Game(seed=s)) for s in (0, 1)]
+    for w in worlds:
+        w.set_qpos(sim.VIEWING_Q)
+    reference = [w.hand_image(160, 100) for w in worlds]
+    out = {}
+
+    def work(i):
+        out[i] = [worlds[i].hand_image(160, 100) for _ in range(10)]
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in (0, 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not np.array_equal(reference[0], reference[1])
+    assert all(np.array_equal(img, reference[i]) for i in (0, 1) for img in out[i])
+
+
 def _render_in_worker(seed):
     w = sim.World(game=game.Game(seed=seed))
     w.set_qpos(sim.VIEWING_Q)
