@@ -167,10 +167,13 @@ void bind_control(py::module_& m) {
         py::gil_scoped_release release;
         return b.planner->plan(b.world->data(), d, board, w, h);
       }, py::arg("direction"), "Plans a swipe from the world's current state (UnreachableWaypoint if out of reach).")
-      .def("replan", [](BoundPlanner& b, const SwipePlan& previous, int knots_elapsed) {
+      .def("replan", [](BoundPlanner& b, const SwipePlan& previous, int knots_elapsed, int max_iterations) {
+        if (knots_elapsed < 0 || knots_elapsed >= static_cast<int>(previous.ilqr.u.size())) {
+          throw std::invalid_argument("knots_elapsed must be in [0, horizon)");
+        }
         py::gil_scoped_release release;
-        return b.planner->replan(b.world->data(), previous, knots_elapsed);
-      }, py::arg("previous"), py::arg("knots_elapsed") = 0,
+        return b.planner->replan(b.world->data(), previous, knots_elapsed, max_iterations);
+      }, py::arg("previous"), py::arg("knots_elapsed") = 0, py::arg("max_iterations") = 3,
          "Warm re-solve from the world's current state, seeded by `previous` shifted by knots_elapsed.");
 
   m.def("execute", [](baxter::sim::World& world, const SwipePlan& plan, bool feedback) {

@@ -93,12 +93,13 @@ SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const
     u[t] = next - target;
     target = next;
   }
-  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u));
+  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u), settings_.ilqr.max_iterations);
   plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }
 
-SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, int knots_elapsed) {
+SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, int knots_elapsed, int max_iterations) {
+  if (max_iterations < 0) throw std::invalid_argument("SwipePlanner::replan: max_iterations must be >= 0");
   const auto start = std::chrono::steady_clock::now();
   const Eigen::VectorXd x0 = dynamics_->state_of(data);
   SwipeReference ref = shift_reference(previous.reference, knots_elapsed);
@@ -107,7 +108,7 @@ SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, in
   // The state's servo target may differ from the nominal's: the first increment absorbs the gap so
   // that the initial rollout starts on the previous target path.
   u[0] += previous.ilqr.x[knots_elapsed].tail(model_->nu) - x0.tail(model_->nu);
-  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u));
+  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u), max_iterations);
   plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }
@@ -166,7 +167,7 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
 }
 
 SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
-                              std::vector<Eigen::VectorXd> u_initial) {
+                              std::vector<Eigen::VectorXd> u_initial, int max_iterations) {
   SwipePlan plan;
   plan.substeps = dynamics_->settings().substeps;
   plan.ramp_ctrl = dynamics_->settings().ramp_ctrl;
@@ -174,6 +175,7 @@ SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference referenc
   SwipeCost cost(model_, workers, reference, posture, settings_.cost);
   IlqrSettings is = settings_.ilqr;
   is.keep_iterates = settings_.validate;
+  is.max_iterations = max_iterations;
   Ilqr solver(*dynamics_, cost, is);
   plan.ilqr = solver.solve(x0, u_initial);
   for (const auto& w : plan.ilqr.diagnostics.warnings) plan.warnings.push_back("iLQR: " + w);

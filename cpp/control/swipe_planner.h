@@ -109,14 +109,15 @@ class SwipePlanner {
   SwipePlan plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px, int height_px);
 
   // Warm re-solve: the same swipe from the current state in `data`, `knots_elapsed` knots after the
-  // previous plan began, starting from the previous plan's (shifted) controls.
-  SwipePlan replan(const mjData* data, const SwipePlan& previous, int knots_elapsed = 0);
+  // previous plan began, starting from the previous plan's (shifted) controls, with an iteration
+  // budget of its own (the seed is already near the optimum).
+  SwipePlan replan(const mjData* data, const SwipePlan& previous, int knots_elapsed = 0, int max_iterations = 3);
 
  private:
   TouchCheck check_touches(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
                            const SwipeReference& reference) const;
   SwipePlan solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
-                  std::vector<Eigen::VectorXd> u_initial);
+                  std::vector<Eigen::VectorXd> u_initial, int max_iterations);
 
   const mjModel* model_;
   SwipePlannerSettings settings_;

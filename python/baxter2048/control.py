@@ -118,9 +118,10 @@ class SwipeController:
             warnings.warn(f"swipe {direction_name(direction)}: {w}", RuntimeWarning, stacklevel=2)
         return plan
 
-    def replan(self, plan: SwipePlan, knots_elapsed: int = 0) -> SwipePlan:
-        """Warm re-solve from the current state, seeded with `plan` shifted by knots_elapsed."""
-        return self._planner.replan(plan, int(knots_elapsed))
+    def replan(self, plan: SwipePlan, knots_elapsed: int = 0, max_iterations: int = 3) -> SwipePlan:
+        """Warm re-solve from the current state, seeded with `plan` shifted by knots_elapsed (its
+        reference too: the result covers the remaining horizon - knots_elapsed knots)."""
+        return self._planner.replan(plan, int(knots_elapsed), int(max_iterations))
 
     def execute(self, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
         """Plays the plan in the world (3 s of simulation); gestures it registers reach the game."""

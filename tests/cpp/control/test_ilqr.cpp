@@ -75,6 +75,37 @@ TEST(Ilqr, LinearQuadraticEqualsRiccatiInOneIteration) {
   EXPECT_NEAR(r.final_cost(), 0.5 * x0.dot(P * x0), 1e-8 * (1 + r.final_cost()));
 }
 
+TEST(Ilqr, StabilizeGivesTheRiccatiGainsOfAGivenTrajectoryAndIteratesAreKept) {
+  std::mt19937 rng(11);
+  const int nx = 3, nu = 1, N = 40;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(nx, nx) + random_matrix(nx, nx, rng, 0.1);
+  Eigen::MatrixXd B = random_matrix(nx, nu, rng, 0.5);
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(nx, nx), R = Eigen::MatrixXd::Identity(nu, nu);
+  LinearDynamics dyn(A, B);
+  QuadraticCost cost(Q, R, 3 * Q, Eigen::VectorXd::Zero(nx));
+  std::vector<Eigen::MatrixXd> Kref(N);
+  Eigen::MatrixXd P = 3 * Q;
+  for (int t = N - 1; t >= 0; --t) {
+    Kref[t] = -(R + B.transpose() * P * B).ldlt().solve(B.transpose() * P * A);
+    P = Q + A.transpose() * P * (A + B * Kref[t]);
+  }
+  IlqrSettings s;
+  s.keep_iterates = true;
+  Ilqr solver(dyn, cost, s);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Ones(nx);
+  const std::vector<Eigen::VectorXd> u(N, Eigen::VectorXd::Constant(nu, 0.3));
+  IlqrResult st = solver.stabilize(x0, u);
+  EXPECT_EQ(st.status, IlqrStatus::kConverged);
+  for (int t = 0; t < N; ++t) {
+    EXPECT_EQ((st.u[t] - u[t]).norm(), 0.0) << "stabilize takes no step";
+    EXPECT_LE((st.K[t] - Kref[t]).lpNorm<Eigen::Infinity>(), 1e-4) << "gains at mu = mu_min";
+  }
+  IlqrResult r = solver.solve(x0, u);
+  ASSERT_EQ(r.iterates.size(), r.cost.size());
+  EXPECT_EQ((r.iterates.front()[0] - u[0]).norm(), 0.0);
+  EXPECT_EQ((r.iterates.back()[5] - r.u[5]).norm(), 0.0);
+}
+
 void expect_monotone(const IlqrResult& r) {
   ASSERT_GE(r.cost.size(), 2u);
   for (size_t i = 1; i < r.cost.size(); ++i) {

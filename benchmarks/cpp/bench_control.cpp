@@ -1,0 +1,156 @@
+// iLQR swipe benchmarks on the project's scene, from the viewing pose. Prints JSON:
+//   linearize_us_per_knot_<mode>   one knot's (A, B), single thread (thread CPU time), over the 250
+//                                  knots of a planned swipe (through contact):
+//       transition_fd_chain6       mjd_transitionFD at each of the 6 substeps, chained (exact)
+//       transition_fd_reuse1       one mjd_transitionFD reused for the 6 substeps (the planner's default)
+//       transition_fd_central6     centred mjd_transitionFD, chained
+//       generic_forward            hand-written forward difference of the whole knot (baseline)
+//       generic_central            hand-written central difference of the whole knot
+//   linearize_250_ms_<threads>t_<mode>   wall time of all 250 knots on the solver's thread pool
+//   cold_<threads>t_*              a full plan (IK seed + iLQR + validation): wall s, iterations, ms an
+//                                  iteration (iLQR wall time / backward passes), phase split
+//   warm_same_state_*              re-solve from the same state seeded with the cold solution
+//   warm_perturbed_state_*         re-solve after the arm moved 0.005 rad on every joint
+// Usage: bench_control [repeats=1]
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "control/swipe_planner.h"
+#include "control/thread_pool.h"
+#include "sim/world.h"
+
+using namespace baxter::control;
+
+namespace {
+
+double cpu_now() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+Eigen::VectorXd viewing_q() {
+  Eigen::VectorXd q(7);
+  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
+  return q;
+}
+
+const BoardRect kBoard{40, 400, 600, 960};  // display.LAYOUT's board, as the World configures it
+
+void put(std::map<std::string, double>& out, const std::string& k, double v) { out[k] = v; }
+
+void solve_figures(std::map<std::string, double>& out, const std::string& prefix, const SwipePlan& p) {
+  const auto& d = p.ilqr.diagnostics;
+  put(out, prefix + "_s", p.solve_s);
+  put(out, prefix + "_iterations", d.iterations);
+  put(out, prefix + "_accepted_iterations", d.accepted_iterations);
+  put(out, prefix + "_ms_per_iteration", d.iterations ? 1e3 * d.time_total_s / d.iterations : 0);
+  put(out, prefix + "_linearize_s", d.time_linearize_s);
+  put(out, prefix + "_forward_s", d.time_forward_s);
+  put(out, prefix + "_backward_s", d.time_backward_s);
+  put(out, prefix + "_cost_final", p.ilqr.final_cost());
+  put(out, prefix + "_intended", p.touch_check.intended(static_cast<int>(p.reference.direction), 5.0));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 1;
+  const std::string scene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
+  baxter::sim::World world(scene);
+  world.set_qpos(viewing_q());
+  std::map<std::string, double> out;
+
+  // A planned swipe gives the nominal trajectory (through contact) to linearize along.
+  SwipePlannerSettings base;
+  base.touchscreen = world.touchscreen().config();
+  SwipePlan nominal;
+  {
+    SwipePlanner planner(world.model(), base);
+    nominal = planner.plan(world.data(), SwipeDirection::kLeft, kBoard, 640, 1380);
+  }
+  const int N = static_cast<int>(nominal.ilqr.u.size());
+
+  struct Mode {
+    const char* name;
+    bool transition;
+    int linearized;
+    FiniteDifferenceMode fd;
+  };
+  const Mode modes[] = {{"transition_fd_chain6", true, 6, FiniteDifferenceMode::kForward},
+                        {"transition_fd_reuse1", true, 1, FiniteDifferenceMode::kForward},
+                        {"transition_fd_central6", true, 6, FiniteDifferenceMode::kCentral},
+                        {"generic_forward", false, 6, FiniteDifferenceMode::kForward},
+                        {"generic_central", false, 6, FiniteDifferenceMode::kCentral}};
+  for (const Mode& mode : modes) {
+    MujocoDynamicsSettings ds;
+    ds.use_transition_fd = mode.transition;
+    ds.linearized_substeps = mode.linearized;
+    MujocoDynamics dyn(world.model(), 2, ds);
+    FiniteDifferenceSettings fd;
+    fd.mode = mode.fd;
+    Eigen::MatrixXd A, B;
+    double best = 1e30;
+    for (int r = 0; r < repeats; ++r) {
+      const double t0 = cpu_now();
+      for (int t = 0; t < N; ++t) dyn.linearize(nominal.ilqr.x[t], nominal.ilqr.u[t], fd, A, B, 0);
+      best = std::min(best, (cpu_now() - t0) / N);
+    }
+    put(out, std::string("linearize_us_per_knot_") + mode.name, 1e6 * best);
+    if (mode.fd == FiniteDifferenceMode::kForward && mode.transition) {
+      for (int threads : {1, 2}) {
+        ThreadPool pool(threads);
+        std::vector<Eigen::MatrixXd> As(N), Bs(N);
+        double wall = 1e30;
+        for (int r = 0; r < repeats; ++r) {
+          const double t0 = wall_now();
+          pool.parallel_for(N, [&](int t, int w) { dyn.linearize(nominal.ilqr.x[t], nominal.ilqr.u[t], fd, As[t], Bs[t], w); });
+          wall = std::min(wall, wall_now() - t0);
+        }
+        put(out, "linearize_250_ms_" + std::to_string(threads) + "t_" + mode.name, 1e3 * wall);
+      }
+    }
+  }
+  put(out, "speedup_reuse1_vs_generic_forward",
+      out["linearize_us_per_knot_generic_forward"] / out["linearize_us_per_knot_transition_fd_reuse1"]);
+  put(out, "speedup_chain6_vs_generic_forward",
+      out["linearize_us_per_knot_generic_forward"] / out["linearize_us_per_knot_transition_fd_chain6"]);
+
+  // Cold solves with 1 and 2 threads, then warm re-solves (2 threads).
+  for (int threads : {1, 2}) {
+    SwipePlannerSettings s = base;
+    s.ilqr.threads = threads;
+    SwipePlanner planner(world.model(), s);
+    world.set_qpos(viewing_q());
+    const SwipePlan cold = planner.plan(world.data(), SwipeDirection::kLeft, kBoard, 640, 1380);
+    solve_figures(out, "cold_" + std::to_string(threads) + "t", cold);
+    if (threads == 2) {
+      const SwipePlan same = planner.replan(world.data(), cold, 0);
+      solve_figures(out, "warm_same_state", same);
+      Eigen::VectorXd q = viewing_q();
+      q.array() += 0.005;
+      world.set_qpos(q);
+      const SwipePlan moved = planner.replan(world.data(), cold, 0);
+      solve_figures(out, "warm_perturbed_state", moved);
+      world.set_qpos(viewing_q());
+    }
+  }
+  put(out, "cold_speedup_2t_vs_1t", out["cold_1t_s"] / out["cold_2t_s"]);
+  put(out, "iteration_speedup_2t_vs_1t", out["cold_1t_ms_per_iteration"] / out["cold_2t_ms_per_iteration"]);
+
+  std::printf("{\n");
+  size_t i = 0;
+  for (const auto& [k, v] : out) std::printf("  \"%s\": %.6g%s\n", k.c_str(), v, ++i < out.size() ? "," : "");
+  std::printf("}\n");
+  return 0;
+}
