@@ -71,7 +71,8 @@ def save_checkpoint(model: TileMLP, path: str | Path, meta: dict) -> None:
         "classes": list(CLASSES),
         "tile_size": TILE_SIZE,
         "hidden": model.hidden.out_features,
-        "state_dict": {k: v.detach().cpu().clone() for k, v in model.state_dict().items()},
+        # float16 on disk: half the size (1 MB, small enough to ship); loaded back as float32.
+        "state_dict": {k: v.detach().cpu().to(torch.float16).clone() for k, v in model.state_dict().items()},
         "meta": json.dumps(meta),
     }
     torch.save(payload, path)
@@ -93,7 +94,7 @@ def load_model(path: str | Path | None = None) -> tuple[TileMLP, dict]:
         raise ValueError(f"digits model checkpoint {path} has other classes or tile size than this code")
     model = TileMLP(hidden=int(payload["hidden"]))
     try:
-        model.load_state_dict(payload["state_dict"])
+        model.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
     except (RuntimeError, KeyError, TypeError) as exc:
         raise ValueError(f"digits model checkpoint {path} has bad weights: {exc}") from exc
     model.eval()
@@ -490,7 +491,7 @@ class TrainConfig:
     tiles: int = 14_000  # camera tiles before augmentation (the paper: 14,034)
     augment: int = 5  # jittered copies per image (the paper: x6 in all, 84,204 tiles)
     outliers: float = 1.0  # occluder/glare images per view
-    epochs: int = 14
+    epochs: int = 20
     batch: int = 256
     lr: float = 1e-3
     validation_fraction: float = 0.1
@@ -661,6 +662,150 @@ def web2048_views(directory: Path = WEB2048, warped: bool = False, seed: int = 0
             yield View(bgr, board, corners)
 
 
+# ---------------------------------------------------------------------------------------------
+# 5b. robustness: no board, a board cut off, glare, the stylus over tiles
+# ---------------------------------------------------------------------------------------------
+def _read(model, extractor, image):
+    e = extractor.extract(np.ascontiguousarray(image))
+    if not e.found:
+        return None
+    k, c = predict(model, e.tiles)
+    return np.asarray(CLASSES)[k], c
+
+
+def _tile_outcomes(values, conf, board, threshold, mask=None) -> dict:
+    """Counts over the tiles (or those where mask): correct+confident, uncertain, confident-wrong."""
+    t = np.asarray(board).reshape(-1)
+    m = np.ones(16, bool) if mask is None else np.asarray(mask).reshape(-1)
+    ok = values == t
+    sure = conf >= threshold
+    return {
+        "tiles": int(m.sum()),
+        "correct_confident": int((ok & sure & m).sum()),
+        "uncertain": int((~sure & m).sum()),
+        "confident_wrong": int((~ok & sure & m).sum()),
+    }
+
+
+def _add(total: dict, part: dict) -> None:
+    for k, v in part.items():
+        total[k] = total.get(k, 0) + v
+
+
+def stylus_view(cam: HandCameraSource, board: np.ndarray, rng: np.random.Generator):
+    """A hand-camera view where the real stylus (fixed in the camera's view, at the top of the
+    image) lies over the board's top row; returns (view, per-cell stylus coverage [16])."""
+    screen_rgb, corners_px = _render_screen(cam.display, board, rng)
+    corners_world = cam.screen_to_world(np.asarray(corners_px, np.float64))
+    width, height = 640, 400
+    d = rng.uniform(0.09, 0.13)
+    target = np.array([rng.uniform(330, 430), rng.uniform(4, 30)])  # a top-row cell's top under the stylus
+    col = rng.integers(4)
+    p = cam.screen_centre + np.r_[0, 0, d]
+    q = cam.q_view
+    for _ in range(3):  # move the camera until the chosen cell's top edge is at `target`
+        q, _ = cam.solve_pose(q, p, _LOOK_DOWN, iterations=15)
+        cam.world.set_qpos(q)
+        c = cam.project(corners_world, width, height)
+        top_left, top_right = c[0], c[1]
+        u = top_left + (top_right - top_left) * (0.125 + 0.25 * col)
+        err = target - u
+        f = cam.world.camera_intrinsics(HAND_CAMERA, width, height)[0, 0]
+        # Image x = -y_base and image y (down) = -x_base: the camera moving by +dx_base moves the
+        # scene down in the image by f * dx / d, by +dy_base moves it right.
+        p = p + np.r_[err[1], err[0], 0] * d / f
+    q, _ = cam.solve_pose(q, p, _LOOK_DOWN, iterations=15)
+    cam.world.set_qpos(q)
+    h, w = cam.world.screen_size[1], cam.world.screen_size[0]
+    cam.world.set_screen_texture(np.zeros((h, w, 3), np.uint8))
+    dark = cam.world.render(HAND_CAMERA, width, height).astype(np.int16)
+    cam.world.set_screen_texture(np.full((h, w, 3), 255, np.uint8))
+    bright = cam.world.render(HAND_CAMERA, width, height).astype(np.int16)
+    cam.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
+    rgb = cam.world.render(HAND_CAMERA, width, height)
+    corners = cam.project(corners_world, width, height)
+    hidden = ((bright - dark).sum(axis=2) < 60).astype(np.uint8) * 255  # the screen does not show
+    ex = _v.BoardExtractor()
+    cover = ex.extract_at(np.ascontiguousarray(np.repeat(hidden[..., None], 3, 2)), corners).cells
+    view = View(camera_effects(np.ascontiguousarray(rgb[..., ::-1]), rng), board, corners)
+    return view, cover.reshape(16, -1).mean(axis=1) / 255.0
+
+
+def robustness(model: TileMLP, seed: int, threshold: float, n: int = 40, progress: bool = False) -> dict:
+    """Figures for images with no board, a board cut off by the image border, glare on a tile and the
+    stylus over tiles (hand-camera renders from seeds seed + 2 * 10**6, never trained on)."""
+    ex = _v.BoardExtractor()
+    rng = np.random.default_rng([seed, 2_000_001])
+    res: dict = {}
+    blank = [np.full((400, 640, 3), rng.integers(0, 256, 3), np.uint8) for _ in range(n)]
+    noise = [rng.integers(0, 256, (400, 640, 3), dtype=np.uint8) for _ in range(n // 2)] + [
+        np.clip(rng.normal(128, rng.uniform(5, 60), (400, 640, 3)), 0, 255).astype(np.uint8) for _ in range(n - n // 2)
+    ]
+    res["blank"] = {"images": n, "found": sum(ex.extract(i).found for i in blank)}
+    res["noise"] = {"images": n, "found": sum(ex.extract(i).found for i in noise)}
+    cam = HandCameraSource()
+    cut = {"images": 0, "found": 0}
+    glare = {"images": 0, "not_found": 0}
+    glare_tile: dict = {}
+    glare_all: dict = {}
+    stylus = {"images": 0, "not_found": 0}
+    stylus_covered: dict = {}
+    stylus_all: dict = {}
+    bar = _progress(n, "robustness", progress)
+    for i in range(n):
+        r = np.random.default_rng([seed + 2 * TEST_SEED_OFFSET, i])
+        view = cam.view(random_board(r), r)
+        img, c = view.image_bgr, view.corners
+        # Cut off: keep 30-70 % of the board on one side.
+        side = r.integers(4)
+        frac = r.uniform(0.3, 0.7)
+        x0, x1 = c[:, 0].min(), c[:, 0].max()
+        y0, y1 = c[:, 1].min(), c[:, 1].max()
+        h, w = img.shape[:2]
+        if side == 0:
+            crop = img[:, : int(x0 + frac * (x1 - x0))]
+        elif side == 1:
+            crop = img[:, int(x1 - frac * (x1 - x0)) :]
+        elif side == 2:
+            crop = img[: int(y0 + frac * (y1 - y0))]
+        else:
+            crop = img[int(y1 - frac * (y1 - y0)) :]
+        cut["images"] += 1
+        cut["found"] += bool(ex.extract(np.ascontiguousarray(crop)).found)
+        # Glare: a bright blob over one cell.
+        centres = cell_centres(c, ex.padding)
+        k = r.integers(16)
+        board_side = float(np.linalg.norm(c[1] - c[0]))
+        yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+        radius = r.uniform(0.06, 0.14) * board_side
+        blob = r.uniform(150, 350) * np.exp(-((xx - centres[k, 0]) ** 2 + (yy - centres[k, 1]) ** 2) / (2 * radius**2))
+        glared = np.clip(img.astype(np.float32) + blob[..., None], 0, 255).astype(np.uint8)
+        glare["images"] += 1
+        out = _read(model, ex, glared)
+        if out is None:
+            glare["not_found"] += 1
+        else:
+            mask = np.zeros(16, bool)
+            mask[k] = True
+            _add(glare_tile, _tile_outcomes(*out, view.board, threshold, mask))
+            _add(glare_all, _tile_outcomes(*out, view.board, threshold))
+        # The real stylus over the top row.
+        sv, cover = stylus_view(cam, random_board(r), r)
+        stylus["images"] += 1
+        out = _read(model, ex, sv.image_bgr)
+        if out is None:
+            stylus["not_found"] += 1
+        else:
+            _add(stylus_covered, _tile_outcomes(*out, sv.board, threshold, cover > 0.02))
+            _add(stylus_all, _tile_outcomes(*out, sv.board, threshold))
+        bar.update(1)
+    bar.close()
+    res["cut_off"] = cut
+    res["glare"] = {**glare, "glared_tile": glare_tile, "all_tiles": glare_all}
+    res["stylus"] = {**stylus, "covered_tiles": stylus_covered, "all_tiles": stylus_all}
+    return res
+
+
 def save_confusion_png(confusion, path: Path, title: str) -> None:
     import matplotlib
 
@@ -762,6 +907,61 @@ def train(cfg: TrainConfig, out: Path, report_dir: Path) -> dict:
     return meta
 
 
+def evaluate_all(
+    model: TileMLP,
+    seed: int,
+    threshold: float,
+    test_images: int,
+    report_dir: Path | None,
+    progress: bool = False,
+    robustness_images: int = 40,
+) -> dict:
+    """Every figure of MODELS.md for one model: held-out hand-camera images (seeds seed + 10**6), the
+    web2048 screenshots as they are and through 3 random camera warps, and robustness."""
+    ex = _v.BoardExtractor()
+    res: dict = {}
+    cam = HandCameraSource()
+    res["camera_test"] = evaluate_views(
+        model, ex, render_views(cam, seed + TEST_SEED_OFFSET, test_images, progress, "test render"), threshold
+    )
+    if (WEB2048 / "labels.json").exists():
+        res["web2048"] = evaluate_views(model, ex, web2048_views(), threshold)
+        warped = [evaluate_views(model, ex, web2048_views(warped=True, seed=s), threshold) for s in range(3)]
+        cm = np.sum([np.asarray(w["confusion"]) for w in warped], axis=0)
+        merged = {k: sum(w[k] for w in warped) for k in ("images", "not_found", "tiles", "errors", "confident_errors")}
+        merged["tile_accuracy"] = 1 - merged["errors"] / max(merged["tiles"], 1)
+        merged["board_exact"] = float(np.mean([w["board_exact"] for w in warped]))
+        merged["confident_error_rate"] = merged["confident_errors"] / max(merged["tiles"], 1)
+        merged["uncertain_fraction"] = float(np.mean([w["uncertain_fraction"] for w in warped]))
+        merged["threshold"] = threshold
+        merged["confusion"] = cm.tolist()
+        res["web2048_warped"] = merged
+    res["robustness"] = robustness(model, seed, threshold, robustness_images, progress)
+    if report_dir is not None:
+        report_dir.mkdir(parents=True, exist_ok=True)
+        for key in ("camera_test", "web2048", "web2048_warped"):
+            if key in res:
+                save_confusion_png(res[key]["confusion"], report_dir / f"confusion_{key}.png", key)
+                (report_dir / f"accuracy_{key}.md").write_text(accuracy_table(res[key]["confusion"]) + "\n")
+    return res
+
+
+def summary(res: dict) -> str:
+    lines = []
+    for key in ("camera_test", "web2048", "web2048_warped"):
+        if key in res:
+            r = res[key]
+            lines.append(
+                f"{key:15s} tiles {r['tiles']:5d}  accuracy {r['tile_accuracy']:.4%}  board-exact "
+                f"{r['board_exact']:.2%}  not found {r['not_found']}/{r['images']}  confident errors "
+                f"{r['confident_errors']} ({r['confident_error_rate']:.4%})  uncertain {r['uncertain_fraction']:.2%}"
+            )
+    rb = res.get("robustness", {})
+    for key, value in rb.items():
+        lines.append(f"robustness {key:8s} {json.dumps(value)}")
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------------------------------------
 # 6. the `baxter2048 train-digits` command
 # ---------------------------------------------------------------------------------------------
@@ -784,9 +984,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", default=None, metavar="PATH", help="write the figures as JSON")
     parser.add_argument("--threads", type=int, default=d.threads, help="torch threads (1: the machine is shared)")
     parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument(
+        "--evaluate",
+        metavar="WEIGHTS",
+        default=None,
+        help="do not train: measure every figure (held-out camera images, web2048, robustness) of WEIGHTS",
+    )
+    parser.add_argument("--robustness-images", type=int, default=40, help="images per robustness case")
 
 
 def run(args) -> int:
+    if args.evaluate:
+        from baxter2048.vision import CONFIDENCE_THRESHOLD
+
+        torch.set_num_threads(args.threads)
+        model, meta = load_model(args.evaluate)
+        started = time.time()
+        res = evaluate_all(
+            model,
+            args.seed,
+            CONFIDENCE_THRESHOLD,
+            args.test_images,
+            Path(args.report_dir),
+            not args.no_progress,
+            args.robustness_images,
+        )
+        res["seconds"] = round(time.time() - started, 1)
+        res["weights"] = str(args.evaluate)
+        res["trained_seed"] = meta.get("seed")
+        print(summary(res))
+        if args.json:
+            Path(args.json).write_text(json.dumps(res, indent=1))
+        return 0
     if args.tiles < 16:
         print("train-digits: --tiles must be at least 16 (one board)", file=sys.stderr)
         return 2

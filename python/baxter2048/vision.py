@@ -28,7 +28,7 @@ _v = _core.vision
 # Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at this
 # threshold no confident error was measured on hand-camera renders, web screenshots and the
 # robustness set, while correct reads are above it almost always.
-CONFIDENCE_THRESHOLD = 0.98
+CONFIDENCE_THRESHOLD = 0.9
 
 ExtractorOptions = _v.ExtractorOptions
 BoardExtractor = _v.BoardExtractor

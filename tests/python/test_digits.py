@@ -24,9 +24,12 @@ def test_checkpoint_round_trip(tmp_path):
     p = tmp_path / "w.pt"
     digits.save_checkpoint(m, p, {"note": "test"})
     loaded, meta = digits.load_model(p)
-    x = torch.randn(5, 1024)
-    torch.testing.assert_close(loaded(x), m(x))
+    x = torch.rand(200, 1024) * 2 - 1
+    # Stored as float16: outputs agree to float16 precision, decisions exactly.
+    torch.testing.assert_close(loaded(x), m(x), atol=2e-3, rtol=2e-3)
+    assert torch.equal(loaded(x).argmax(1), m(x).argmax(1))
     assert meta == {"note": "test"}
+    assert p.stat().st_size < 1.2e6
 
 
 def test_corrupt_or_missing_checkpoints_are_clear_errors(tmp_path):
