@@ -1,5 +1,7 @@
 #include "vision/image_ops.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -22,8 +24,26 @@ void check_size(int width, int height, const char* what) {
 
 }  // namespace
 
+// True when no three of the four points are (nearly) collinear: a homography needs that.
+static bool in_general_position(const std::array<cv::Point2f, 4>& p) {
+  double scale = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) scale = std::max(scale, cv::norm(p[i] - p[j]));
+  if (!(scale > 0.0)) return false;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      for (int k = j + 1; k < 4; ++k) {
+        const cv::Point2f a = p[j] - p[i], b = p[k] - p[i];
+        if (std::abs(static_cast<double>(a.x) * b.y - static_cast<double>(a.y) * b.x) < 1e-6 * scale * scale)
+          return false;
+      }
+  return true;
+}
+
 cv::Mat perspective_transform(const std::array<cv::Point2f, 4>& src,
                               const std::array<cv::Point2f, 4>& dst) {
+  if (!in_general_position(src) || !in_general_position(dst))
+    throw std::invalid_argument("perspective_transform: the points are degenerate (three collinear or repeated)");
   const cv::Point2f s[4] = {src[0], src[1], src[2], src[3]};
   const cv::Point2f d[4] = {dst[0], dst[1], dst[2], dst[3]};
   cv::Mat h = cv::getPerspectiveTransform(s, d);
