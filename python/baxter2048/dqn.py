@@ -723,12 +723,11 @@ class Trainer:
             tiles = np.log2(np.maximum([e["max_tile"] for e in eps], 1))
             k = max(1, min(100, len(tiles) // 10))
             smooth = np.convolve(tiles, np.ones(k) / k, mode="valid")
-            ax2.plot(
-                [e["step"] for e in eps][k - 1 :], 2**smooth, label=f"training max tile ({k}-episode mean)"
-            )
-            ax2.set_yscale("log", base=2)
+            ax2.plot([e["step"] for e in eps][k - 1 :], smooth, label=f"{k}-episode mean")
+            ticks = range(int(smooth.min()), int(math.ceil(smooth.max())) + 1)
+            ax2.set_yticks(list(ticks), [str(2**t) for t in ticks])
         ax2.set_xlabel("environment steps")
-        ax2.set_ylabel("max tile (epsilon-greedy, goal-capped)")
+        ax2.set_ylabel("training max tile (geometric mean)")
         ax2.grid(alpha=0.3)
         if eps:
             ax2.legend()
