@@ -1,0 +1,433 @@
+"""The robot plays: hand camera -> board reading -> policy -> iLQR swipe -> touchscreen -> game.
+
+One move of `RobotPlayer`:
+  1. move the arm to the viewing pose (a smooth joint trajectory through the world's servos) and let
+     it settle;
+  2. render the hand camera and `vision.read_board` it; if the board is not found or any tile is below
+     the confidence threshold, re-capture from a slightly different pose (the camera pose shifted a
+     few mm and tilted a little, by IK), at most `max_captures` times, then fail clearly;
+  3. verify: the reading must be a legal successor of the previous reading under the previous action
+     (the slid board plus one new 2 or 4). A reading equal to the previous one means the swipe was
+     missed: swipe again. Anything else is re-captured;
+  4. the policy picks a legal action on the *read* board;
+  5. the iLQR swipe for that direction (planned once per direction from the viewing pose, then
+     warm-started from the arm's actual state) is executed in MuJoCo with its feedback gains; the
+     touchscreen turns the contacts into a gesture, which alone steps the game and redraws the phone.
+
+The true game state is never read by the loop; it is read only for the report (`true_board`,
+`misreads_applied`).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baxter2048 import game as game_mod
+from baxter2048 import sim, vision
+
+
+class RobotFailure(RuntimeError):
+    """The robot could not go on (board unreadable, swipes keep failing, ...); says why and where."""
+
+
+@dataclass
+class RobotSettings:
+    max_captures: int = 6          # captures per reading before giving up
+    max_swipes: int = 4            # attempts at one move before giving up
+    confidence: float = vision.CONFIDENCE_THRESHOLD
+    move_time_s: float = 0.45      # joint-space move back to the viewing pose
+    settle_s: float = 0.15         # hold at the viewing pose before the picture
+    recapture_shift_m: float = 0.004   # camera offset of a re-capture pose (random direction)
+    recapture_tilt_rad: float = 0.02   # and tilt
+    # Each direction is planned once, from the viewing pose, and reused: the arm starts every swipe
+    # from (almost) the same state and the plan's feedback gains absorb the difference. A swipe the
+    # camera says was missed is re-planned, warm-started, from the arm's actual state.
+    replan_every_move: bool = False
+    planner_threads: int = 2
+    max_iterations: int = 15
+
+
+@dataclass
+class MoveRecord:
+    true_board: list
+    read_board: list
+    action: int
+    registered: str | None
+    peak_force_n: float
+    solve_s: float
+    captures: int = 1
+    swipes: int = 1
+
+
+@dataclass
+class GameReport:
+    seed: int
+    agent: str
+    max_tile: int = 0
+    score: int = 0
+    moves_applied: int = 0
+    misreads_applied: int = 0
+    retries: dict = field(default_factory=lambda: {"capture": 0, "swipe": 0})
+    unsafe_touches: int = 0
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+    moves: list = field(default_factory=list)
+    first_reach: dict = field(default_factory=dict)
+    failure: str | None = None
+    time_split_s: dict = field(default_factory=lambda: {"move_to_view": 0.0, "render": 0.0, "vision": 0.0,
+                                                        "policy": 0.0, "solve": 0.0, "swipe": 0.0})
+
+    def to_json(self) -> dict:
+        d = dict(self.__dict__)
+        d["moves"] = [m.__dict__ for m in self.moves]
+        return d
+
+
+def min_jerk(q0: np.ndarray, q1: np.ndarray, duration: float, knot: float = 0.012) -> np.ndarray:
+    """Joint targets from q0 to q1 along a minimum-jerk profile, one a knot."""
+    n = max(1, int(round(duration / knot)))
+    s = (np.arange(1, n + 1) / n)[:, None]
+    return q0 + (q1 - q0) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+
+
+def legal_successors(prev: np.ndarray, action: int) -> tuple[np.ndarray, bool]:
+    """(slid board, moved) for a board and an action."""
+    after, _ = game_mod.slide(prev, action)
+    return after, not np.array_equal(after, prev)
+
+
+def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
+    """Is `reading` the board `prev` slid by `action` with one new 2 or 4 in an empty cell?"""
+    after, moved = legal_successors(prev, action)
+    if not moved:
+        return False
+    diff = reading != after
+    if diff.sum() != 1:
+        return False
+    r, c = np.argwhere(diff)[0]
+    return after[r, c] == 0 and reading[r, c] in (2, 4)
+
+
+class RobotPlayer:
+    """One robot, one phone, one game. `agent` has reset() and act(board) -> action."""
+
+    def __init__(self, agent, seed: int = 0, agent_name: str = "agent", settings: RobotSettings | None = None,
+                 reader: vision.BoardReader | None = None, video=None, plans: dict | None = None):
+        from baxter2048 import control, kinematics
+
+        self.settings = settings or RobotSettings()
+        self.agent = agent
+        self.agent_name = agent_name
+        self.seed = seed
+        self.rng = np.random.default_rng(seed ^ 0x0B0)
+        self.game = game_mod.Game(seed)
+        self.world = sim.World(game=self.game)
+        self.reader = reader or vision.default_reader()
+        self.video = video
+        self.camera_arm = kinematics.Arm(tip="right_hand_camera")
+        self.view_q = np.asarray(sim.VIEWING_Q, dtype=np.float64)
+        self.view_pose = self.camera_arm.fk(self.view_q)
+        self.world.set_qpos(self.view_q)
+        self.world.step(1, ctrl=self.view_q)
+        self.controller = control.SwipeController(self.world, threads=self.settings.planner_threads,
+                                                  max_iterations=self.settings.max_iterations)
+        # Swipe plans by action. Every game starts from the same viewing pose in the same scene, so a
+        # caller may share one dict across players (the plans are data; any world of the scene runs them).
+        self._plans: dict[int, object] = plans if plans is not None else {}
+        self.report = GameReport(seed=seed, agent=agent_name)
+
+    # ------------------------------------------------------------------ arm motion and camera
+    def _arm_q(self) -> np.ndarray:
+        return np.asarray(self.world.qpos[:7], dtype=np.float64)
+
+    def _recapture_q(self) -> np.ndarray:
+        """A viewing pose a few mm and a degree off the nominal one, solved by IK."""
+        s = self.settings
+        shift = self.rng.normal(size=3)
+        shift *= s.recapture_shift_m / np.linalg.norm(shift)
+        axis = self.rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = s.recapture_tilt_rad
+        k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        rot = np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+        pose = self.view_pose.copy()
+        pose[:3, :3] = pose[:3, :3] @ rot
+        pose[:3, 3] += shift
+        return self.camera_arm.ik(pose, self.view_q)
+
+    def move_to(self, q_target: np.ndarray) -> None:
+        t0 = time.perf_counter()
+        s = self.settings
+        traj = min_jerk(np.asarray(self.world.ctrl, dtype=np.float64)[:7], q_target, s.move_time_s)
+        hold = np.repeat(q_target[None], max(1, int(round(s.settle_s / 0.012))), axis=0)
+        touches = self.world.follow(np.vstack([traj, hold]))
+        self._count_unsafe(touches)
+        self.report.time_split_s["move_to_view"] += time.perf_counter() - t0
+
+    def capture(self) -> tuple[vision.BoardReading, np.ndarray]:
+        t0 = time.perf_counter()
+        rgb = self.world.hand_image()
+        t1 = time.perf_counter()
+        reading = self.reader.read(np.ascontiguousarray(rgb[..., ::-1]))
+        t2 = time.perf_counter()
+        self.report.time_split_s["render"] += t1 - t0
+        self.report.time_split_s["vision"] += t2 - t1
+        if self.video is not None:
+            self.video.add(self.world, rgb)
+        return reading, rgb
+
+    def read_confident(self, accept=None) -> vision.BoardReading:
+        """Captures until the reading is confident (and, if given, accept(values) is true)."""
+        s = self.settings
+        last = "no capture"
+        for attempt in range(s.max_captures):
+            if attempt > 0:
+                self.report.retries["capture"] += 1
+                self.move_to(self._recapture_q())
+            else:
+                self.move_to(self.view_q)
+            reading, _ = self.capture()
+            if not reading.found:
+                last = f"board not found ({reading.reason})"
+                continue
+            if not reading.confident:
+                cells = [f"({r},{c})" for r, c in np.argwhere(reading.uncertain)]
+                last = f"low confidence on cells {' '.join(cells)}"
+                continue
+            if accept is not None and not accept(reading.values):
+                last = "reading is not a legal successor of the previous board and move"
+                continue
+            self._captures = attempt + 1
+            return reading
+        raise RobotFailure(f"move {self.report.moves_applied + 1}: no usable reading after {s.max_captures} "
+                           f"captures: {last}")
+
+    # ------------------------------------------------------------------ swipes
+    def plan(self, action: int, fresh: bool = False):
+        t0 = time.perf_counter()
+        cached = self._plans.get(action)
+        if cached is None:
+            plan = self.controller.plan(action)
+        elif fresh or self.settings.replan_every_move:
+            plan = self.controller.replan(cached, 0)
+        else:
+            plan = cached
+        self._plans[action] = plan
+        solve = time.perf_counter() - t0
+        self.report.time_split_s["solve"] += solve
+        return plan, solve
+
+    def swipe(self, action: int, fresh: bool = False):
+        plan, solve = self.plan(action, fresh)
+        t0 = time.perf_counter()
+        result = self.controller.execute(plan)
+        self.report.time_split_s["swipe"] += time.perf_counter() - t0
+        self.report.unsafe_touches += sum(1 for t in result.touches if t.get("unsafe"))
+        if self.video is not None:
+            self.video.add_swipe(self.world, result)
+        return result, solve
+
+    def _count_unsafe(self, touches) -> None:
+        self.report.unsafe_touches += sum(1 for t in touches if t.unsafe)
+
+    # ------------------------------------------------------------------ the game
+    def play(self, max_moves: int = -1, progress: bool = True) -> GameReport:
+        rep = self.report
+        t_start = time.perf_counter()
+        sim_start = self.world.time
+        self.agent.reset()
+        try:
+            reading = self.read_confident()
+            board = reading.values
+            while max_moves < 0 or rep.moves_applied < max_moves:
+                legal = game_mod.legal_actions(board)
+                if not legal:
+                    break  # the read board has no legal move: the game is over
+                true_board = self.game.board.copy()  # report only
+                if not np.array_equal(true_board, board):
+                    rep.misreads_applied += 1
+                t0 = time.perf_counter()
+                action = int(self.agent.act(board))
+                rep.time_split_s["policy"] += time.perf_counter() - t0
+                if action not in legal:
+                    raise RobotFailure(f"agent chose illegal action {action} on the read board")
+                captures = 0
+                swipes = 0
+                while True:
+                    swipes += 1
+                    result, solve = self.swipe(action, fresh=swipes > 1)
+                    prev = board
+                    reading = self.read_confident(
+                        accept=lambda v, prev=prev, a=action: np.array_equal(v, prev) or is_successor(prev, a, v))
+                    captures += self._captures
+                    if not np.array_equal(reading.values, prev):
+                        break  # the move happened
+                    if swipes >= self.settings.max_swipes:
+                        raise RobotFailure(f"move {rep.moves_applied + 1}: {game_mod.ACTIONS[action]} swipe "
+                                           f"not registered after {swipes} attempts")
+                    rep.retries["swipe"] += 1
+                board = reading.values
+                rep.moves_applied += 1
+                rep.moves.append(MoveRecord(true_board=true_board.tolist(), read_board=prev.tolist(),
+                                            action=action, registered=result.gesture,
+                                            peak_force_n=float(result.peak_force_n), solve_s=float(solve),
+                                            captures=captures, swipes=swipes))
+                t = int(board.max())
+                while t >= 2 and str(t) not in rep.first_reach:
+                    rep.first_reach[str(t)] = rep.moves_applied
+                    t //= 2
+                if progress:
+                    print(f"\rmove {rep.moves_applied:4d}  max tile {int(board.max()):5d}  "
+                          f"retries capture {rep.retries['capture']} swipe {rep.retries['swipe']}  "
+                          f"{rep.moves_applied / (time.perf_counter() - t_start):.2f} moves/s",
+                          end="", file=sys.stderr, flush=True)
+        except RobotFailure as exc:
+            rep.failure = str(exc)
+        finally:
+            if progress:
+                print(file=sys.stderr)
+        rep.max_tile = self.game.max_tile
+        rep.score = self.game.score
+        rep.wall_s = time.perf_counter() - t_start
+        rep.sim_s = self.world.time - sim_start
+        return rep
+
+
+# ---------------------------------------------------------------------- video
+class VideoRecorder:
+    """Third-person frames with the hand-camera view inset, written as .mp4 (imageio-ffmpeg) or .gif."""
+
+    def __init__(self, path: str, width: int = 480, height: int = 360, fps: int = 10, swipe_frames: int = 6):
+        self.path, self.width, self.height, self.fps = path, width, height, fps
+        self.swipe_frames = swipe_frames
+        self.frames: list[np.ndarray] = []
+        self._last_hand = None
+
+    def _compose(self, world, hand_rgb) -> np.ndarray:
+        frame = world.render(sim.OVERVIEW_CAMERA, self.width, self.height).copy()
+        if hand_rgb is not None:
+            h, w = hand_rgb.shape[:2]
+            step = max(1, int(np.ceil(w / (self.width // 3))))
+            inset = hand_rgb[::step, ::step]
+            ih, iw = inset.shape[:2]
+            frame[4:4 + ih, self.width - iw - 4:self.width - 4] = inset
+        return frame
+
+    def add(self, world, hand_rgb=None) -> None:
+        if hand_rgb is not None:
+            self._last_hand = hand_rgb
+        self.frames.append(self._compose(world, self._last_hand))
+
+    def add_swipe(self, world, result) -> None:
+        """Frames of the swipe just executed: the arm re-posed at the recorded joint angles, if the
+        result carries them; else one frame after the swipe."""
+        qpos = getattr(result, "qpos", None)
+        if qpos is None or len(qpos) == 0:
+            self.add(world)
+            return
+        state = world.get_state()
+        for k in np.linspace(0, len(qpos) - 1, self.swipe_frames).astype(int):
+            world.set_qpos(qpos[k])
+            self.add(world)
+        world.set_state(state)
+
+    def write(self) -> None:
+        import imageio.v2 as imageio
+
+        if not self.frames:
+            return
+        if self.path.endswith(".gif"):
+            imageio.mimsave(self.path, self.frames, duration=1.0 / self.fps, loop=0)
+        else:
+            imageio.mimsave(self.path, self.frames, fps=self.fps, macro_block_size=8)
+
+
+# ---------------------------------------------------------------------- commands
+_SHARED_PLANS: dict[int, object] = {}  # per process: the four swipes are planned once
+
+
+def play_game(agent_name: str = "dqn", seed: int = 0, max_moves: int = -1, video: str | None = None,
+              progress: bool = True, settings: RobotSettings | None = None, share_plans: bool = True) -> GameReport:
+    from baxter2048.agents import make_agent
+
+    agent = make_agent(agent_name, seed=seed)
+    recorder = VideoRecorder(video) if video else None
+    player = RobotPlayer(agent, seed=seed, agent_name=agent_name, settings=settings, video=recorder,
+                         plans=_SHARED_PLANS if share_plans else None)
+    rep = player.play(max_moves=max_moves, progress=progress)
+    if recorder is not None:
+        recorder.write()
+    return rep
+
+
+def play_command(args) -> int:
+    rep = play_game(args.agent or "dqn", args.seed, args.max_moves, args.video)
+    print(f"{'stopped: ' + rep.failure if rep.failure else 'game over'}: max tile {rep.max_tile}, "
+          f"score {rep.score}, {rep.moves_applied} moves, misreads applied {rep.misreads_applied}, "
+          f"retries {rep.retries}, unsafe touches {rep.unsafe_touches}, {rep.wall_s:.1f} s wall, "
+          f"{rep.sim_s:.1f} s simulated")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rep.to_json(), f, indent=1)
+    return 1 if rep.failure else 0
+
+
+def _robot_game(job) -> dict:
+    agent_name, seed, max_moves = job
+    import torch
+
+    torch.set_num_threads(1)
+    rep = play_game(agent_name, seed, max_moves, progress=False,
+                    settings=RobotSettings(planner_threads=1))
+    d = rep.to_json()
+    d.pop("moves")
+    return d
+
+
+def evaluate_command(args) -> int:
+    """Robot column beside the simulator column on the same seeds (Tables I and II)."""
+    import multiprocessing as mp
+
+    from tqdm import tqdm
+
+    from baxter2048 import evaluate
+
+    sim_summary = evaluate.evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves,
+                                    progress=not args.quiet)
+    jobs = [(args.agent, args.seed + i, args.max_moves) for i in range(args.games)]
+    records = []
+    bar = tqdm(total=args.games, desc=f"robot {args.agent}", unit="game", disable=args.quiet, file=sys.stderr)
+    with mp.get_context("spawn").Pool(max(1, args.workers)) as pool:
+        for r in pool.imap_unordered(_robot_game, jobs):
+            records.append(r)
+            bar.update()
+    bar.close()
+    records.sort(key=lambda r: r["seed"])
+    robot_records = [{"seed": r["seed"], "score": r["score"], "moves": r["moves_applied"],
+                      "max_tile": r["max_tile"], "first_reach": {int(k): v for k, v in r["first_reach"].items()},
+                      "decision_s": r["time_split_s"]["policy"]} for r in records]
+    robot_summary = evaluate.summarize(args.agent + "@robot", args.seed, robot_records)
+    out = {"simulator": sim_summary, "robot": robot_summary,
+           "difference_pp": {k: 100 * (robot_summary["reach"][k] - sim_summary["reach"][k])
+                             for k in ("128", "256", "512", "1024", "2048")},
+           "misreads_applied": sum(r["misreads_applied"] for r in records),
+           "unsafe_touches": sum(r["unsafe_touches"] for r in records),
+           "failures": [r["failure"] for r in records if r["failure"]],
+           "retries": {k: sum(r["retries"][k] for r in records) for k in ("capture", "swipe")}}
+    print(f"{'tile':>6} {'simulator %':>12} {'robot %':>9} {'diff pp':>8} {'sim moves':>10} {'robot moves':>12}")
+    for k in ("128", "256", "512", "1024", "2048"):
+        sm, rm = sim_summary["moves_to_reach"][k], robot_summary["moves_to_reach"][k]
+        print(f"{k:>6} {100 * sim_summary['reach'][k]:>12.2f} {100 * robot_summary['reach'][k]:>9.2f} "
+              f"{out['difference_pp'][k]:>8.2f} {'-' if sm is None else f'{sm:.1f}':>10} "
+              f"{'-' if rm is None else f'{rm:.1f}':>12}")
+    print(f"misreads applied {out['misreads_applied']}, unsafe touches {out['unsafe_touches']}, "
+          f"failures {len(out['failures'])}, retries {out['retries']}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=1)
+    return 0
