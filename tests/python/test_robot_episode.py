@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from baxter2048 import agents, game, robot
 
 
@@ -45,10 +44,9 @@ def test_successor_check_rejects_inconsistent_readings():
 
 
 def test_baxter_env_passes_the_gymnasium_checker():
+    import baxter2048.envs  # noqa: F401  (registers the ids)
     import gymnasium as gym
     from gymnasium.utils.env_checker import check_env
-
-    import baxter2048.envs  # noqa: F401  (registers the ids)
 
     env = gym.make("baxter2048/Baxter2048-v0", max_moves=3)
     check_env(env.unwrapped, skip_render_check=True)
