@@ -40,8 +40,10 @@ test: build
 	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
 	$(PY) -m pytest -q
 
+# One end-to-end robot game with the shipped DQN; video and JSON record in runs/.
 play: build
-	$(VENV)/bin/baxter2048 play
+	@mkdir -p runs
+	$(VENV)/bin/baxter2048 play --agent dqn --seed 0 --video runs/play.mp4 --json runs/play.json
 
 bench: build
 	$(VENV)/bin/baxter2048 bench all --json benchmarks/latest.json

@@ -367,7 +367,9 @@ def play_game(agent_name: str = "dqn", seed: int = 0, max_moves: int = -1, video
 
 def play_command(args) -> int:
     rep = play_game(args.agent or "dqn", args.seed, args.max_moves, args.video)
-    print(f"{'stopped: ' + rep.failure if rep.failure else 'game over'}: max tile {rep.max_tile}, "
+    over = rep.failure is None and rep.moves_applied != args.max_moves
+    status = f"failed: {rep.failure}" if rep.failure else ("game over" if over else "stopped at --max-moves")
+    print(f"{status}: max tile {rep.max_tile}, "
           f"score {rep.score}, {rep.moves_applied} moves, misreads applied {rep.misreads_applied}, "
           f"retries {rep.retries}, unsafe touches {rep.unsafe_touches}, {rep.wall_s:.1f} s wall, "
           f"{rep.sim_s:.1f} s simulated")
