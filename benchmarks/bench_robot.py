@@ -1,0 +1,67 @@
+"""Robot throughput: moves per wall-second of the end-to-end loop at its default settings (the four
+swipe plans made once beforehand, as in any game after its first moves), against the floor measured
+in the same run: the same simulated time per move in plain physics steps plus one hand-camera render
+a move. Also where the loop's time goes."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+
+def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) -> dict:
+    from baxter2048 import agents, robot, sim
+
+    moves = moves or (15 if quick else 40)
+    # Warm-up game: makes the four plans (shared by every game of this process) and the GL context.
+    robot.play_game("expectimax", seed=seed, max_moves=8, progress=False)
+    for a in range(4):
+        if a not in robot._SHARED_PLANS:
+            robot.play_game("random", seed=seed + a + 1, max_moves=8, progress=False)
+    player = robot.RobotPlayer(agents.Expectimax(), seed=seed + 100, agent_name="expectimax",
+                               plans=robot._SHARED_PLANS)
+    t0 = time.perf_counter()
+    rep = player.play(max_moves=moves, progress=False)
+    wall = time.perf_counter() - t0
+    if rep.failure:
+        raise RuntimeError(f"benchmark game failed: {rep.failure}")
+    sim_per_move = rep.sim_s / rep.moves_applied
+
+    # Floor: the same simulated seconds of physics and one render per move, nothing else.
+    w = sim.World()
+    w.set_qpos(sim.VIEWING_Q)
+    steps = int(round(sim_per_move / sim.TIMESTEP))
+    t0 = time.perf_counter()
+    for _ in range(rep.moves_applied):
+        w.step(steps, ctrl=sim.VIEWING_Q)
+        w.hand_image()
+    floor = time.perf_counter() - t0
+    split = {k: v / rep.moves_applied for k, v in rep.time_split_s.items()}
+    return {
+        "robot_moves_per_s": rep.moves_applied / wall,
+        "floor_moves_per_s": rep.moves_applied / floor,
+        "ratio_to_floor": floor / wall,
+        "sim_s_per_move": sim_per_move,
+        "real_time_factor": rep.sim_s / wall,
+        "moves": rep.moves_applied,
+        "seconds_per_move_by_stage": split,
+        "misreads_applied": rep.misreads_applied,
+    }
+
+
+def format_result(r: dict) -> str:
+    lines = [
+        f"robot moves/s (wall)         {r['robot_moves_per_s']:6.2f}   (target >= 5)",
+        f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f}",
+        f"simulated s per move         {r['sim_s_per_move']:6.2f}   real-time factor {r['real_time_factor']:.1f}x",
+        "ms per move by stage: " + ", ".join(f"{k} {1000 * v:.1f}" for k, v in r["seconds_per_move_by_stage"].items()),
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    res = run_benchmark(quick="--quick" in sys.argv)
+    print(format_result(res))
+    print(np.round(list(res["seconds_per_move_by_stage"].values()), 4))
