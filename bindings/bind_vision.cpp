@@ -96,6 +96,11 @@ struct PyBoardExtractor {
 
 void bind_vision(py::module_& m) {
   m.attr("available") = true;
+  // OpenCV single-threaded: each call here is a few milliseconds on small images, and handing work
+  // to a thread pool on a busy 2-core machine costs more wall time than it saves.
+  cv::setNumThreads(1);
+  m.def("set_opencv_threads", [](int n) { cv::setNumThreads(n); }, py::arg("n"),
+        "Threads OpenCV may use (the module sets 1 at import)");
 
   py::class_<ExtractorOptions>(m, "ExtractorOptions", "Tunable figures of BoardExtractor")
       .def(py::init<>())

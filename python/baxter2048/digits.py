@@ -376,33 +376,44 @@ def cell_centres(corners: np.ndarray, padding: float) -> np.ndarray:
 
 
 def _draw_occluder(image: np.ndarray, centre, board_side: float, rng: np.random.Generator, kind: str):
-    """Draws on a copy of image (BGR) a stylus-like bar ending over `centre`, or a glare blob on it.
-    Returns (new image, mask HxW uint8 of strongly changed pixels)."""
+    """Draws on a copy of image (BGR) a stylus-like bar ending over `centre`, or a glare blob on it,
+    within a window of +-0.8 board sides around it (cheap on large images). Returns (new image,
+    mask HxW uint8 of strongly changed pixels)."""
     h, w = image.shape[:2]
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    f = image.astype(np.float32)
+    half = int(0.8 * board_side)
+    cx, cy = int(centre[0]), int(centre[1])
+    x0, x1 = max(0, cx - half), min(w, cx + half)
+    y0, y1 = max(0, cy - half), min(h, cy + half)
+    out = image.copy()
+    mask = np.zeros((h, w), np.uint8)
+    if x1 <= x0 or y1 <= y0:
+        return out, mask
+    yy, xx = np.mgrid[y0:y1, x0:x1].astype(np.float32)
+    f = out[y0:y1, x0:x1].astype(np.float32)
     if kind == "bar":
         ang = rng.uniform(0, 2 * math.pi)
-        width = rng.uniform(0.05, 0.12) * board_side
-        tip = np.asarray(centre, np.float32) + rng.normal(0, 0.02 * board_side, 2)
+        width = rng.uniform(0.05, 0.14) * board_side
+        tip = np.asarray(centre, np.float32) + rng.normal(0, 0.03 * board_side, 2)
         d = np.array([math.cos(ang), math.sin(ang)], np.float32)
         rx, ry = xx - tip[0], yy - tip[1]
         along = rx * d[0] + ry * d[1]
         across = np.abs(-rx * d[1] + ry * d[0])
         inside = (along >= 0) & (across <= width / 2) | (rx**2 + ry**2 <= (width / 2) ** 2)
-        shade = rng.uniform(20, 120)
+        shade = rng.uniform(15, 130)
         colour = np.array([shade, shade, shade * rng.uniform(0.9, 1.1)], np.float32)
-        light = 1 + 0.4 * (1 - across / (width / 2 + 1e-6)).clip(0, 1)  # a round rod catches light
+        light = 1 + 0.5 * (1 - across / (width / 2 + 1e-6)).clip(0, 1)  # a round rod catches light
         f[inside] = (colour[None, :] * light[inside][:, None]).clip(0, 255)
-        mask = inside
-    else:  # glare: a bright, mostly saturating blob
-        r = rng.uniform(0.05, 0.15) * board_side
+        changed = inside
+    else:  # glare: a bright, often saturating blob
+        r = rng.uniform(0.04, 0.15) * board_side
         c = np.asarray(centre, np.float32) + rng.normal(0, 0.03 * board_side, 2)
-        amp = rng.uniform(180, 400)
+        amp = rng.uniform(150, 400)
         blob = amp * np.exp(-((xx - c[0]) ** 2 + (yy - c[1]) ** 2) / (2 * r * r))
-        f = f + blob[..., None]
-        mask = blob > 90
-    return np.clip(f, 0, 255).astype(np.uint8), mask.astype(np.uint8) * 255
+        f += blob[..., None]
+        changed = blob > 60
+    out[y0:y1, x0:x1] = np.clip(f, 0, 255).astype(np.uint8)
+    mask[y0:y1, x0:x1] = changed.astype(np.uint8) * 255
+    return out, mask
 
 
 @dataclass
@@ -449,7 +460,7 @@ def harvest_tiles(
         k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
         centres = cell_centres(e.corners, padding)
         for _ in range(k):
-            kind = "bar" if rng.random() < 0.6 else "glare"
+            kind = "bar" if rng.random() < 0.5 else "glare"
             occluded, mask = _draw_occluder(image, centres[rng.integers(16)], side, rng, kind)
             o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
             m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
@@ -482,6 +493,32 @@ def harvest_tiles(
     return ts, stats
 
 
+def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generator, progress=None):
+    """Tiles from hand-camera views with the real stylus over the board's top row (stylus_view):
+    detected as at run time; cells the stylus covers by more than 10 % are outliers, cells it does
+    not touch keep their label, the few in between are left out."""
+    tiles, labels = [], []
+    for i in range(count):
+        r = np.random.default_rng([seed, 500_000 + i])
+        view, cover = stylus_view(cam, random_board(r), r)
+        e = extractor.extract(view.image_bgr)
+        if progress is not None:
+            progress.update(1)
+        if not e.found or np.abs(e.corners - view.corners).max() > 0.03 * np.linalg.norm(
+            view.corners[1] - view.corners[0]
+        ):
+            continue
+        y = np.array([CLASS_INDEX[int(v)] for v in view.board.reshape(-1)], np.int64)
+        y = np.where(cover > 0.1, OUTLIER, y)
+        keep = (cover > 0.1) | (cover < 0.005)
+        for t in (e.tiles, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5)).tiles):
+            tiles.append(t[keep])
+            labels.append(y[keep])
+    if not tiles:
+        return np.zeros((0, TILE_PIXELS), np.float32), np.zeros(0, np.int64)
+    return np.concatenate(tiles).astype(np.float32), np.concatenate(labels)
+
+
 # ---------------------------------------------------------------------------------------------
 # 5. training and evaluation
 # ---------------------------------------------------------------------------------------------
@@ -490,7 +527,8 @@ class TrainConfig:
     seed: int = 0
     tiles: int = 14_000  # camera tiles before augmentation (the paper: 14,034)
     augment: int = 5  # jittered copies per image (the paper: x6 in all, 84,204 tiles)
-    outliers: float = 1.0  # occluder/glare images per view
+    outliers: float = 3.0  # occluder/glare images per view
+    stylus_fraction: float = 0.25  # extra views with the real stylus over the top row, per view
     epochs: int = 20
     batch: int = 256
     lr: float = 1e-3
@@ -538,7 +576,7 @@ def _loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
         loss = loss + F.cross_entropy(logits[known], labels[known], reduction="sum")
     if (~known).any():
         # Outlier exposure: cross-entropy toward the uniform distribution.
-        loss = loss + 0.5 * (-F.log_softmax(logits[~known], dim=1).mean(dim=1)).sum()
+        loss = loss + (-F.log_softmax(logits[~known], dim=1).mean(dim=1)).sum()
     return loss / len(labels)
 
 
@@ -864,9 +902,23 @@ def train(cfg: TrainConfig, out: Path, report_dir: Path) -> dict:
         render_views(source, cfg.seed, n_images), extractor, rng, cfg.augment, cfg.outliers, progress=bar
     )
     bar.close()
+    n_stylus = int(round(cfg.stylus_fraction * n_images)) if kind != "screen" else 0
+    if n_stylus:
+        cam = test_source if isinstance(test_source, HandCameraSource) else source.camera
+        bar = _progress(n_stylus, "stylus views", cfg.progress)
+        st_tiles, st_labels = harvest_stylus(cam, cfg.seed, n_stylus, extractor, rng, bar)
+        bar.close()
+        stats["stylus_views"] = n_stylus
+        stats["stylus_outlier_tiles"] = int((st_labels == OUTLIER).sum())
     n_val = max(1, int(round(cfg.validation_fraction * n_images)))
     is_val = tiles.image_ids >= n_images - n_val
     train_set = TileSet(tiles.tiles[~is_val], tiles.labels[~is_val], tiles.image_ids[~is_val])
+    if n_stylus:
+        train_set = TileSet(
+            np.concatenate([train_set.tiles, st_tiles]),
+            np.concatenate([train_set.labels, st_labels]),
+            np.concatenate([train_set.image_ids, np.full(len(st_labels), -1)]),
+        )
     val_set = TileSet(tiles.tiles[is_val], tiles.labels[is_val], tiles.image_ids[is_val])
     data_seconds = time.time() - started
     model, history = fit(train_set, val_set, cfg)
