@@ -1,14 +1,16 @@
 // Finds the 2048 board in a camera image and cuts it into 16 normalised tiles for the classifier.
 //
 //   grey -> (downscale) -> blur -> Canny -> contours -> convex quadrilaterals, largest first
-//   -> sub-pixel corners from the side edges -> verified as the board (colour of the gaps, cells
-//   standing out) -> perspective warp to a canonical square -> 4 x 4 cells, each cropped with a
+//   -> sides fitted to the contour -> sub-pixel corners from the image's edges along the sides ->
+//   verified as the board (colour and uniformity of the gaps between the cells, cells standing out)
+//   -> perspective warp to a canonical square -> 4 x 4 cells, each cropped with a
 //   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
 //
 // Not finding the board is an answer, not an error: `found` is false and `reason` says why. Bad
 // input (empty, wrong type) throws std::invalid_argument. All buffers live in the extractor and are
 // reused, so calls on images of one size allocate nothing in steady state; the returned reference
 // stays valid until the next call. One extractor must not be used by two threads at once.
+// BAXTER_VISION_DEBUG=1 in the environment prints every candidate's verdict to stderr.
 #pragma once
 #include <string>
 #include <vector>

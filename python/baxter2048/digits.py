@@ -10,10 +10,13 @@ Readable top to bottom:
      (baxter2048.display) seen through a random camera-like homography with blur, noise and lighting;
   4. tiles: the C++ extractor finds the board; augmented copies are cut at jittered corners (small
      rotations, shifts, scales); "outlier" tiles (a stylus-like bar or glare over a cell, a grid cut
-     half a cell off) are trained toward the uniform distribution so that they read as low confidence
-     (outlier exposure) -- the robot then looks again instead of acting on a guess;
-  5. training with a held-out split, evaluation on images from unseen seeds, the confusion matrix;
-  6. the `baxter2048 train-digits` command.
+     half a cell off, the real stylus over the top row) are trained toward the uniform distribution
+     so that they read as low confidence (outlier exposure) -- the robot then looks again instead of
+     acting on a guess;
+  5. training with a held-out split, evaluation on images from unseen seeds, the confusion matrix,
+     the web2048 screenshots (as they are and camera-warped), and (5b) robustness: no board, a board
+     cut off, glare, the stylus;
+  6. the `baxter2048 train-digits` command (`--evaluate WEIGHTS` measures every figure of MODELS.md).
 
 Seeds: training images use seeds derived from --seed; the held-out test images use --seed + 10**6
 (never seen in training). The original web game's screenshots are only ever tested on.
@@ -434,11 +437,14 @@ def harvest_tiles(
     """Tiles from camera views: the extractor's own detection (as at run time) plus `augment` copies
     cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
     was not found, or found in the wrong place, are counted and skipped)."""
-    tiles, labels, ids = [], [], []
+    tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
     stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0}
     padding = extractor.padding
     for n, view in enumerate(views):
         stats["images"] += 1
+        if progress is not None:
+            progress.update(1)
+        first = len(labels)
         image = np.ascontiguousarray(view.image_bgr)
         e = extractor.extract(image)
         if not e.found:
@@ -482,9 +488,7 @@ def harvest_tiles(
             tiles.append(s.tiles)
             labels.append(np.full(16, OUTLIER))
             stats["outlier_tiles"] += 16
-        if progress is not None:
-            progress.update(1)
-        ids.extend([n] * (sum(len(t) for t in tiles) - len(ids)))
+        ids.extend([n] * sum(len(y_) for y_ in labels[first:]))
     ts = TileSet(
         np.concatenate(tiles).astype(np.float32) if tiles else np.zeros((0, TILE_PIXELS), np.float32),
         np.concatenate(labels).astype(np.int64) if labels else np.zeros(0, np.int64),

@@ -134,3 +134,28 @@ def test_image_utilities_round_trip():
         vision.warp_perspective(image, np.eye(2), 10, 10)
     with pytest.raises(RuntimeError, match="cannot read"):
         vision.load_bgr("/nonexistent/image.png")
+
+
+def test_random_images_never_crash_and_never_give_a_board_silently(reader):
+    rng = np.random.default_rng(2048)
+    for i in range(40):
+        h, w = rng.integers(1, 500, size=2)
+        image = rng.integers(0, 256, size=(h, w, 3), dtype=np.uint8)
+        if i % 2:  # blocky images: big flat rectangles, some in the board's colour
+            image = np.repeat(np.repeat(image[: h // 40 + 1, : w // 40 + 1], 40, 0), 40, 1)[:h, :w]
+            image[rng.random(image.shape[:2]) < 0.3] = (160, 173, 187)
+        r = reader.read(np.ascontiguousarray(image))
+        assert r.values.shape == (4, 4) and r.confidence.shape == (4, 4)
+        if not r.found:
+            assert r.reason and not r.values.any()
+        else:
+            assert set(np.unique(r.values)) <= set(digits.CLASSES)
+
+
+def test_a_found_reading_has_the_documented_types(web2048, reader):
+    d, labels, _ = web2048
+    r = reader.read(vision.load_bgr(str(d / "0000.png")))
+    assert r.found and r.reason == ""
+    assert r.values.dtype == np.int64 and r.confidence.dtype == np.float32 and r.corners.shape == (4, 2)
+    assert ((0 <= r.confidence) & (r.confidence <= 1)).all()
+    assert r.threshold == vision.CONFIDENCE_THRESHOLD
