@@ -7,9 +7,10 @@
 //   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
 //
 // Not finding the board is an answer, not an error: `found` is false and `reason` says why. Bad
-// input (empty, wrong type) throws std::invalid_argument. All buffers live in the extractor and are
-// reused, so calls on images of one size allocate nothing in steady state; the returned reference
-// stays valid until the next call. One extractor must not be used by two threads at once.
+// input (empty, wrong type) throws std::invalid_argument. Every image buffer (grey, edges, the
+// rectified board, cells, tiles) lives in the extractor and is reused, so calls on images of one size
+// allocate no image memory in steady state (what is left is small: OpenCV's contour lists and 3x3
+// homographies); the returned reference stays valid until the next call. One extractor must not be used by two threads at once.
 // BAXTER_VISION_DEBUG=1 in the environment prints every candidate's verdict to stderr.
 #pragma once
 #include <string>
