@@ -253,7 +253,8 @@ class HandCameraSource:
         self.display = display
         self.world = _core.sim.World(str(sim.scene_path(scene)))  # the bare world: no game attached
         self.lower, self.upper = np.asarray(self.world.ctrl_range).T
-        self.screen_centre = self.screen_to_world(np.array([[w / 2, h / 2] for w, h in [self.world.screen_size]]))[0]
+        w, h = self.world.screen_size
+        self.screen_centre = self.screen_to_world(np.array([[w / 2, h / 2]], np.float64))[0]
         self.q_view = np.asarray(sim.VIEWING_Q, np.float64)
 
     def _camera_error(self, q, p_star, r_star):

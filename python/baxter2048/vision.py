@@ -25,9 +25,10 @@ from baxter2048 import _core, digits
 
 _v = _core.vision
 
-# Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at this
-# threshold no confident error was measured on hand-camera renders, web screenshots and the
-# robustness set, while correct reads are above it almost always.
+# Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at 0.9
+# no confident error was measured on hand-camera renders, the web screenshots (as they are and
+# camera-warped) or the robustness sets (glare, the stylus over tiles), while 98 % of hand-camera
+# tiles are read above it; at 0.75 two glared cells were already confidently wrong.
 CONFIDENCE_THRESHOLD = 0.9
 
 ExtractorOptions = _v.ExtractorOptions
