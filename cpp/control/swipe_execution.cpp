@@ -66,6 +66,10 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
       Eigen::VectorXd u = plan.ilqr.u[t];
       if (feedback) u += plan.ilqr.K[t] * (x - plan.ilqr.x[t]);
       const Eigen::VectorXd c0 = x.tail(nu);
+      // Each knot starts from a zero solver warm start, as in the planner's dynamics: physically
+      // nothing changes (the constraint solver converges either way), but the contact solution is then
+      // the one the plan was validated with, to the last bit when the state is the nominal one.
+      mju_zero(d->qacc_warmstart, nv);
       for (int s = 0; s < substeps; ++s) {
         // As the planner's dynamics: the target ramps from c0 to c0 + u over the knot.
         const double ramp = plan.ramp_ctrl ? static_cast<double>(s + 1) / substeps : 1.0;

@@ -1,5 +1,6 @@
 // Executes a planned swipe in the World with the plan's feedback gains,
-//   u_t = u_bar_t + K_t (x_t - x_bar_t),  q_target <- q_target + u_t, held for the knot's substeps,
+//   u_t = u_bar_t + K_t (x_t - x_bar_t),  q_target ramps to q_target + u_t over the knot's substeps
+//   (each knot from a zero solver warm start, as planned),
 // and measures what happened: the tip path and contact force at every physics step, the touches and
 // gestures the touchscreen registered, and the tracking of the expected path while in contact.
 #pragma once

@@ -202,7 +202,23 @@ SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference referenc
       }
     }
     if (best >= 0 && best != last) {
-      IlqrResult chosen = solver.stabilize(x0, iterates[best]);
+      // Between the valid iterate and the next (invalid) one there may be a valid blend that keeps
+      // most of the improvement: try u_best + a (u_next - u_best) for a = 3/4, 1/2, 1/4.
+      std::vector<Eigen::VectorXd> keep = iterates[best];
+      for (double a : {0.75, 0.5, 0.25}) {
+        std::vector<Eigen::VectorXd> blend(keep.size());
+        for (size_t t = 0; t < keep.size(); ++t) blend[t] = keep[t] + a * (iterates[best + 1][t] - keep[t]);
+        const TouchCheck c = check_touches(x0, blend, reference);
+        if (c.intended(direction, unsafe)) {
+          keep = std::move(blend);
+          best_check = c;
+          char note[96];
+          std::snprintf(note, sizeof(note), "blended %.2f of the way to iterate %d", a, best + 1);
+          plan.warnings.push_back(note);
+          break;
+        }
+      }
+      IlqrResult chosen = solver.stabilize(x0, keep);
       char buf[200];
       std::snprintf(buf, sizeof(buf),
                     "the optimized plan made %d touch(es) / %d gesture(s) in simulation; kept iterate %d "
