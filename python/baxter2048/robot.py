@@ -79,6 +79,10 @@ class GameReport:
     moves: list = field(default_factory=list)
     first_reach: dict = field(default_factory=dict)
     failure: str | None = None
+    ended: str | None = None       # how the game ended when it did not fail
+    model_assisted_reads: int = 0  # readings accepted with low-confidence cells that the rules fix
+    wrong_gestures: int = 0        # swipes whose board change was another direction's
+    game_over_inferred_correctly: bool | None = None  # report only: the true game agrees
     time_split_s: dict = field(default_factory=lambda: {"move_to_view": 0.0, "render": 0.0, "vision": 0.0,
                                                         "policy": 0.0, "solve": 0.0, "swipe": 0.0})
 
@@ -99,6 +103,22 @@ def legal_successors(prev: np.ndarray, action: int) -> tuple[np.ndarray, bool]:
     """(slid board, moved) for a board and an action."""
     after, _ = game_mod.slide(prev, action)
     return after, not np.array_equal(after, prev)
+
+
+def terminal_successors(prev: np.ndarray, action: int) -> tuple[int, int]:
+    """(terminal, total): how many of the boards (prev, action) can lead to (any empty cell of the
+    slid board, a 2 or a 4) have no legal move."""
+    after, moved = legal_successors(prev, action)
+    if not moved:
+        return 0, 0
+    terminal = total = 0
+    for r, c in np.argwhere(after == 0):
+        for v in (2, 4):
+            b = after.copy()
+            b[r, c] = v
+            total += 1
+            terminal += not game_mod.legal_actions(b)
+    return terminal, total
 
 
 def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
@@ -181,10 +201,14 @@ class RobotPlayer:
             self.video.add(self.world, rgb)
         return reading, rgb
 
-    def read_confident(self, accept=None) -> vision.BoardReading:
-        """Captures until the reading is confident (and, if given, accept(values) is true)."""
+    def read_confident(self, prev: np.ndarray | None = None, action: int | None = None) -> vision.BoardReading:
+        """Captures until the reading is usable. Without a previous board: every cell confident.
+        After a swipe (prev, action): either the confident reading equals prev (the swipe was missed),
+        or it is a legal successor of (prev, action) in which every low-confidence cell is one the game's
+        rules fix (a cell of the slid board, not the new tile's cell, which must be read confidently)."""
         s = self.settings
         last = "no capture"
+        slid = legal_successors(prev, action)[0] if prev is not None else None
         for attempt in range(s.max_captures):
             if attempt > 0:
                 self.report.retries["capture"] += 1
@@ -192,18 +216,33 @@ class RobotPlayer:
             else:
                 self.move_to(self.view_q)
             reading, _ = self.capture()
+            self._captures = attempt + 1
             if not reading.found:
                 last = f"board not found ({reading.reason})"
                 continue
-            if not reading.confident:
-                cells = [f"({r},{c})" for r, c in np.argwhere(reading.uncertain)]
+            uncertain = reading.uncertain
+            if prev is not None and np.array_equal(reading.values, prev) and not uncertain.any():
+                return reading
+            if prev is not None and is_successor(prev, action, reading.values):
+                spawn_cell = reading.values != slid
+                if not (uncertain & spawn_cell).any():
+                    if uncertain.any():
+                        self.report.model_assisted_reads += 1
+                    return reading
+                last = "the new tile's cell is read with low confidence"
+                continue
+            if uncertain.any():
+                cells = [f"({r},{c})" for r, c in np.argwhere(uncertain)]
                 last = f"low confidence on cells {' '.join(cells)}"
                 continue
-            if accept is not None and not accept(reading.values):
-                last = "reading is not a legal successor of the previous board and move"
-                continue
-            self._captures = attempt + 1
-            return reading
+            if prev is None:
+                return reading
+            if any(is_successor(prev, a, reading.values) for a in range(4) if a != action):
+                # Confidently read and legal, but for another direction: the touchscreen registered a
+                # different gesture. The camera is the truth; the report counts it.
+                self.report.wrong_gestures += 1
+                return reading
+            last = "reading is not a legal successor of the previous board and move"
         raise RobotFailure(f"move {self.report.moves_applied + 1}: no usable reading after {s.max_captures} "
                            f"captures: {last}")
 
@@ -247,7 +286,8 @@ class RobotPlayer:
             while max_moves < 0 or rep.moves_applied < max_moves:
                 legal = game_mod.legal_actions(board)
                 if not legal:
-                    break  # the read board has no legal move: the game is over
+                    rep.ended = "game over (the read board has no legal move)"
+                    break
                 true_board = self.game.board.copy()  # report only
                 if not np.array_equal(true_board, board):
                     rep.misreads_applied += 1
@@ -262,8 +302,23 @@ class RobotPlayer:
                     swipes += 1
                     result, solve = self.swipe(action, fresh=swipes > 1)
                     prev = board
-                    reading = self.read_confident(
-                        accept=lambda v, prev=prev, a=action: np.array_equal(v, prev) or is_successor(prev, a, v))
+                    try:
+                        reading = self.read_confident(prev, action)
+                    except RobotFailure:
+                        if terminal_successors(prev, action)[0] > 0:
+                            # The move can have ended the game, and the screen has become unreadable: it
+                            # shows the game-over overlay, which washes the tiles out (the classifier
+                            # is not made to read through it). Any other outcome leaves a readable board.
+                            rep.moves_applied += 1
+                            rep.moves.append(MoveRecord(true_board=true_board.tolist(), read_board=prev.tolist(),
+                                                        action=action, registered=result.gesture,
+                                                        peak_force_n=float(result.peak_force_n),
+                                                        solve_s=float(solve), captures=captures, swipes=swipes))
+                            rep.ended = "game over (inferred: the last move can end it; the screen is unreadable)"
+                            rep.game_over_inferred_correctly = bool(self.game.over)  # report only
+                            reading = None
+                            break
+                        raise
                     captures += self._captures
                     if not np.array_equal(reading.values, prev):
                         break  # the move happened
@@ -271,6 +326,8 @@ class RobotPlayer:
                         raise RobotFailure(f"move {rep.moves_applied + 1}: {game_mod.ACTIONS[action]} swipe "
                                            f"not registered after {swipes} attempts")
                     rep.retries["swipe"] += 1
+                if reading is None:
+                    break
                 board = reading.values
                 rep.moves_applied += 1
                 rep.moves.append(MoveRecord(true_board=true_board.tolist(), read_board=prev.tolist(),
