@@ -46,10 +46,32 @@ SwipePlanner::~SwipePlanner() { mj_deleteData(scratch_); }
 SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
                              int height_px) {
   const auto start = std::chrono::steady_clock::now();
+  SwipePlan first = plan_with(data, direction, board, width_px, height_px, settings_.task, settings_.cost);
+  const int d = static_cast<int>(direction);
+  if (!settings_.validate || first.touch_check.intended(d, settings_.touchscreen.unsafe_force)) return first;
+  SwipeTaskSettings task = settings_.task;
+  task.target_depth *= settings_.retry_depth_factor;
+  SwipeCostSettings cost = settings_.cost;
+  cost.force_min = std::min(settings_.retry_force_min, cost.force_max);
+  SwipePlan second = plan_with(data, direction, board, width_px, height_px, task, cost);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (second.touch_check.intended(d, settings_.touchscreen.unsafe_force)) {
+    second.warnings.insert(second.warnings.begin(), "first attempt made no single intended gesture in simulation; "
+                                                    "re-planned pressing harder");
+    second.solve_s = total;
+    return second;
+  }
+  first.warnings.push_back("a harder-pressing re-plan did not make the single intended gesture either");
+  first.solve_s = total;
+  return first;
+}
+
+SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
+                                  int height_px, const SwipeTaskSettings& task, const SwipeCostSettings& cost_settings) {
+  const auto start = std::chrono::steady_clock::now();
   const Eigen::VectorXd x0 = dynamics_->state_of(data);
   const int nq = model_->nq;
   const Eigen::VectorXd q0 = x0.head(nq);
-  const SwipeTaskSettings& task = settings_.task;
   const int N = task.horizon;
 
   // Where things are now: the screen, and the tip and its axis at the current joints.
@@ -93,7 +115,8 @@ SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const
     u[t] = next - target;
     target = next;
   }
-  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u), settings_.ilqr.max_iterations);
+  SwipePlan plan =
+      solve(x0, std::move(ref), std::move(posture), std::move(u), settings_.ilqr.max_iterations, cost_settings);
   plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }
@@ -108,7 +131,7 @@ SwipePlan SwipePlanner::replan(const mjData* data, const SwipePlan& previous, in
   // The state's servo target may differ from the nominal's: the first increment absorbs the gap so
   // that the initial rollout starts on the previous target path.
   u[0] += previous.ilqr.x[knots_elapsed].tail(model_->nu) - x0.tail(model_->nu);
-  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u), max_iterations);
+  SwipePlan plan = solve(x0, std::move(ref), std::move(posture), std::move(u), max_iterations, previous.cost_settings);
   plan.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }
@@ -167,12 +190,14 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
 }
 
 SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
-                              std::vector<Eigen::VectorXd> u_initial, int max_iterations) {
+                              std::vector<Eigen::VectorXd> u_initial, int max_iterations,
+                              const SwipeCostSettings& cost_settings) {
   SwipePlan plan;
   plan.substeps = dynamics_->settings().substeps;
   plan.ramp_ctrl = dynamics_->settings().ramp_ctrl;
   const int workers = dynamics_->max_workers();
-  SwipeCost cost(model_, workers, reference, posture, settings_.cost);
+  SwipeCost cost(model_, workers, reference, posture, cost_settings);
+  plan.cost_settings = cost_settings;
   IlqrSettings is = settings_.ilqr;
   is.keep_iterates = settings_.validate;
   is.max_iterations = max_iterations;

@@ -58,6 +58,11 @@ struct SwipePlannerSettings {
   // Validate the optimized plan by simulating it; if it does not make exactly one gesture, the
   // intended one, fall back to the newest iterate (or the IK seed) that does.
   bool validate = true;
+  // If no iterate makes the intended gesture, plan once more pressing harder (servo targets
+  // `retry_depth_factor` x deeper, force band from `retry_force_min`): a firmer press keeps the
+  // stylus from flickering off the glass.
+  double retry_depth_factor = 1.6;
+  double retry_force_min = 0.5;
 
   static MujocoDynamicsSettings default_dynamics() {
     MujocoDynamicsSettings s;
@@ -92,6 +97,7 @@ struct SwipePlan {
   std::vector<std::pair<std::string, double>> cost_terms;  // final cost split by term
   TouchCheck touch_check;                // the chosen plan, simulated
   int chosen_iterate = -1;               // index into ilqr.cost of the plan kept (-1: the last)
+  SwipeCostSettings cost_settings;       // the cost it was planned with (a re-solve keeps it)
 };
 
 class SwipePlanner {
@@ -107,6 +113,9 @@ class SwipePlanner {
   // mj_forward). `board` in screen pixels; width/height: the display's pixel grid.
   // Throws UnreachableWaypoint if a waypoint is out of reach.
   SwipePlan plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px, int height_px);
+  // One planning attempt with explicit task and cost settings (plan() calls it, and retries).
+  SwipePlan plan_with(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
+                      int height_px, const SwipeTaskSettings& task, const SwipeCostSettings& cost_settings);
 
   // Warm re-solve: the same swipe from the current state in `data`, `knots_elapsed` knots after the
   // previous plan began, starting from the previous plan's (shifted) controls, with an iteration
@@ -117,7 +126,7 @@ class SwipePlanner {
   TouchCheck check_touches(const Eigen::VectorXd& x0, const std::vector<Eigen::VectorXd>& u,
                            const SwipeReference& reference) const;
   SwipePlan solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
-                  std::vector<Eigen::VectorXd> u_initial, int max_iterations);
+                  std::vector<Eigen::VectorXd> u_initial, int max_iterations, const SwipeCostSettings& cost_settings);
 
   const mjModel* model_;
   SwipePlannerSettings settings_;
