@@ -20,7 +20,7 @@ endif()
 # --- Debian's libraries (scripts/install-system-deps.sh) -------------------
 find_package(Threads REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(mujoco REQUIRED)
