@@ -44,23 +44,6 @@ py::array_t<double> gains(const std::vector<Eigen::MatrixXd>& K) {
   return out;
 }
 
-py::dict touch_dict(const baxter::sim::Touch& t) {
-  py::dict d;
-  d["time_down"] = t.time_down;
-  d["time_up"] = t.time_up;
-  d["x_down"] = t.x_down;
-  d["y_down"] = t.y_down;
-  d["x_up"] = t.x_up;
-  d["y_up"] = t.y_up;
-  d["peak_force"] = t.peak_force;
-  d["samples"] = t.samples;
-  d["started_on_board"] = t.started_on_board;
-  d["ended_at_edge"] = t.ended_at_edge;
-  d["unsafe"] = t.unsafe;
-  d["gesture"] = t.gesture;
-  return d;
-}
-
 // The planner bound to one World (kept alive by the Python object).
 struct BoundPlanner {
   baxter::sim::World* world;

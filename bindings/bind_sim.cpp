@@ -20,22 +20,6 @@ Eigen::VectorXd vector_from(const py::handle& h, const char* what) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
-py::dict touch_dict(const Touch& t) {
-  py::dict d;
-  d["time_down"] = t.time_down;
-  d["time_up"] = t.time_up;
-  d["x_down"] = t.x_down;
-  d["y_down"] = t.y_down;
-  d["x_up"] = t.x_up;
-  d["y_up"] = t.y_up;
-  d["peak_force"] = t.peak_force;
-  d["samples"] = t.samples;
-  d["started_on_board"] = t.started_on_board;
-  d["ended_at_edge"] = t.ended_at_edge;
-  d["unsafe"] = t.unsafe;
-  d["gesture"] = t.gesture;
-  return d;
-}
 
 py::dict config_dict(const TouchscreenConfig& c) {
   py::dict d;
@@ -71,6 +55,23 @@ void configure(World& w, const py::dict& d) {
 }
 
 }  // namespace
+
+py::dict touch_dict(const baxter::sim::Touch& t) {
+  py::dict d;
+  d["time_down"] = t.time_down;
+  d["time_up"] = t.time_up;
+  d["x_down"] = t.x_down;
+  d["y_down"] = t.y_down;
+  d["x_up"] = t.x_up;
+  d["y_up"] = t.y_up;
+  d["peak_force"] = t.peak_force;
+  d["samples"] = t.samples;
+  d["started_on_board"] = t.started_on_board;
+  d["ended_at_edge"] = t.ended_at_edge;
+  d["unsafe"] = t.unsafe;
+  d["gesture"] = t.gesture;
+  return d;
+}
 
 void bind_sim(py::module_& m) {
   m.attr("available") = true;
