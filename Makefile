@@ -34,9 +34,10 @@ pytest: build
 	$(PY) -m pytest -q
 
 lint: venv
-	$(VENV)/bin/ruff check python tests benchmarks
+	$(VENV)/bin/ruff check python tests benchmarks scripts
 
 test: build
+	$(VENV)/bin/ruff check python tests benchmarks scripts
 	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
 	$(PY) -m pytest -q
 
