@@ -169,6 +169,14 @@ void bind_control(py::module_& m) {
     d["time"] = e.time;
     d["tip"] = stack3(e.tip);
     d["force"] = e.force;
+    {
+      py::array_t<double> q({static_cast<py::ssize_t>(e.qpos.size()),
+                             static_cast<py::ssize_t>(e.qpos.empty() ? 0 : e.qpos[0].size())});
+      double* qp = q.mutable_data();
+      for (const auto& v : e.qpos)
+        for (Eigen::Index i = 0; i < v.size(); ++i) *qp++ = v[i];
+      d["qpos"] = q;
+    }
     py::list touches;
     for (const auto& t : e.touches) touches.append(touch_dict(t));
     d["touches"] = touches;

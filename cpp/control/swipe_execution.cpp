@@ -88,6 +88,7 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
         out.time.push_back(d->time);
         out.tip.push_back(p);
         out.force.push_back(f);
+        if (s + 1 == substeps) out.qpos.push_back(Eigen::Map<const Eigen::VectorXd>(d->qpos, m->nq));
         out.peak_force = std::max(out.peak_force, f);
         if (other) ++out.other_contact_steps;
         if (f > 0) {

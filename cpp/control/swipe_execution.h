@@ -19,6 +19,7 @@ struct SwipeExecution {
   std::vector<double> time;             // s, world time at each physics step
   std::vector<Eigen::Vector3d> tip;     // stylus tip at each physics step
   std::vector<double> force;            // N, stylus-screen normal force at each physics step
+  std::vector<Eigen::VectorXd> qpos;    // the world's qpos at the end of each knot (for videos)
   std::vector<sim::Touch> touches;      // touches completed during the swipe (in order)
   int gesture = sim::kNoGesture;        // the gesture of the first touch that registered one
   bool registered_intended = false;     // exactly one gesture, the planned direction

@@ -67,6 +67,7 @@ class SwipeResult:
     time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tip: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     force: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    qpos: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # per knot, for videos
 
     def touch_points(self) -> np.ndarray:
         """M x 3 tip positions at the physics steps where the stylus pressed on the glass."""
@@ -93,6 +94,7 @@ def _result(plan, d: dict) -> SwipeResult:
         time=np.asarray(d["time"], dtype=np.float64),
         tip=np.asarray(d["tip"], dtype=np.float64),
         force=np.asarray(d["force"], dtype=np.float64),
+        qpos=np.asarray(d["qpos"], dtype=np.float64),
     )
 
 
