@@ -263,12 +263,17 @@ class RobotPlayer:
 
     def swipe(self, action: int, fresh: bool = False):
         plan, solve = self.plan(action, fresh)
+        screen_before = None
+        if self.video is not None and self.world.game is not None:
+            from baxter2048 import display
+
+            screen_before = display.draw_game(self.world.game, layout=self.world.layout)
         t0 = time.perf_counter()
         result = self.controller.execute(plan)
         self.report.time_split_s["swipe"] += time.perf_counter() - t0
         self.report.unsafe_touches += sum(1 for t in result.touches if t.get("unsafe"))
         if self.video is not None:
-            self.video.add_swipe(self.world, result)
+            self.video.add_swipe(self.world, result, screen_before)
         return result, solve
 
     def _count_unsafe(self, touches) -> None:
@@ -380,17 +385,26 @@ class VideoRecorder:
             self._last_hand = hand_rgb
         self.frames.append(self._compose(world, self._last_hand))
 
-    def add_swipe(self, world, result) -> None:
-        """Frames of the swipe just executed: the arm re-posed at the recorded joint angles, if the
-        result carries them; else one frame after the swipe."""
+    def add_swipe(self, world, result, screen_before=None) -> None:
+        """Frames of the swipe just executed: the arm re-posed at the recorded joint angles (one qpos a
+        knot), the phone showing `screen_before` until the touch that moved the game lifted off."""
         qpos = getattr(result, "qpos", None)
         if qpos is None or len(qpos) == 0:
             self.add(world)
             return
         state = world.get_state()
+        lift = min((t["time_up"] for t in result.touches if t.get("gesture", -1) >= 0), default=np.inf)
+        per_knot = max(1, len(result.time) // len(qpos))
+        shown_before = False
         for k in np.linspace(0, len(qpos) - 1, self.swipe_frames).astype(int):
+            before = screen_before is not None and result.time[min(len(result.time) - 1, (k + 1) * per_knot - 1)] < lift
+            if before != shown_before:
+                world.set_screen(screen_before) if before else world.show_game()
+                shown_before = before
             world.set_qpos(qpos[k])
             self.add(world)
+        if shown_before:
+            world.show_game()
         world.set_state(state)
 
     def write(self) -> None:
