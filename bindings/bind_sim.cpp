@@ -20,7 +20,6 @@ Eigen::VectorXd vector_from(const py::handle& h, const char* what) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
-
 py::dict config_dict(const TouchscreenConfig& c) {
   py::dict d;
   d["down_force"] = c.down_force;

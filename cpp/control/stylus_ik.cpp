@@ -1,18 +1,9 @@
 #include "control/stylus_ik.h"
+#include "control/skew.h"
 
 #include <stdexcept>
 
 namespace baxter::control {
-namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-}  // namespace
-
 StylusIk::StylusIk(const mjModel* model, const std::string& body, StylusIkSettings settings,
                    Eigen::Vector3d axis_local)
     : model_(model), settings_(settings), axis_local_(axis_local.normalized()) {

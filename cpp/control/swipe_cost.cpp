@@ -1,4 +1,5 @@
 #include "control/swipe_cost.h"
+#include "control/skew.h"
 
 #include <algorithm>
 #include <array>
@@ -7,12 +8,6 @@
 
 namespace baxter::control {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 double smoothstep(double s) {
   s = std::clamp(s, 0.0, 1.0);
