@@ -220,7 +220,7 @@ class RobotPlayer:
             if not reading.found:
                 last = f"board not found ({reading.reason})"
                 continue
-            uncertain = reading.uncertain
+            uncertain = reading.confidence < s.confidence
             if prev is not None and np.array_equal(reading.values, prev) and not uncertain.any():
                 return reading
             if prev is not None and is_successor(prev, action, reading.values):
