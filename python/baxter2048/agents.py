@@ -37,6 +37,23 @@ EXPECTIMAX_PRESETS = {
 }
 
 
+def expectimax_settings(preset: str = "fast", *, min_depth=None, max_depth=None, prob_cutoff=None,
+                        time_budget_s: float = 0.0):
+    """The C++ search settings of a named preset, with any field overridden."""
+    if preset not in EXPECTIMAX_PRESETS:
+        raise ValueError(f"unknown expectimax preset {preset!r}; choose from {sorted(EXPECTIMAX_PRESETS)}")
+    cfg = dict(EXPECTIMAX_PRESETS[preset])
+    for key, val in (("min_depth", min_depth), ("max_depth", max_depth), ("prob_cutoff", prob_cutoff)):
+        if val is not None:
+            cfg[key] = val
+    s = _g.ExpectimaxSettings()
+    s.min_depth, s.max_depth, s.prob_cutoff = int(cfg["min_depth"]), int(cfg["max_depth"]), cfg["prob_cutoff"]
+    s.time_budget_s = float(time_budget_s)
+    if s.min_depth < 1 or s.max_depth < s.min_depth:
+        raise ValueError(f"need 1 <= min_depth <= max_depth, got {s.min_depth}, {s.max_depth}")
+    return s
+
+
 class Expectimax:
     """Expectimax search over the C++ engine (max over moves, expectation over spawns)."""
 
@@ -44,17 +61,8 @@ class Expectimax:
 
     def __init__(self, preset: str = "fast", *, min_depth=None, max_depth=None, prob_cutoff=None,
                  time_budget_s: float = 0.0):
-        if preset not in EXPECTIMAX_PRESETS:
-            raise ValueError(f"unknown expectimax preset {preset!r}; choose from {sorted(EXPECTIMAX_PRESETS)}")
-        cfg = dict(EXPECTIMAX_PRESETS[preset])
-        for key, val in (("min_depth", min_depth), ("max_depth", max_depth), ("prob_cutoff", prob_cutoff)):
-            if val is not None:
-                cfg[key] = val
-        s = _g.ExpectimaxSettings()
-        s.min_depth, s.max_depth, s.prob_cutoff = int(cfg["min_depth"]), int(cfg["max_depth"]), cfg["prob_cutoff"]
-        s.time_budget_s = float(time_budget_s)
-        if s.min_depth < 1 or s.max_depth < s.min_depth:
-            raise ValueError(f"need 1 <= min_depth <= max_depth, got {s.min_depth}, {s.max_depth}")
+        s = expectimax_settings(preset, min_depth=min_depth, max_depth=max_depth, prob_cutoff=prob_cutoff,
+                                time_budget_s=time_budget_s)
         self.preset = preset
         self.settings = s
         self._search = _g.Expectimax(s)

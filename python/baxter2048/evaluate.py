@@ -67,7 +67,7 @@ def _play_one(job: tuple[str, int, int]) -> dict:
     if base == "expectimax":
         from baxter2048._core import game as core
 
-        return core.play_expectimax_game(seed, agents.Expectimax(preset or "fast").settings, max_moves)
+        return core.play_expectimax_game(seed, agents.expectimax_settings(preset or "fast"), max_moves)
     # A Python agent: the loop is here, the engine in C++.
     agent = _AGENT if _AGENT is not None else agents.make_agent(agent_name, seed=seed)
     agent.reset()
