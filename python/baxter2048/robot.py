@@ -21,6 +21,7 @@ The true game state is never read by the loop; it is read only for the report (`
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -450,8 +451,21 @@ def play_command(args) -> int:
     return 1 if rep.failure else 0
 
 
+_GAMES_IN_PROCESS = 0
+
+
+def _rss_mb() -> float:
+    """Resident set size of this process now (Linux /proc), in MB."""
+    with open("/proc/self/statm") as f:
+        pages = int(f.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
 def _robot_game(job) -> dict:
+    global _GAMES_IN_PROCESS
     agent_name, seed, max_moves = job
+    import gc
+
     import torch
 
     torch.set_num_threads(1)
@@ -459,11 +473,35 @@ def _robot_game(job) -> dict:
                     settings=RobotSettings(planner_threads=1))
     d = rep.to_json()
     d.pop("moves")
+    del rep
+    gc.collect()
+    _GAMES_IN_PROCESS += 1
+    # Memory per worker after each game: a leak in the C++ core or the loop shows as steady growth.
+    d["worker"] = {"pid": os.getpid(), "game_index": _GAMES_IN_PROCESS, "rss_mb": _rss_mb()}
     return d
 
 
+def rss_growth(records: list[dict]) -> dict:
+    """Per worker: RSS after its first game and its last, and the growth between them (fraction)."""
+    by_pid: dict[int, list[tuple[int, float]]] = {}
+    for r in records:
+        w = r.get("worker")
+        if w:
+            by_pid.setdefault(w["pid"], []).append((w["game_index"], w["rss_mb"]))
+    out = {}
+    for pid, xs in sorted(by_pid.items()):
+        xs.sort()
+        first, last = xs[0][1], xs[-1][1]
+        out[str(pid)] = {"games": len(xs), "rss_first_mb": first, "rss_last_mb": last,
+                         "rss_max_mb": max(x[1] for x in xs), "growth": (last - first) / first}
+    return out
+
+
 def evaluate_command(args) -> int:
-    """Robot column beside the simulator column on the same seeds (Tables I and II)."""
+    """Robot column beside the simulator column on the same seeds (Tables I and II).
+
+    With --records PATH each finished robot game is appended to PATH as it ends, and a rerun with the
+    same PATH plays only the seeds not yet in it (a long evaluation survives an interruption)."""
     import multiprocessing as mp
 
     from tqdm import tqdm
@@ -472,13 +510,28 @@ def evaluate_command(args) -> int:
 
     sim_summary = evaluate.evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves,
                                     progress=not args.quiet)
-    jobs = [(args.agent, args.seed + i, args.max_moves) for i in range(args.games)]
+    seeds = [args.seed + i for i in range(args.games)]
     records = []
-    bar = tqdm(total=args.games, desc=f"robot {args.agent}", unit="game", disable=args.quiet, file=sys.stderr)
-    with mp.get_context("spawn").Pool(max(1, args.workers)) as pool:
-        for r in pool.imap_unordered(_robot_game, jobs):
-            records.append(r)
-            bar.update()
+    if args.records and os.path.exists(args.records):
+        with open(args.records) as f:
+            done = [json.loads(line) for line in f if line.strip()]
+        records = [r for r in done if r["seed"] in set(seeds) and r["agent"] == args.agent]
+    todo = sorted(set(seeds) - {r["seed"] for r in records})
+    jobs = [(args.agent, s, args.max_moves) for s in todo]
+    bar = tqdm(total=args.games, initial=args.games - len(todo), desc=f"robot {args.agent}", unit="game",
+               disable=args.quiet, file=sys.stderr)
+    sink = open(args.records, "a") if args.records else None
+    try:
+        with mp.get_context("spawn").Pool(max(1, args.workers)) as pool:
+            for r in pool.imap_unordered(_robot_game, jobs):
+                records.append(r)
+                if sink:
+                    sink.write(json.dumps(r) + "\n")
+                    sink.flush()
+                bar.update()
+    finally:
+        if sink:
+            sink.close()
     bar.close()
     records.sort(key=lambda r: r["seed"])
     robot_records = [{"seed": r["seed"], "score": r["score"], "moves": r["moves_applied"],
@@ -491,7 +544,8 @@ def evaluate_command(args) -> int:
            "misreads_applied": sum(r["misreads_applied"] for r in records),
            "unsafe_touches": sum(r["unsafe_touches"] for r in records),
            "failures": [r["failure"] for r in records if r["failure"]],
-           "retries": {k: sum(r["retries"][k] for r in records) for k in ("capture", "swipe")}}
+           "retries": {k: sum(r["retries"][k] for r in records) for k in ("capture", "swipe")},
+           "worker_rss": rss_growth(records)}
     print(f"{'tile':>6} {'simulator %':>12} {'robot %':>9} {'diff pp':>8} {'sim moves':>10} {'robot moves':>12}")
     for k in ("128", "256", "512", "1024", "2048"):
         sm, rm = sim_summary["moves_to_reach"][k], robot_summary["moves_to_reach"][k]
@@ -500,6 +554,9 @@ def evaluate_command(args) -> int:
               f"{'-' if rm is None else f'{rm:.1f}':>12}")
     print(f"misreads applied {out['misreads_applied']}, unsafe touches {out['unsafe_touches']}, "
           f"failures {len(out['failures'])}, retries {out['retries']}")
+    for pid, w in out["worker_rss"].items():
+        print(f"worker {pid}: {w['games']} games, RSS {w['rss_first_mb']:.0f} MB after its first, "
+              f"{w['rss_last_mb']:.0f} MB after its last ({100 * w['growth']:+.1f} %)")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)
