@@ -65,7 +65,10 @@ const RowHeuristic& row_heuristic() {
   return *h;
 }
 
-constexpr size_t kTableBits = 20;  // 1 M entries x 16 B = 16 MB, reused across moves
+// 64 K entries x 16 B = 1 MB: it stays in the core's L2 cache. A 16 MB table held as many useful
+// entries (a depth-4 search stores far fewer than 64 K) but missed the cache on nearly every probe,
+// which made the whole search about 25 % slower (benchmarks/RESULTS.md).
+constexpr size_t kTableBits = 16;
 
 }  // namespace
 
@@ -131,10 +134,12 @@ ExpectimaxResult Expectimax::search(Board b) {
   ExpectimaxResult result;
   const auto start = std::chrono::steady_clock::now();
   const int adaptive = std::max(settings_.min_depth, count_distinct(b) - 2);
-  int depth = settings_.time_budget_s > 0 ? settings_.min_depth : std::min(adaptive, settings_.max_depth);
-  const int last = settings_.time_budget_s > 0 ? settings_.max_depth : depth;
+  const bool timed = settings_.time_budget_s > 0;
+  int depth = timed ? settings_.min_depth : std::min(adaptive, settings_.max_depth);
+  int last = timed ? settings_.max_depth : depth;
   nodes_ = 0;
   for (; depth <= last; ++depth) {
+    const uint64_t nodes_before = nodes_;
     if (++generation_ == 0) {  // wrapped: clear stale entries once every 65535 searches
       for (auto& en : table_) en.generation = 0;
       generation_ = 1;
@@ -156,10 +161,15 @@ ExpectimaxResult Expectimax::search(Board b) {
     }
     result = r;
     if (result.action < 0) break;
-    if (settings_.time_budget_s > 0) {
+    if (timed) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       // The next depth costs several times this one: stop unless there is clearly time for it.
       if (elapsed * 4 > settings_.time_budget_s) break;
+    } else if (depth == last && depth < std::min(adaptive, settings_.extend_max_depth) &&
+               nodes_ - nodes_before < settings_.extend_nodes) {
+      // Cheap at this depth, so affordable one deeper - toward the depth the board asks for (distinct
+      // tiles - 2), which max_depth had capped.
+      ++last;
     }
   }
   result.nodes = nodes_;
