@@ -86,6 +86,10 @@ void bind_control(py::module_& m) {
         t["forward_s"] = d.time_forward_s;
         t["ilqr_s"] = d.time_total_s;
         t["solve_s"] = p.solve_s;
+        t["rollouts"] = d.rollouts;
+        t["aborted_rollouts"] = d.aborted_rollouts;
+        t["step_size"] = d.step_size;
+        t["expected_decrease"] = d.expected_decrease;
         return t;
       })
       .def_property_readonly("solve_s", [](const SwipePlan& p) { return p.solve_s; })
@@ -128,7 +132,7 @@ void bind_control(py::module_& m) {
 
   py::class_<BoundPlanner>(m, "SwipePlanner", "iLQR swipe planner on a World's model (cpp/control).")
       .def(py::init([](baxter::sim::World& world, int threads, int max_iterations, int linearized_substeps,
-                       double swipe_length) {
+                       double swipe_length, bool prune_collisions, const py::dict& ilqr) {
              if (threads < 1) throw std::invalid_argument("threads must be >= 1");
              if (max_iterations < 0) throw std::invalid_argument("max_iterations must be >= 0");
              SwipePlannerSettings s;
@@ -136,13 +140,29 @@ void bind_control(py::module_& m) {
              s.ilqr.max_iterations = max_iterations;
              s.dynamics.linearized_substeps = linearized_substeps;
              s.task.swipe_length = swipe_length;
+             if (!prune_collisions) s.collision_bodies.clear();
+             // IlqrSettings fields by name (the C++ struct's), for experiments from Python.
+             for (const auto& item : ilqr) {
+               const std::string key = py::str(item.first);
+               const py::handle v = item.second;
+               if (key == "mu_min") s.ilqr.mu_min = v.cast<double>();
+               else if (key == "mu_max") s.ilqr.mu_max = v.cast<double>();
+               else if (key == "mu_factor") s.ilqr.mu_factor = v.cast<double>();
+               else if (key == "cost_tolerance") s.ilqr.cost_tolerance = v.cast<double>();
+               else if (key == "min_improvement_ratio") s.ilqr.min_improvement_ratio = v.cast<double>();
+               else if (key == "max_rejected_line_searches") s.ilqr.max_rejected_line_searches = v.cast<int>();
+               else if (key == "line_search_batch") s.ilqr.line_search_batch = v.cast<int>();
+               else if (key == "line_search_steps") s.ilqr.line_search_steps = v.cast<std::vector<double>>();
+               else throw std::invalid_argument("SwipePlanner: unknown iLQR setting '" + key + "'");
+             }
              auto b = std::make_unique<BoundPlanner>();
              b->world = &world;
              b->planner = std::make_unique<SwipePlanner>(world.model(), s);
              return b;
            }),
            py::arg("world"), py::arg("threads") = 2, py::arg("max_iterations") = 15,
-           py::arg("linearized_substeps") = 1, py::arg("swipe_length") = 0.024, py::keep_alive<1, 2>())
+           py::arg("linearized_substeps") = 1, py::arg("swipe_length") = 0.024, py::arg("prune_collisions") = true,
+           py::arg("ilqr") = py::dict(), py::keep_alive<1, 2>())
       .def("plan", [](BoundPlanner& b, const std::string& direction) {
         const SwipeDirection d = parse_swipe_direction(direction);
         const BoardRect board = board_of(*b.world);

@@ -6,11 +6,17 @@
 //       transition_fd_central6     centred mjd_transitionFD, chained
 //       generic_forward            hand-written forward difference of the whole knot (baseline)
 //       generic_central            hand-written central difference of the whole knot
-//   linearize_250_ms_<threads>t_<mode>   wall time of all 250 knots on the solver's thread pool
+//   linearize_250_ms_<threads>t_<mode>   wall time of all 250 knots on the solver's thread pool, on the
+//                                  planner's model (contacts pruned to the stylus and the phone);
+//                                  ..._full_model: the same on the world's model (every contact)
 //   cold_<threads>t_*              a full plan (IK seed + iLQR + validation): wall s, iterations, ms an
 //                                  iteration (iLQR wall time / backward passes), phase split
 //   warm_same_state_*              re-solve from the same state seeded with the cold solution
 //   warm_perturbed_state_*         re-solve after the arm moved 0.005 rad on every joint
+//   all4_*                         cold solves of the four directions (2 threads): mean / max wall s,
+//                                  ms an iteration, iterations; all4_baseline_*: the same with the
+//                                  session-1 planner settings (world model, six line-search steps,
+//                                  no stall limit), the baseline the ratios compare against
 // Usage: bench_control [repeats=1]
 #include <time.h>
 
@@ -22,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "control/planning_model.h"
 #include "control/swipe_planner.h"
 #include "control/thread_pool.h"
 #include "sim/world.h"
@@ -92,11 +99,13 @@ int main(int argc, char** argv) {
                         {"transition_fd_central6", true, 6, FiniteDifferenceMode::kCentral},
                         {"generic_forward", false, 6, FiniteDifferenceMode::kForward},
                         {"generic_central", false, 6, FiniteDifferenceMode::kCentral}};
+  const baxter::control::ModelPtr planning = make_planning_model(world.model(), base.collision_bodies);
   for (const Mode& mode : modes) {
     MujocoDynamicsSettings ds;
     ds.use_transition_fd = mode.transition;
     ds.linearized_substeps = mode.linearized;
-    MujocoDynamics dyn(world.model(), 2, ds);
+    MujocoDynamics dyn(planning.get(), 2, ds);
+    MujocoDynamics dyn_full(world.model(), 2, ds);
     FiniteDifferenceSettings fd;
     fd.mode = mode.fd;
     Eigen::MatrixXd A, B;
@@ -111,13 +120,16 @@ int main(int argc, char** argv) {
       for (int threads : {1, 2}) {
         ThreadPool pool(threads);
         std::vector<Eigen::MatrixXd> As(N), Bs(N);
-        double wall = 1e30;
-        for (int r = 0; r < repeats; ++r) {
-          const double t0 = wall_now();
-          pool.parallel_for(N, [&](int t, int w) { dyn.linearize(nominal.ilqr.x[t], nominal.ilqr.u[t], fd, As[t], Bs[t], w); });
-          wall = std::min(wall, wall_now() - t0);
+        for (const MujocoDynamics* d : {&dyn, &dyn_full}) {
+          double wall = 1e30;
+          for (int r = 0; r < repeats; ++r) {
+            const double t0 = wall_now();
+            pool.parallel_for(N, [&](int t, int w) { d->linearize(nominal.ilqr.x[t], nominal.ilqr.u[t], fd, As[t], Bs[t], w); });
+            wall = std::min(wall, wall_now() - t0);
+          }
+          put(out, "linearize_250_ms_" + std::to_string(threads) + "t_" + mode.name + (d == &dyn ? "" : "_full_model"),
+              1e3 * wall);
         }
-        put(out, "linearize_250_ms_" + std::to_string(threads) + "t_" + mode.name, 1e3 * wall);
       }
     }
   }
@@ -145,6 +157,32 @@ int main(int argc, char** argv) {
       world.set_qpos(viewing_q());
     }
   }
+  // The four directions, with today's settings and with the session-1 ones (the baseline).
+  SwipePlannerSettings baseline = base;
+  baseline.collision_bodies.clear();
+  baseline.ilqr.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
+  baseline.ilqr.max_rejected_line_searches = 0;
+  for (const auto& [name, settings] : {std::pair<std::string, SwipePlannerSettings>{"all4", base},
+                                       std::pair<std::string, SwipePlannerSettings>{"all4_baseline", baseline}}) {
+    SwipePlanner planner(world.model(), settings);
+    double sum = 0, worst = 0, iters = 0, ilqr_s = 0;
+    int intended = 0;
+    for (int d = 0; d < 4; ++d) {
+      world.set_qpos(viewing_q());
+      const SwipePlan p = planner.plan(world.data(), static_cast<SwipeDirection>(d), kBoard, 640, 1380);
+      sum += p.solve_s;
+      worst = std::max(worst, p.solve_s);
+      iters += p.ilqr.diagnostics.iterations;
+      ilqr_s += p.ilqr.diagnostics.time_total_s;
+      intended += p.touch_check.intended(d, 5.0) ? 1 : 0;
+    }
+    put(out, name + "_mean_s", sum / 4);
+    put(out, name + "_max_s", worst);
+    put(out, name + "_iterations_mean", iters / 4);
+    put(out, name + "_ms_per_iteration", 1e3 * ilqr_s / iters);
+    put(out, name + "_intended", intended);
+  }
+  put(out, "all4_speedup_vs_baseline", out["all4_baseline_mean_s"] / out["all4_mean_s"]);
   put(out, "cold_speedup_2t_vs_1t", out["cold_1t_s"] / out["cold_2t_s"]);
   put(out, "iteration_speedup_2t_vs_1t", out["cold_1t_ms_per_iteration"] / out["cold_2t_ms_per_iteration"]);
 

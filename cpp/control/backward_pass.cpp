@@ -1,6 +1,22 @@
 #include "control/backward_pass.h"
 
+#include <memory>
+
 namespace baxter::control {
+namespace {
+
+// Per-call scratch, sized once: the recursion runs 250 times an iteration and would otherwise
+// allocate a dozen matrices each time (a third of its cost, measured).
+struct Workspace {
+  Eigen::VectorXd Vx, Qx, Qu, Quu_k, diag;
+  Eigen::MatrixXd Vxx, VxxA, VxxB, Qxx, Quu, Qux, Quu_reg, Qux_reg, KtQuu, tmp;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Workspace(int nx, int nu)
+      : Vx(nx), Qx(nx), Qu(nu), Quu_k(nu), diag(nu), Vxx(nx, nx), VxxA(nx, nx), VxxB(nx, nu), Qxx(nx, nx),
+        Quu(nu, nu), Qux(nu, nx), Quu_reg(nu, nu), Qux_reg(nu, nx), KtQuu(nx, nu), tmp(nx, nx), llt(nu) {}
+};
+
+}  // namespace
 
 bool backward_pass(const LinearQuadraticModel& model, double mu, RegularizationType regularization,
                    BackwardPassResult& out) {
@@ -10,57 +26,77 @@ bool backward_pass(const LinearQuadraticModel& model, double mu, RegularizationT
   out.expected_linear = 0;
   out.expected_quadratic = 0;
   out.failed_at = -1;
+  if (N == 0) return true;
+  const int nx = static_cast<int>(model.A[0].rows()), nu = static_cast<int>(model.B[0].cols());
+  thread_local std::unique_ptr<Workspace> cached;
+  if (!cached || cached->Vx.size() != nx || cached->Qu.size() != nu) cached = std::make_unique<Workspace>(nx, nu);
+  Workspace& w = *cached;
 
-  Eigen::VectorXd Vx = model.terminal_lx;
-  Eigen::MatrixXd Vxx = model.terminal_lxx;
-  Eigen::LLT<Eigen::MatrixXd> llt;
+  w.Vx = model.terminal_lx;
+  w.Vxx = model.terminal_lxx;
   for (int t = N - 1; t >= 0; --t) {
     const Eigen::MatrixXd& A = model.A[t];
     const Eigen::MatrixXd& B = model.B[t];
     const CostDerivatives& l = model.cost[t];
 
-    const Eigen::VectorXd Qx = l.lx + A.transpose() * Vx;
-    const Eigen::VectorXd Qu = l.lu + B.transpose() * Vx;
-    const Eigen::MatrixXd VxxA = Vxx * A;
-    const Eigen::MatrixXd VxxB = Vxx * B;
-    const Eigen::MatrixXd Qxx = l.lxx + A.transpose() * VxxA;
-    const Eigen::MatrixXd Quu = l.luu + B.transpose() * VxxB;
-    const Eigen::MatrixXd Qux = l.lux + B.transpose() * VxxA;
+    w.Qx = l.lx;
+    w.Qx.noalias() += A.transpose() * w.Vx;
+    w.Qu = l.lu;
+    w.Qu.noalias() += B.transpose() * w.Vx;
+    w.VxxA.noalias() = w.Vxx * A;
+    w.VxxB.noalias() = w.Vxx * B;
+    w.Qxx = l.lxx;
+    w.Qxx.noalias() += A.transpose() * w.VxxA;
+    w.Quu = l.luu;
+    w.Quu.noalias() += B.transpose() * w.VxxB;
+    w.Qux = l.lux;
+    w.Qux.noalias() += B.transpose() * w.VxxA;
 
     // Regularized copies decide the step; the unregularized Q terms update the value function
     // (Tassa 2012, eq. 11), so mu changes the step, not the model.
-    Eigen::MatrixXd Quu_reg = Quu;
-    Eigen::MatrixXd Qux_reg = Qux;
+    w.Quu_reg = w.Quu;
+    w.Qux_reg = w.Qux;
     if (mu > 0) {
       if (regularization == RegularizationType::kState) {
-        Quu_reg.noalias() += mu * B.transpose() * B;
-        Qux_reg.noalias() += mu * B.transpose() * A;
+        w.Quu_reg.noalias() += mu * B.transpose() * B;
+        w.Qux_reg.noalias() += mu * B.transpose() * A;
       } else {
-        Quu_reg.diagonal().array() += mu;
+        w.Quu_reg.diagonal().array() += mu;
       }
     }
-    llt.compute(0.5 * (Quu_reg + Quu_reg.transpose()));
-    if (llt.info() != Eigen::Success || !Quu_reg.allFinite()) {
+    w.Quu_reg = 0.5 * (w.Quu_reg + w.Quu_reg.transpose()).eval();
+    w.llt.compute(w.Quu_reg);
+    if (w.llt.info() != Eigen::Success || !w.Quu_reg.allFinite()) {
       out.failed_at = t;
       return false;
     }
     // A positive diagonal of L is needed too: LLT "succeeds" on some singular matrices.
-    const Eigen::VectorXd diag = llt.matrixLLT().diagonal();
-    if ((diag.array() <= 1e-12 * (1.0 + Quu_reg.diagonal().cwiseAbs().maxCoeff())).any()) {
+    w.diag = w.llt.matrixLLT().diagonal();
+    if ((w.diag.array() <= 1e-12 * (1.0 + w.Quu_reg.diagonal().cwiseAbs().maxCoeff())).any()) {
       out.failed_at = t;
       return false;
     }
     Eigen::VectorXd& k = out.k[t];
     Eigen::MatrixXd& K = out.K[t];
-    k = -llt.solve(Qu);
-    K = -llt.solve(Qux_reg);
+    k = -w.llt.solve(w.Qu);
+    K = -w.llt.solve(w.Qux_reg);
 
-    out.expected_linear += k.dot(Qu);
-    out.expected_quadratic += 0.5 * k.dot(Quu * k);
+    w.Quu_k.noalias() = w.Quu * k;
+    out.expected_linear += k.dot(w.Qu);
+    out.expected_quadratic += 0.5 * k.dot(w.Quu_k);
 
-    Vx = Qx + K.transpose() * (Quu * k) + K.transpose() * Qu + Qux.transpose() * k;
-    Vxx = Qxx + K.transpose() * Quu * K + K.transpose() * Qux + Qux.transpose() * K;
-    Vxx = 0.5 * (Vxx + Vxx.transpose()).eval();
+    // V_x = Q_x + K^T Quu k + K^T Q_u + Qux^T k
+    w.Vx = w.Qx;
+    w.Vx.noalias() += K.transpose() * w.Quu_k;
+    w.Vx.noalias() += K.transpose() * w.Qu;
+    w.Vx.noalias() += w.Qux.transpose() * k;
+    // V_xx = Q_xx + K^T Quu K + K^T Qux + Qux^T K, symmetrized
+    w.KtQuu.noalias() = K.transpose() * w.Quu;
+    w.tmp = w.Qxx;
+    w.tmp.noalias() += w.KtQuu * K;
+    w.tmp.noalias() += K.transpose() * w.Qux;
+    w.tmp.noalias() += w.Qux.transpose() * K;
+    w.Vxx = 0.5 * (w.tmp + w.tmp.transpose());
   }
   return true;
 }

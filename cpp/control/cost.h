@@ -17,6 +17,9 @@ class Cost {
   virtual ~Cost() = default;
 
   // As Dynamics::max_workers: how many callers may evaluate at once (worker ids 0..n-1).
+  // True if every running and terminal cost is >= 0: then a line-search rollout whose partial sum
+  // already exceeds the nominal's total can stop early (it cannot be accepted).
+  virtual bool nonnegative() const { return false; }
   virtual int max_workers() const { return 1 << 20; }
 
   // l(t, x, u) for knot t in [0, N).

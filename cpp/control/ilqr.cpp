@@ -36,6 +36,13 @@ Ilqr::Ilqr(const Dynamics& dynamics, const Cost& cost, IlqrSettings settings)
     throw std::invalid_argument(
         "IlqrSettings: need mu_initial >= 0, mu_min >= 0, mu_max > mu_min, mu_factor > 1");
   }
+  if (s.max_rejected_line_searches < 0) {
+    throw std::invalid_argument("IlqrSettings.max_rejected_line_searches must be >= 0");
+  }
+  if (!(s.expected_decrease_tolerance >= 0)) {
+    throw std::invalid_argument("IlqrSettings.expected_decrease_tolerance must be >= 0");
+  }
+  if (s.line_search_batch < 1) throw std::invalid_argument("IlqrSettings.line_search_batch must be >= 1");
   if (s.line_search_steps.empty()) throw std::invalid_argument("IlqrSettings.line_search_steps is empty");
   for (double a : s.line_search_steps) {
     if (!(a > 0 && a <= 1)) throw std::invalid_argument("IlqrSettings.line_search_steps must be in (0, 1]");
@@ -157,11 +164,12 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
   result.cost.push_back(nominal.cost);
   if (s.keep_iterates) result.iterates.push_back(nominal.u);
 
-  const int batch = pool_->size();
+  const int batch = s.line_search_batch;
   std::vector<Trajectory> candidates(batch);
   BackwardPassResult bp;
   bool need_linearization = true;
   double last_relative_improvement = INFINITY;
+  int rejected_in_a_row = 0;
   for (int iter = 0; iter < s.max_iterations; ++iter) {
     if (need_linearization) {
       if (!linearize(nominal, diag)) {
@@ -196,11 +204,15 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
       gradient += (bp.k[t].array().abs() / (nominal.u[t].array().abs() + 1.0)).maxCoeff();
     }
     gradient /= N;
-    if ((gradient < s.gradient_tolerance && mu_ < 1e-5) || last_relative_improvement < s.cost_tolerance) {
+    const double expected_full = -(bp.expected_linear + bp.expected_quadratic);
+    diag.expected_decrease.push_back(expected_full);
+    if ((gradient < s.gradient_tolerance && mu_ < 1e-5) || last_relative_improvement < s.cost_tolerance ||
+        (s.expected_decrease_tolerance > 0 && expected_full < s.expected_decrease_tolerance * std::abs(nominal.cost))) {
       return finish(IlqrStatus::kConverged);
     }
 
-    // Line search: batches of `threads` step sizes roll out in parallel; the largest accepted wins.
+    // Line search: batches of line_search_batch step sizes roll out in parallel; of a batch's acceptable
+    // steps the cheapest wins, and later batches (smaller steps) run only if none was acceptable.
     const auto t0 = Clock::now();
     int accepted = -1;
     double accepted_step = 0;
@@ -208,21 +220,21 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
       const int count = static_cast<int>(std::min<size_t>(batch, s.line_search_steps.size() - first));
       pool_->parallel_for(count, [&](int i, int worker) {
         rollout_closed_loop(dynamics_, cost_, nominal, bp.k, bp.K, s.line_search_steps[first + i],
-                            s.max_state_norm, worker, candidates[i]);
+                            s.max_state_norm, worker, candidates[i], nominal.cost);
       });
+      diag.rollouts += count;
       for (int i = 0; i < count; ++i) {
         const double a = s.line_search_steps[first + i];
         if (!candidates[i].ok) {
-          ++diag.rejected_rollouts;
+          ++(candidates[i].aborted ? diag.aborted_rollouts : diag.rejected_rollouts);
           continue;
         }
         const double actual = nominal.cost - candidates[i].cost;
         const double expected = -(a * bp.expected_linear + a * a * bp.expected_quadratic);
         const double ratio = expected > 0 ? actual / expected : (actual > 0 ? 1.0 : -1.0);
-        if (ratio > s.min_improvement_ratio) {
+        if (ratio > s.min_improvement_ratio && (accepted < 0 || candidates[i].cost < candidates[accepted].cost)) {
           accepted = i;
           accepted_step = a;
-          break;
         }
       }
     }
@@ -238,10 +250,16 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
       last_relative_improvement = (previous - nominal.cost) / std::max(1e-12, std::abs(previous));
       decrease_mu();
       need_linearization = true;
+      rejected_in_a_row = 0;
     } else {
       increase_mu();
       if (mu_ > s.mu_max) {
         diag.warnings.push_back("line search found no decrease up to mu_max; returning the best trajectory");
+        return finish(IlqrStatus::kRegularizationMax);
+      }
+      if (++rejected_in_a_row == s.max_rejected_line_searches) {
+        diag.warnings.push_back("line search found no decrease " + std::to_string(rejected_in_a_row) +
+                                " times in a row; returning the best trajectory");
         return finish(IlqrStatus::kRegularizationMax);
       }
     }

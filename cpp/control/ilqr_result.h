@@ -10,7 +10,8 @@ namespace baxter::control {
 enum class IlqrStatus {
   kConverged,          // cost or gradient tolerance met
   kMaxIterations,      // iteration budget spent; the trajectory is the best accepted one
-  kRegularizationMax,  // mu passed mu_max: no descent found; the best accepted trajectory returns
+  kRegularizationMax,  // mu passed mu_max, or the line search failed max_rejected_line_searches times
+                       // in a row: no descent found; the best accepted trajectory returns
   kInitialRolloutFailed,  // the initial controls already diverge; x holds the finite prefix only
 };
 
@@ -23,6 +24,9 @@ struct IlqrDiagnostics {
   int factorization_failures = 0;  // Cholesky failures that raised mu
   std::vector<double> mu;        // mu used at each backward pass
   std::vector<double> step_size;  // accepted line-search step per accepted iteration
+  std::vector<double> expected_decrease;  // the quadratic model's decrease for a full step, per backward pass
+  int rollouts = 0;              // line-search rollouts run (all iterations)
+  int aborted_rollouts = 0;      // of those, stopped early once their cost passed the nominal's
   double time_linearize_s = 0;   // finite differences of the dynamics (all knots, all iterations)
   double time_cost_derivatives_s = 0;
   double time_backward_s = 0;

@@ -34,6 +34,13 @@ struct IlqrSettings {
   // Stop when the feed-forward step is this small relative to the controls (Tassa 2012's
   // "gradient" criterion: mean over knots of max_i |k_i| / (|u_i| + 1)).
   double gradient_tolerance = 1e-5;
+  // Stop when the backward pass predicts a decrease (full step, quadratic model) below this fraction
+  // of the cost: the model sees nothing left to gain. 0 disables the test.
+  double expected_decrease_tolerance = 0.0;
+  // Stop after this many consecutive iterations whose line search accepted no step (mu having been
+  // raised after each). Through stiff contact the quadratic model can stop predicting while mu is
+  // still far from mu_max, and every further failure costs a whole line search. 0: no limit.
+  int max_rejected_line_searches = 0;
 
   // Levenberg-Marquardt regularization. mu starts at mu_initial; after a failed Cholesky or a rejected
   // line search it grows, after an accepted step it shrinks; below mu_min it snaps to 0 (Tassa 2012).
@@ -45,9 +52,13 @@ struct IlqrSettings {
 
   // Backtracking line search: try these step sizes in order, accept the first whose actual cost
   // decrease is at least `min_improvement_ratio` times the decrease the quadratic model predicts.
-  // Geometric 1, 1/2, ..., 2^-9 (ten rollouts at most) as in Tassa 2012.
+  // Geometric 1, 1/2, ..., 2^-9 (ten rollouts at most) as in Tassa 2012. The steps are tried
+  // `line_search_batch` at a time, rolled out in parallel on the solver's threads (mujoco_mpc's
+  // parallel line search); of a batch's acceptable steps the one with the lowest cost wins. The
+  // batch is a setting, not the thread count, so that the result does not depend on the threads.
   std::vector<double> line_search_steps = {1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625,
                                            0.0078125, 0.00390625, 0.001953125};
+  int line_search_batch = 1;
   double min_improvement_ratio = 1e-4;
   // A rollout whose state leaves this infinity-norm ball is treated as diverged (rejected).
   double max_state_norm = 1e6;

@@ -60,16 +60,23 @@ void rollout_open_loop(const Dynamics& dynamics, const Cost& cost, const Eigen::
 
 void rollout_closed_loop(const Dynamics& dynamics, const Cost& cost, const Trajectory& nominal,
                          const std::vector<Eigen::VectorXd>& k, const std::vector<Eigen::MatrixXd>& K,
-                         double step, double max_state_norm, int worker, Trajectory& out) {
+                         double step, double max_state_norm, int worker, Trajectory& out, double abort_above) {
   const int N = static_cast<int>(nominal.u.size());
   out.x.resize(N + 1);
   out.u.resize(N);
   out.x[0] = nominal.x[0];
   out.cost = 0;
+  out.aborted = false;
+  const bool may_abort = std::isfinite(abort_above) && cost.nonnegative();
   for (int t = 0; t < N; ++t) {
     out.u[t] = nominal.u[t] + step * k[t] + K[t] * (out.x[t] - nominal.x[t]);
     out.x[t + 1].resize(out.x[0].size());
     if (!advance(dynamics, cost, t, max_state_norm, worker, out)) return fail(t, N, nominal.u[t].size(), out);
+    if (may_abort && out.cost > abort_above) {
+      fail(t + 1, N, nominal.u[t].size(), out);
+      out.aborted = true;
+      return;
+    }
   }
   finish(cost, N, worker, out);
 }

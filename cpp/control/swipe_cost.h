@@ -70,6 +70,7 @@ class SwipeCost : public Cost {
   SwipeCost& operator=(const SwipeCost&) = delete;
 
   int max_workers() const override { return static_cast<int>(data_.size()); }
+  bool nonnegative() const override { return true; }  // every term is a weighted square
   double running(int t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, int worker) const override;
   double terminal(const Eigen::VectorXd& x, int worker) const override;
   void running_derivatives(int t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, CostDerivatives& out,

@@ -33,11 +33,13 @@ SwipeReference shift_reference(const SwipeReference& r, int k) {
 }
 
 SwipePlanner::SwipePlanner(const mjModel* model, SwipePlannerSettings settings)
-    : model_(model), settings_(std::move(settings)) {
+    : settings_(std::move(settings)) {
   if (!model) throw std::invalid_argument("SwipePlanner: model is null");
-  dynamics_ = std::make_unique<MujocoDynamics>(model, std::max(1, settings_.ilqr.threads), settings_.dynamics);
-  ik_ = std::make_unique<StylusIk>(model, settings_.cost.tip_body, settings_.ik);
-  scratch_ = mj_makeData(model);
+  planning_model_ = make_planning_model(model, settings_.collision_bodies);
+  model_ = planning_model_.get();
+  dynamics_ = std::make_unique<MujocoDynamics>(model_, std::max(1, settings_.ilqr.threads), settings_.dynamics);
+  ik_ = std::make_unique<StylusIk>(model_, settings_.cost.tip_body, settings_.ik);
+  scratch_ = mj_makeData(model_);
   if (!scratch_) throw std::runtime_error("SwipePlanner: mj_makeData failed");
 }
 

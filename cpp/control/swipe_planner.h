@@ -13,6 +13,7 @@
 
 #include "control/ilqr.h"
 #include "control/mujoco_dynamics.h"
+#include "control/planning_model.h"
 #include "control/stylus_ik.h"
 #include "control/swipe_cost.h"
 #include "control/swipe_task.h"
@@ -51,6 +52,11 @@ struct SwipePlannerSettings {
   MujocoDynamicsSettings dynamics = default_dynamics();
   StylusIkSettings ik;
   IlqrSettings ilqr = default_ilqr();
+  // The planning model's contacts: geoms of these bodies (the stylus and the phone) keep their
+  // collision flags, all others lose them; explicit pairs (the stylus on the screen) stay. Empty:
+  // plan on the world's model unchanged (every contact; 1.6x dearer physics steps). See
+  // planning_model.h.
+  std::vector<std::string> collision_bodies = {"stylus", "stylus_tip", "phone"};
   double reach_tolerance = 0.001;  // m: an IK residual above this makes a waypoint unreachable
   int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms)
   // The touchscreen the plan is validated against (thresholds, pixel ratio); the World's own.
@@ -79,7 +85,11 @@ struct SwipePlannerSettings {
     // Through stiff contact the quadratic model stops predicting once the easy gains are made; a
     // lower ceiling on mu ends a stalled solve early instead of after tens of futile rollouts.
     s.mu_max = 1e4;
-    s.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
+    s.line_search_steps = {1.0, 0.3, 0.1, 0.03};  // two batches of two; a failed search costs two
+    s.line_search_batch = 2;  // two steps a rollout batch: one each on this machine's two cores
+    // A stalled solve (the model predicting gains the contact does not give) ends after two failed
+    // line searches rather than after raising mu all the way to mu_max.
+    s.max_rejected_line_searches = 2;
     return s;
   }
 };
@@ -108,6 +118,8 @@ class SwipePlanner {
 
   const SwipePlannerSettings& settings() const { return settings_; }
   const MujocoDynamics& dynamics() const { return *dynamics_; }
+  // The model the planner simulates (the world's, contacts pruned to collision_bodies).
+  const mjModel* planning_model() const { return model_; }
 
   // Plans a swipe from the state in `data` (same model; its kinematics must be current, e.g. after
   // mj_forward). `board` in screen pixels; width/height: the display's pixel grid.
@@ -128,7 +140,8 @@ class SwipePlanner {
   SwipePlan solve(const Eigen::VectorXd& x0, SwipeReference reference, std::vector<Eigen::VectorXd> posture,
                   std::vector<Eigen::VectorXd> u_initial, int max_iterations, const SwipeCostSettings& cost_settings);
 
-  const mjModel* model_;
+  ModelPtr planning_model_;
+  const mjModel* model_;  // planning_model_: same layout as the world's, so the world's mjData reads in it
   SwipePlannerSettings settings_;
   std::unique_ptr<MujocoDynamics> dynamics_;
   std::unique_ptr<StylusIk> ik_;

@@ -106,12 +106,13 @@ class SwipeController:
     substeps, 6 = exact chain); swipe_length in m."""
 
     def __init__(self, world, threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
-                 swipe_length: float = 0.024):
+                 swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None):
         self.world = world
         self._core = _core_world(world)
         self._planner = _control.SwipePlanner(self._core, threads=int(threads), max_iterations=int(max_iterations),
                                               linearized_substeps=int(linearized_substeps),
-                                              swipe_length=float(swipe_length))
+                                              swipe_length=float(swipe_length),
+                                              prune_collisions=bool(prune_collisions), ilqr=dict(ilqr or {}))
 
     def plan(self, direction) -> SwipePlan:
         """iLQR swipe from the arm's current state. UnreachableWaypoint if the phone is out of reach."""

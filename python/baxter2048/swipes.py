@@ -81,7 +81,7 @@ def _summary(plan, result) -> dict:
         "registered_intended": bool(result.registered_intended),
         "touches": len(result.touches),
         "fallback_warnings": [w for w in plan.warnings if "kept iterate" in w],
-        "timings": {k: float(v) for k, v in plan.timings.items()},
+        "timings": {k: (list(map(float, v)) if isinstance(v, list) else float(v)) for k, v in plan.timings.items()},
     }
 
 
