@@ -160,6 +160,74 @@ TEST(Ilqr, OneAndTwoThreadsGiveTheSameSolution) {
   for (size_t t = 0; t < ra.u.size(); ++t) EXPECT_EQ((ra.u[t] - rb.u[t]).norm(), 0.0);
 }
 
+// Counts rollouts of the dynamics (steps from the initial state), to see early-aborted line searches.
+TEST(Ilqr, LineSearchBatchNotThreadsDecidesTheResult) {
+  TwoLinkArm dyn;
+  TipTargetCost cost(Eigen::Vector2d(-0.5, 1.2));
+  Eigen::VectorXd x0 = Eigen::Vector4d(0.1, 0.8, 0, 0);
+  std::vector<Eigen::VectorXd> u0(80, Eigen::VectorXd::Zero(2));
+  IlqrSettings s1, s2;
+  s1.threads = 1;
+  s2.threads = 2;
+  s1.line_search_batch = s2.line_search_batch = 2;
+  s1.line_search_steps = s2.line_search_steps = {1.0, 0.3, 0.1, 0.03};
+  Ilqr a(dyn, cost, s1), b(dyn, cost, s2);
+  IlqrResult ra = a.solve(x0, u0), rb = b.solve(x0, u0);
+  ASSERT_EQ(ra.cost.size(), rb.cost.size());
+  for (size_t t = 0; t < ra.u.size(); ++t) EXPECT_EQ((ra.u[t] - rb.u[t]).norm(), 0.0);
+  EXPECT_EQ(ra.diagnostics.rollouts, rb.diagnostics.rollouts);
+  EXPECT_EQ(ra.diagnostics.rollouts % 2, 0) << "whole batches of two";
+  expect_monotone(ra);
+}
+
+// Linear dynamics whose linearization understates B a hundredfold: every step the backward pass
+// proposes overshoots a hundred times, so line searches with only large steps fail.
+class MisleadingLinearDynamics : public LinearDynamics {
+ public:
+  using LinearDynamics::LinearDynamics;
+  bool linearize(const Eigen::VectorXd& x, const Eigen::VectorXd& u, const FiniteDifferenceSettings& fd,
+                 Eigen::MatrixXd& A, Eigen::MatrixXd& B, int w) const override {
+    LinearDynamics::linearize(x, u, fd, A, B, w);
+    B *= 0.01;
+    return true;
+  }
+};
+
+class FlaggedCost : public QuadraticCost {
+ public:
+  using QuadraticCost::QuadraticCost;
+  bool nonnegative() const override { return nonneg; }
+  bool nonneg = true;
+};
+
+TEST(Ilqr, RolloutsPastTheNominalCostStopEarlyAndStallEndsTheSolve) {
+  Eigen::Matrix2d A;  // a double integrator
+  A << 1, 0.1, 0, 1;
+  const Eigen::MatrixXd B = Eigen::Vector2d(0, 0.1);
+  MisleadingLinearDynamics dyn(A, B);
+  IlqrSettings s;
+  s.max_iterations = 60;
+  s.max_rejected_line_searches = 2;
+  s.line_search_steps = {1.0, 0.5};
+  for (bool nonneg : {true, false}) {
+    FlaggedCost cost(Eigen::Matrix2d::Identity(), Eigen::MatrixXd::Constant(1, 1, 1e-6),
+                     10 * Eigen::Matrix2d::Identity(), Eigen::Vector2d(1, 0));
+    cost.nonneg = nonneg;
+    Ilqr solver(dyn, cost, s);
+    IlqrResult r = solver.solve(Eigen::Vector2d(0, 0), std::vector<Eigen::VectorXd>(40, Eigen::VectorXd::Zero(1)));
+    ASSERT_EQ(r.cost.size(), 1u) << "no step accepted";
+    const auto& d = r.diagnostics;
+    EXPECT_EQ(r.status, IlqrStatus::kRegularizationMax);
+    EXPECT_EQ(d.iterations, 2) << "two failed line searches in a row end it";
+    EXPECT_EQ(d.accepted_iterations, 0);
+    EXPECT_EQ(d.rollouts, 4);
+    ASSERT_FALSE(d.warnings.empty());
+    EXPECT_NE(d.warnings.back().find("2 times in a row"), std::string::npos) << d.warnings.back();
+    // With a non-negative cost the overshooting candidates stop at the knot where they pass the nominal.
+    EXPECT_EQ(d.aborted_rollouts, nonneg ? 4 : 0);
+  }
+}
+
 TEST(FiniteDifference, PendulumJacobianMatchesAnalytic) {
   Pendulum dyn;
   std::mt19937 rng(3);
