@@ -30,7 +30,11 @@ class RandomAgent:
         return int(legal[self.rng.integers(len(legal))])
 
 
-# Named expectimax settings. "fast" is the <= 5 ms a move setting of `evaluate --agent expectimax`.
+# Named expectimax settings. "fast" is the <= 5 ms a move setting of `evaluate --agent expectimax`:
+# depth distinct tiles - 2, at least 3, capped at 4 - except that a search that evaluated fewer than
+# 80,000 positions (a crowded board) is repeated one deeper, up to 6 (the C++ defaults extend_nodes
+# and extend_max_depth of ExpectimaxSettings; the extension never applies to "deep", whose cap is
+# above it, nor to a time budget).
 EXPECTIMAX_PRESETS = {
     "fast": dict(min_depth=3, max_depth=4, prob_cutoff=1e-4),
     "deep": dict(min_depth=3, max_depth=8, prob_cutoff=1e-4),  # for the robot: a move takes seconds anyway
