@@ -146,38 +146,27 @@ TEST(Ilqr, TwoLinkArmReachCostNeverIncreasesAndReaches) {
   EXPECT_GT(r.diagnostics.time_forward_s, 0);
 }
 
+// The thread count never changes the answer: knots are linearized independently and the line
+// search's batch is a setting of its own (batches of 1 and of 2 steps).
 TEST(Ilqr, OneAndTwoThreadsGiveTheSameSolution) {
   TwoLinkArm dyn;
   TipTargetCost cost(Eigen::Vector2d(-0.5, 1.2));
   Eigen::VectorXd x0 = Eigen::Vector4d(0.1, 0.8, 0, 0);
   std::vector<Eigen::VectorXd> u0(80, Eigen::VectorXd::Zero(2));
-  IlqrSettings s1, s2;
-  s1.threads = 1;
-  s2.threads = 2;
-  Ilqr a(dyn, cost, s1), b(dyn, cost, s2);
-  IlqrResult ra = a.solve(x0, u0), rb = b.solve(x0, u0);
-  ASSERT_EQ(ra.cost.size(), rb.cost.size());
-  for (size_t t = 0; t < ra.u.size(); ++t) EXPECT_EQ((ra.u[t] - rb.u[t]).norm(), 0.0);
-}
-
-// Counts rollouts of the dynamics (steps from the initial state), to see early-aborted line searches.
-TEST(Ilqr, LineSearchBatchNotThreadsDecidesTheResult) {
-  TwoLinkArm dyn;
-  TipTargetCost cost(Eigen::Vector2d(-0.5, 1.2));
-  Eigen::VectorXd x0 = Eigen::Vector4d(0.1, 0.8, 0, 0);
-  std::vector<Eigen::VectorXd> u0(80, Eigen::VectorXd::Zero(2));
-  IlqrSettings s1, s2;
-  s1.threads = 1;
-  s2.threads = 2;
-  s1.line_search_batch = s2.line_search_batch = 2;
-  s1.line_search_steps = s2.line_search_steps = {1.0, 0.3, 0.1, 0.03};
-  Ilqr a(dyn, cost, s1), b(dyn, cost, s2);
-  IlqrResult ra = a.solve(x0, u0), rb = b.solve(x0, u0);
-  ASSERT_EQ(ra.cost.size(), rb.cost.size());
-  for (size_t t = 0; t < ra.u.size(); ++t) EXPECT_EQ((ra.u[t] - rb.u[t]).norm(), 0.0);
-  EXPECT_EQ(ra.diagnostics.rollouts, rb.diagnostics.rollouts);
-  EXPECT_EQ(ra.diagnostics.rollouts % 2, 0) << "whole batches of two";
-  expect_monotone(ra);
+  for (int batch : {1, 2}) {
+    IlqrSettings s1, s2;
+    s1.threads = 1;
+    s2.threads = 2;
+    s1.line_search_batch = s2.line_search_batch = batch;
+    if (batch == 2) s1.line_search_steps = s2.line_search_steps = {1.0, 0.3, 0.1, 0.03};
+    Ilqr a(dyn, cost, s1), b(dyn, cost, s2);
+    IlqrResult ra = a.solve(x0, u0), rb = b.solve(x0, u0);
+    ASSERT_EQ(ra.cost.size(), rb.cost.size());
+    for (size_t t = 0; t < ra.u.size(); ++t) EXPECT_EQ((ra.u[t] - rb.u[t]).norm(), 0.0);
+    EXPECT_EQ(ra.diagnostics.rollouts, rb.diagnostics.rollouts);
+    EXPECT_EQ(ra.diagnostics.rollouts % batch, 0) << "whole batches";
+    expect_monotone(ra);
+  }
 }
 
 // Linear dynamics whose linearization understates B a hundredfold: every step the backward pass
