@@ -86,7 +86,13 @@ SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, 
   // Reachability: each waypoint by IK, seeded by the previous one's solution.
   Eigen::VectorXd seed = q0;
   for (const Waypoint& w : ref.waypoints) {
-    const StylusIkResult r = ik_->solve(scratch_, w.position, down, seed);
+    StylusIkResult r = ik_->solve(scratch_, w.position, down, seed);
+    if (r.position_error > settings_.reach_tolerance) {
+      // A poor seed (a straight, singular arm, e.g. all joints at 0) can stall the IK far from a
+      // reachable point: try again from the middle of the joint ranges before calling it unreachable.
+      const StylusIkResult mid = ik_->solve(scratch_, w.position, down, 0.5 * (ik_->lower() + ik_->upper()));
+      if (mid.position_error < r.position_error) r = mid;
+    }
     if (r.position_error > settings_.reach_tolerance) {
       char buf[160];
       std::snprintf(buf, sizeof(buf), ": the closest the stylus tip gets is %.1f mm away (axis error %.3f)",
@@ -95,6 +101,19 @@ SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, 
                                             "' at " + format_point(w.position) + " is out of the arm's reach" + buf);
     }
     seed = r.q;
+  }
+
+  // Reachable, but too far from where the arm is now to get there within the approach.
+  const double approach = (ref.waypoints[0].position - tip0).norm();
+  if (approach > task.max_approach_distance) {
+    char buf[512];
+    std::snprintf(buf, sizeof(buf),
+                  "swipe %s: the stylus tip at %s is %.2f m from the waypoint 'hover above start' at %s; a swipe "
+                  "approaches at most %.2f m (SwipeTaskSettings.max_approach_distance): move the arm near the "
+                  "phone first (e.g. to sim.VIEWING_Q)",
+                  to_string(direction), format_point(tip0).c_str(), approach, format_point(ref.waypoints[0].position).c_str(),
+                  task.max_approach_distance);
+    throw std::invalid_argument(buf);
   }
 
   // The IK joint path along the whole reference (the posture prior and the initial guess). On the

@@ -60,6 +60,10 @@ struct SwipeTaskSettings {
   double swipe_length = 0.024;  // m; 240 px = 120 CSS px, 12x the game's 10-CSS-px threshold
   double max_board_fraction = 0.7;  // the swipe spans at most this fraction of the board's extent
   double hover_height = 0.012;  // m above the glass at the hover and lift-off waypoints
+  // The farthest the stylus tip may start from the hover point: the approach has knot_hover knots
+  // (1.08 s), and the servos cannot track a much longer path in that time (from the viewing pose the
+  // distance is ~0.17 m). A plan from farther away is refused with a clear error.
+  double max_approach_distance = 0.35;  // m
   // The touch waypoints lie this far into the glass. The scene's contact is stiff (solimp 0.95-0.99:
   // ~4 N at 0.1 mm), so the tip itself stays on the surface and the force is set by how far below
   // it the servo targets are: `target_depth` is where the seed joint path puts them (about 1 N with

@@ -99,6 +99,22 @@ TEST_F(SwipeOnScene, PhoneOutOfReachNamesTheWaypoint) {
   }
 }
 
+TEST_F(SwipeOnScene, ArmFarFromThePhoneIsToldToMoveCloserNotCalledOutOfReach) {
+  // All joints at 0: a straight arm, 0.84 m from the swipe's start. The phone is in reach (the IK
+  // gets there from another seed), so the error is the distance, not reachability.
+  world->set_qpos(Eigen::VectorXd::Zero(7));
+  SwipePlanner planner(world->model());
+  try {
+    planner.plan(world->data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const UnreachableWaypoint& e) {
+    FAIL() << "called unreachable: " << e.what();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_approach_distance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("VIEWING_Q"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
   SwipePlannerSettings s;
   s.ilqr.max_iterations = 6;  // enough to test the machinery in seconds; the CLI runs 15
