@@ -168,7 +168,10 @@ void bind_game(py::module_& m) {
       .def_readwrite("max_depth", &ExpectimaxSettings::max_depth)
       .def_readwrite("prob_cutoff", &ExpectimaxSettings::prob_cutoff)
       .def_readwrite("cache_depth", &ExpectimaxSettings::cache_depth)
-      .def_readwrite("time_budget_s", &ExpectimaxSettings::time_budget_s);
+      .def_readwrite("time_budget_s", &ExpectimaxSettings::time_budget_s)
+      .def_readwrite("extend_nodes", &ExpectimaxSettings::extend_nodes,
+                     "a search that evaluated fewer positions is repeated one level deeper (0: never)")
+      .def_readwrite("extend_max_depth", &ExpectimaxSettings::extend_max_depth);
   py::class_<Expectimax>(m, "Expectimax")
       .def(py::init<const ExpectimaxSettings&>(), py::arg("settings") = ExpectimaxSettings{})
       .def("search", [](Expectimax& e, Board b) {

@@ -65,3 +65,12 @@ def test_presets_and_bad_settings():
     with pytest.raises(ValueError, match="no legal action"):
         lost = np.array([[2, 4, 2, 4], [4, 2, 4, 2], [2, 4, 2, 4], [4, 2, 4, 2]])
         agents.Expectimax("fast").act(lost)
+
+
+def test_deepening_settings_are_visible_and_settable_from_python():
+    from baxter2048 import agents
+
+    s = agents.expectimax_settings("fast")
+    assert s.extend_nodes == 80_000 and s.extend_max_depth == 6
+    s.extend_nodes = 0
+    assert s.extend_nodes == 0
