@@ -39,9 +39,6 @@ Ilqr::Ilqr(const Dynamics& dynamics, const Cost& cost, IlqrSettings settings)
   if (s.max_rejected_line_searches < 0) {
     throw std::invalid_argument("IlqrSettings.max_rejected_line_searches must be >= 0");
   }
-  if (!(s.expected_decrease_tolerance >= 0)) {
-    throw std::invalid_argument("IlqrSettings.expected_decrease_tolerance must be >= 0");
-  }
   if (s.line_search_batch < 1) throw std::invalid_argument("IlqrSettings.line_search_batch must be >= 1");
   if (s.line_search_steps.empty()) throw std::invalid_argument("IlqrSettings.line_search_steps is empty");
   for (double a : s.line_search_steps) {
@@ -204,10 +201,8 @@ IlqrResult Ilqr::solve(const Eigen::VectorXd& x0, const std::vector<Eigen::Vecto
       gradient += (bp.k[t].array().abs() / (nominal.u[t].array().abs() + 1.0)).maxCoeff();
     }
     gradient /= N;
-    const double expected_full = -(bp.expected_linear + bp.expected_quadratic);
-    diag.expected_decrease.push_back(expected_full);
-    if ((gradient < s.gradient_tolerance && mu_ < 1e-5) || last_relative_improvement < s.cost_tolerance ||
-        (s.expected_decrease_tolerance > 0 && expected_full < s.expected_decrease_tolerance * std::abs(nominal.cost))) {
+    diag.expected_decrease.push_back(-(bp.expected_linear + bp.expected_quadratic));
+    if ((gradient < s.gradient_tolerance && mu_ < 1e-5) || last_relative_improvement < s.cost_tolerance) {
       return finish(IlqrStatus::kConverged);
     }
 

@@ -34,9 +34,6 @@ struct IlqrSettings {
   // Stop when the feed-forward step is this small relative to the controls (Tassa 2012's
   // "gradient" criterion: mean over knots of max_i |k_i| / (|u_i| + 1)).
   double gradient_tolerance = 1e-5;
-  // Stop when the backward pass predicts a decrease (full step, quadratic model) below this fraction
-  // of the cost: the model sees nothing left to gain. 0 disables the test.
-  double expected_decrease_tolerance = 0.0;
   // Stop after this many consecutive iterations whose line search accepted no step (mu having been
   // raised after each). Through stiff contact the quadratic model can stop predicting while mu is
   // still far from mu_max, and every further failure costs a whole line search. 0: no limit.
