@@ -111,18 +111,19 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
     const Eigen::VectorXd c = substep_ctrl(c0, u, s);
     for (int i = 0; i < nu_; ++i) d->ctrl[i] = c[i];
     const bool fd_here = differentiate && s < linearized;
-    // Linearizing, the substeps after the last one with its own mjd_transitionFD need no physics:
-    // they reuse its (A_s, B_s), and the knot's end state is not part of (A, B).
-    const bool physics = !differentiate || s < linearized;
+    // Linearizing, the nominal advances only as far as the last substep with its own
+    // mjd_transitionFD needs: the later substeps reuse its (A_s, B_s), and the knot's end state is
+    // not part of (A, B).
+    const bool advance = !differentiate || s + 1 < linearized;
     mjtNum* a = As.data();
     mjtNum* b = Bs.data();
-    if (physics) {
+    if (fd_here || advance) {
       try {
-        sim::call_guarded("mj_step", [m, d, fd_here, eps, centered, a, b, last = s + 1 == linearized] {
+        sim::call_guarded("mj_step", [m, d, fd_here, advance, eps, centered, a, b] {
           // Derivatives at this substep's state; d comes back unchanged (warm start included), so the
           // nominal step below advances exactly the state the perturbations were measured from.
           if (fd_here) mjd_transitionFD(m, d, eps, centered, a, b, nullptr, nullptr);
-          if (!(fd_here && last)) mj_step(m, d);
+          if (advance) mj_step(m, d);
         });
       } catch (const sim::MujocoError&) {
         return false;
