@@ -5,8 +5,9 @@
 namespace baxter::control {
 namespace {
 
-// Per-call scratch, sized once: the recursion runs 250 times an iteration and would otherwise
-// allocate a dozen matrices each time (a third of its cost, measured).
+// Scratch preallocated per thread, so that the recursion's loop (250 knots an iteration) allocates
+// nothing. Measured on the swipe it made no difference in time (2.8 ms a pass either way): the
+// 21 x 21 products dominate.
 struct Workspace {
   Eigen::VectorXd Vx, Qx, Qu, Quu_k, diag;
   Eigen::MatrixXd Vxx, VxxA, VxxB, Qxx, Quu, Qux, Quu_reg, Qux_reg, KtQuu, tmp;
