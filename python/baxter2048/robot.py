@@ -510,13 +510,13 @@ def evaluate_command(args) -> int:
 
     sim_summary = evaluate.evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves,
                                     progress=not args.quiet)
-    seeds = [args.seed + i for i in range(args.games)]
+    seeds = set(range(args.seed, args.seed + args.games))
     records = []
     if args.records and os.path.exists(args.records):
         with open(args.records) as f:
             done = [json.loads(line) for line in f if line.strip()]
-        records = [r for r in done if r["seed"] in set(seeds) and r["agent"] == args.agent]
-    todo = sorted(set(seeds) - {r["seed"] for r in records})
+        records = [r for r in done if r["seed"] in seeds and r["agent"] == args.agent]
+    todo = sorted(seeds - {r["seed"] for r in records})
     jobs = [(args.agent, s, args.max_moves) for s in todo]
     bar = tqdm(total=args.games, initial=args.games - len(todo), desc=f"robot {args.agent}", unit="game",
                disable=args.quiet, file=sys.stderr)
