@@ -149,6 +149,13 @@ class DQNConfig:
     loss_penalty: float = field(
         default=0.0, metadata={"help": "better shaping: - this when the game is lost"}
     )
+    symmetry_augment: bool = field(
+        default=False,
+        metadata={
+            "help": "learn each sampled transition through a random one of the board's 8 symmetries "
+            "(rotations and reflections, actions mapped with them; the rules are invariant under them)"
+        },
+    )
     # engineering
     fused_adam: bool = field(
         default=True,
@@ -234,11 +241,56 @@ def encode_exponents(
     return x
 
 
-def encode_boards(boards: np.ndarray, actions: np.ndarray, num_values: int = 17) -> torch.Tensor:
-    """The same from 64-bit boards uint64[N, H+1] (0 = no state) and actions int[N, H]."""
+def encode_boards(
+    boards: np.ndarray, actions: np.ndarray, num_values: int = 17, symmetry: np.ndarray | None = None
+) -> torch.Tensor:
+    """The same from 64-bit boards uint64[N, H+1] (0 = no state) and actions int[N, H]; with
+    `symmetry` int[N] (0..7), row i is seen through symmetry[i] (see `symmetric_view`)."""
     n, states = boards.shape
     exponents = game.exponents_bits(boards.reshape(-1)).reshape(n, states, 16)
+    if symmetry is not None:
+        exponents, actions = symmetric_view(exponents, actions, symmetry)
     return encode_exponents(exponents, boards != 0, actions, num_values)
+
+
+# The board's 8 symmetries: k quarter turns clockwise (k % 4), then a left-right mirror if k >= 4.
+# CELL_SOURCE[k][i] = the cell of the original board that lands on cell i (cells row-major, row 0 at
+# the top); ACTION_IMAGE[k][a] = the move that is move a seen through the symmetry (0 up, 1 right,
+# 2 down, 3 left; a clockwise turn sends up to right). tests/python/test_dqn.py checks both against
+# the game engine: slide(view(b), ACTION_IMAGE[a]) == view(slide(b, a)).
+def _symmetry_tables() -> tuple[np.ndarray, np.ndarray]:
+    sources, images = [], []
+    for k in range(8):
+        target = np.empty(16, np.int64)  # where each original cell goes
+        for r in range(4):
+            for c in range(4):
+                rr, cc = r, c
+                for _ in range(k % 4):
+                    rr, cc = cc, 3 - rr
+                if k >= 4:
+                    cc = 3 - cc
+                target[4 * r + c] = 4 * rr + cc
+        source = np.empty(16, np.int64)
+        source[target] = np.arange(16)
+        image = np.array([(a + k % 4) % 4 for a in range(4)])
+        if k >= 4:
+            image = np.array([0, 3, 2, 1])[image]
+        sources.append(source)
+        images.append(image)
+    return np.stack(sources), np.stack(images)
+
+
+CELL_SOURCE, ACTION_IMAGE = _symmetry_tables()
+
+
+def symmetric_view(exponents: np.ndarray, actions: np.ndarray, symmetry: np.ndarray):
+    """exponents int[N, S, 16], actions int[N, H] (-1 = none), symmetry int[N] -> the same seen through
+    each row's symmetry."""
+    k = np.asarray(symmetry, np.int64)
+    viewed = np.take_along_axis(exponents, CELL_SOURCE[k][:, None, :], axis=2)
+    acts = np.asarray(actions, np.int64)
+    mapped = np.where(acts >= 0, np.take_along_axis(ACTION_IMAGE[k], acts.clip(min=0), axis=1), -1)
+    return viewed, mapped
 
 
 # --------------------------------------------------------------------------------------------------
@@ -640,14 +692,22 @@ class Trainer:
     def learn(self) -> float:
         cfg, m = self.cfg, self.memory
         idx = m.sample(cfg.batch_size)
+        action, legal_next = m.action[idx].astype(np.int64), m.next_legal[idx]
+        symmetry = None
+        if cfg.symmetry_augment:  # one symmetry a transition: its state, next state, actions and mask
+            k = self.rng.integers(8, size=len(idx))
+            symmetry = np.concatenate([k, k])
+            action = ACTION_IMAGE[k, action]
+            legal_next = np.take_along_axis(legal_next, np.argsort(ACTION_IMAGE[k], axis=1), axis=1)
         x = encode_boards(
             np.concatenate([m.boards[idx], m.next_boards[idx]]),
             np.concatenate([m.prev_actions[idx], m.next_prev_actions[idx]]),
             cfg.num_values,
+            symmetry,
         )
         x_now, x_next = x[: len(idx)], x[len(idx) :]
-        action = torch.from_numpy(m.action[idx].astype(np.int64))
-        legal_next = torch.from_numpy(m.next_legal[idx])
+        action = torch.from_numpy(action)
+        legal_next = torch.from_numpy(legal_next)
         with torch.no_grad():
             q_next = self.target_net(x_next)
             if cfg.double_dqn:  # the online network picks a', the target network values it

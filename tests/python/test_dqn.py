@@ -102,6 +102,37 @@ def test_agent_never_makes_an_illegal_move_and_rejects_bad_boards():
     assert agent.act(big) in (1, 2, 3)
 
 
+def test_symmetric_views_commute_with_the_game_rules():
+    """slide(view_k(b), ACTION_IMAGE[k][a]) == view_k(slide(b, a)) for all 8 symmetries and 4 moves, on
+    the engine's own boards, and the 8 views of a board with distinct tiles are 8 different boards."""
+    rng = np.random.default_rng(0)
+    boards = [game.Game(int(s)).board for s in rng.integers(1 << 30, size=5)]
+    boards += [2 ** rng.integers(1, 8, size=(4, 4)) * (rng.random((4, 4)) < 0.6) for _ in range(40)]
+
+    def view(board, k):
+        e = np.asarray(board, np.int64).reshape(1, 1, 16)
+        return dqn.symmetric_view(e, np.zeros((1, 0), np.int64), np.array([k]))[0].reshape(4, 4)
+
+    for b in boards:
+        for k in range(8):
+            for a in range(4):
+                moved, gain = game.slide(b, a)
+                moved_view, gain_view = game.slide(view(b, k), int(dqn.ACTION_IMAGE[k][a]))
+                assert np.array_equal(moved_view, view(moved, k)) and gain_view == gain, (k, a)
+    distinct = 2 ** np.arange(1, 17).reshape(4, 4)
+    assert len({view(distinct, k).tobytes() for k in range(8)}) == 8
+    # history actions map with the board; "no action yet" (-1) stays -1
+    _, acts = dqn.symmetric_view(np.zeros((2, 3, 16), np.int64), np.array([[0, -1], [3, 1]]), np.array([1, 4]))
+    assert acts.tolist() == [[1, -1], [1, 3]]
+
+
+def test_symmetry_augmented_training_runs_and_differs(tmp_path):
+    _, plain = final_weights(tmp_path, "plain", seed=6)
+    trainer, augmented = final_weights(tmp_path, "aug", seed=6, symmetry_augment=True)
+    assert not all(torch.equal(x, y) for x, y in zip(plain, augmented, strict=True))
+    assert all(torch.isfinite(p).all() for p in augmented)
+
+
 def test_smoke_training_writes_weights_curve_checkpoint_and_log(tmp_path):
     out = tmp_path / "run" / "dqn.pt"
     result = dqn.train(tiny_config(), out, progress=False)
