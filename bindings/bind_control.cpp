@@ -88,6 +88,8 @@ void bind_control(py::module_& m) {
         t["solve_s"] = p.solve_s;
         t["rollouts"] = d.rollouts;
         t["aborted_rollouts"] = d.aborted_rollouts;
+        t["linearized_knots"] = d.linearized_knots;
+        t["interpolated_knots"] = d.interpolated_knots;
         t["step_size"] = d.step_size;
         t["expected_decrease"] = d.expected_decrease;
         return t;
@@ -152,6 +154,10 @@ void bind_control(py::module_& m) {
                else if (key == "min_improvement_ratio") s.ilqr.min_improvement_ratio = v.cast<double>();
                else if (key == "max_rejected_line_searches") s.ilqr.max_rejected_line_searches = v.cast<int>();
                else if (key == "line_search_batch") s.ilqr.line_search_batch = v.cast<int>();
+               else if (key == "derivative_skip") s.ilqr.derivative_skip = v.cast<int>();
+               else if (key == "derivative_interpolation_tolerance") {
+                 s.ilqr.derivative_interpolation_tolerance = v.cast<double>();
+               }
                else if (key == "line_search_steps") s.ilqr.line_search_steps = v.cast<std::vector<double>>();
                else throw std::invalid_argument("SwipePlanner: unknown iLQR setting '" + key + "'");
              }

@@ -44,6 +44,10 @@ Ilqr::Ilqr(const Dynamics& dynamics, const Cost& cost, IlqrSettings settings)
   for (double a : s.line_search_steps) {
     if (!(a > 0 && a <= 1)) throw std::invalid_argument("IlqrSettings.line_search_steps must be in (0, 1]");
   }
+  if (s.derivative_skip < 1) throw std::invalid_argument("IlqrSettings.derivative_skip must be >= 1");
+  if (!(s.derivative_interpolation_tolerance >= 0)) {
+    throw std::invalid_argument("IlqrSettings.derivative_interpolation_tolerance must be >= 0");
+  }
   if (!(s.finite_difference.epsilon > 0)) {
     throw std::invalid_argument("IlqrSettings.finite_difference.epsilon must be > 0");
   }
@@ -61,15 +65,41 @@ void Ilqr::decrease_mu() {
   mu_ = mu_ * delta_ > settings_.mu_min ? mu_ * delta_ : 0.0;
 }
 
+namespace {
+
+// max over A and B of |X_b - X_a|_F / mean(|X_a|_F, |X_b|_F): how much the dynamics changed over an interval.
+double relative_change(const Eigen::MatrixXd& Aa, const Eigen::MatrixXd& Ab, const Eigen::MatrixXd& Ba,
+                       const Eigen::MatrixXd& Bb) {
+  auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    const double scale = 0.5 * (x.norm() + y.norm());
+    return scale > 0 ? (y - x).norm() / scale : 0.0;
+  };
+  return std::max(rel(Aa, Ab), rel(Ba, Bb));
+}
+
+}  // namespace
+
 bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
   const int N = static_cast<int>(nominal.u.size());
   const int nx = dynamics_.state_dim(), nu = dynamics_.control_dim();
+  const int skip = std::max(1, settings_.derivative_skip);
   model_.A.resize(N);
   model_.B.resize(N);
   model_.cost.resize(N);
   std::atomic<bool> ok{true};
   std::vector<double> fd_time(pool_->size(), 0.0), cost_time(pool_->size(), 0.0);
+  auto differentiate = [&](int t, int worker) {
+    const auto t0 = Clock::now();
+    if (!dynamics_.linearize(nominal.x[t], nominal.u[t], settings_.finite_difference, model_.A[t],
+                             model_.B[t], worker) ||
+        !model_.A[t].allFinite() || !model_.B[t].allFinite()) {
+      ok = false;
+    }
+    fd_time[worker] += seconds_since(t0);
+  };
   const auto start = Clock::now();
+  // Pass 1: the cost derivatives of every knot, the dynamics' at the anchor knots (every skip-th and
+  // the last).
   pool_->parallel_for(N + 1, [&](int t, int worker) {
     if (t == N) {  // the terminal cost's derivatives ride along as one more item
       const auto c0 = Clock::now();
@@ -79,12 +109,7 @@ bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
       cost_time[worker] += seconds_since(c0);
       return;
     }
-    const auto t0 = Clock::now();
-    if (!dynamics_.linearize(nominal.x[t], nominal.u[t], settings_.finite_difference, model_.A[t],
-                             model_.B[t], worker) ||
-        !model_.A[t].allFinite() || !model_.B[t].allFinite()) {
-      ok = false;
-    }
+    if (t % skip == 0 || t == N - 1) differentiate(t, worker);
     const auto t1 = Clock::now();
     CostDerivatives& d = model_.cost[t];
     d.lx = Eigen::VectorXd::Zero(nx);
@@ -93,9 +118,41 @@ bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
     d.luu = Eigen::MatrixXd::Zero(nu, nu);
     d.lux = Eigen::MatrixXd::Zero(nu, nx);
     cost_.running_derivatives(t, nominal.x[t], nominal.u[t], d, worker);
-    fd_time[worker] += std::chrono::duration<double>(t1 - t0).count();
     cost_time[worker] += seconds_since(t1);
   });
+  int anchors = 0;
+  for (int t = 0; t < N; ++t) anchors += (t % skip == 0 || t == N - 1);
+  int differentiated = anchors;
+  if (skip > 1 && ok) {
+    // Pass 2: the interior knots of the intervals whose ends differ too much are differentiated;
+    // the rest are interpolated.
+    std::vector<int> exact;
+    std::vector<char> interpolate(N, 0);
+    for (int a = 0; a < N - 1; a += skip) {
+      const int b = std::min(a + skip, N - 1);
+      if (b - a < 2) continue;
+      const bool smooth = relative_change(model_.A[a], model_.A[b], model_.B[a], model_.B[b]) <=
+                          settings_.derivative_interpolation_tolerance;
+      for (int t = a + 1; t < b; ++t) {
+        if (smooth) {
+          interpolate[t] = 1;
+        } else {
+          exact.push_back(t);
+        }
+      }
+    }
+    pool_->parallel_for(static_cast<int>(exact.size()), [&](int i, int worker) { differentiate(exact[i], worker); });
+    differentiated += static_cast<int>(exact.size());
+    for (int t = 0; t < N; ++t) {
+      if (!interpolate[t]) continue;
+      const int a = t - t % skip, b = std::min(a + skip, N - 1);
+      const double w = static_cast<double>(t - a) / (b - a);
+      model_.A[t] = (1 - w) * model_.A[a] + w * model_.A[b];
+      model_.B[t] = (1 - w) * model_.B[a] + w * model_.B[b];
+    }
+  }
+  diag.linearized_knots += differentiated;
+  diag.interpolated_knots += N - differentiated;
   // Wall time, split between the two phases in proportion to the CPU time each took.
   const double wall = seconds_since(start);
   double fd = 0, cc = 0;

@@ -27,6 +27,8 @@ struct IlqrDiagnostics {
   std::vector<double> expected_decrease;  // the quadratic model's decrease for a full step, per backward pass
   int rollouts = 0;              // line-search rollouts run (all iterations)
   int aborted_rollouts = 0;      // of those, stopped early once their cost passed the nominal's
+  int linearized_knots = 0;      // knots whose (A, B) came from finite differences (all iterations)
+  int interpolated_knots = 0;    // knots whose (A, B) were interpolated (derivative_skip > 1)
   double time_linearize_s = 0;   // finite differences of the dynamics (all knots, all iterations)
   double time_cost_derivatives_s = 0;
   double time_backward_s = 0;

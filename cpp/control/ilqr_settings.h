@@ -61,6 +61,14 @@ struct IlqrSettings {
   double max_state_norm = 1e6;
 
   FiniteDifferenceSettings finite_difference;
+  // Dynamics derivatives at every `derivative_skip`-th knot (and the last), linearly interpolated in
+  // between (mujoco_mpc's ModelDerivatives can do the same, its `skip`) -- except across an interval
+  // whose two ends differ by more than `derivative_interpolation_tolerance` (relative Frobenius norm of
+  // A and of B), e.g. a contact made or broken, where every knot is differentiated. Along a swipe the
+  // interpolation error is ~1e-5 away from contact changes and O(1) across them (measured,
+  // benchmarks/RESULTS.md). 1 = every knot (exact).
+  int derivative_skip = 1;
+  double derivative_interpolation_tolerance = 1e-2;
 
   // Worker threads for the per-knot linearization and cost derivatives (this machine has 2 cores).
   int threads = 2;

@@ -38,6 +38,49 @@ MujocoDynamics::MujocoDynamics(const mjModel* model, int workers, MujocoDynamics
     }
     data_.push_back(d);
   }
+  kin_qpos_.assign(workers, std::vector<mjtNum>(nq_, 0));
+  kin_valid_.assign(workers, 0);
+  steps_.assign(workers, 0);
+  gated_steps_.assign(workers, 0);
+  pairs_only_steps_.assign(workers, 0);
+  if (settings_.gate_contacts && !(model->opt.disableflags & mjDSBL_CONTACT)) {
+    auto gate = std::make_unique<ContactGate>(model);
+    if (gate->usable() && gate->num_pairs() > 0) {
+      contact_free_.reset(mj_copyModel(nullptr, model));
+      if (!contact_free_) throw std::runtime_error("MujocoDynamics: mj_copyModel failed");
+      contact_free_->opt.disableflags |= mjDSBL_CONTACT;
+      if (model->npair > 0) {
+        pairs_only_.reset(mj_copyModel(nullptr, model));
+        if (!pairs_only_) throw std::runtime_error("MujocoDynamics: mj_copyModel failed");
+        for (int g = 0; g < model->ngeom; ++g) pairs_only_->geom_contype[g] = pairs_only_->geom_conaffinity[g] = 0;
+      }
+      gate_ = std::move(gate);
+    }
+  }
+}
+
+const mjModel* MujocoDynamics::step_model(int worker) const {
+  steps_[worker] += 1;
+  if (!gate_ || !kin_valid_[worker]) return model_;
+  const mjData* d = data_[worker];
+  switch (gate_->possible(d, d->qpos, kin_qpos_[worker].data())) {
+    case ContactGate::Possible::kNone:
+      gated_steps_[worker] += 1;
+      return contact_free_.get();
+    case ContactGate::Possible::kExplicitPairs:
+      if (!pairs_only_) return model_;
+      pairs_only_steps_[worker] += 1;
+      return pairs_only_.get();
+    case ContactGate::Possible::kAny:
+      break;
+  }
+  return model_;
+}
+
+void MujocoDynamics::record_kinematics(int worker) const {
+  const mjData* d = data_[worker];
+  std::copy(d->qpos, d->qpos + nq_, kin_qpos_[worker].begin());
+  kin_valid_[worker] = 1;
 }
 
 bool MujocoDynamics::gravity_compensation() const { return sim::wants_gravity_compensation(model_); }
@@ -86,7 +129,7 @@ Eigen::VectorXd MujocoDynamics::substep_ctrl(const Eigen::VectorXd& c0, const Ei
   return clamp_ctrl(c0 + f * u);
 }
 
-bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
+bool MujocoDynamics::step_substeps(int worker, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
                                    const FiniteDifferenceSettings* fd, Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gc,
                                    Eigen::MatrixXd* Gu) const {
   const int n = 2 * nv_;  // MuJoCo's tangent state (dq, dv); nq == nv here
@@ -101,8 +144,8 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
     Gc->setZero(n, nu_);
     Gu->setZero(n, nu_);
   }
+  mjData* d = data_.at(worker);
   sim::clear_warnings(d);
-  const mjModel* m = model_;
   const mjtNum eps = fd ? fd->epsilon : 0;
   const mjtByte centered = fd && fd->mode == FiniteDifferenceMode::kCentral;
   const int S = settings_.substeps;
@@ -118,6 +161,15 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
     mjtNum* a = As.data();
     mjtNum* b = Bs.data();
     if (fd_here || advance) {
+      if (fd_here && gate_ && !kin_valid_[worker]) {
+        // The finite differences start from a state set from outside: its poses decide the gate.
+        mj_kinematics(model_, d);
+        record_kinematics(worker);
+      }
+      const mjModel* m = step_model(worker);
+      // mjd_transitionFD's last perturbation leaves poses of another qpos; a plain step's are its own.
+      if (fd_here) kin_valid_[worker] = 0;
+      if (advance) record_kinematics(worker);
       try {
         sim::call_guarded("mj_step", [m, d, fd_here, advance, eps, centered, a, b] {
           // Derivatives at this substep's state; d comes back unchanged (warm start included), so the
@@ -126,6 +178,7 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
           if (advance) mj_step(m, d);
         });
       } catch (const sim::MujocoError&) {
+        kin_valid_[worker] = 0;
         return false;
       }
     }
@@ -140,7 +193,12 @@ bool MujocoDynamics::step_substeps(mjData* d, const Eigen::VectorXd& c0, const E
       *Gc = As * *Gc + BD;
       *Gu = As * *Gu + f * BD;
     }
-    for (int i = 0; i < mjNWARNING; ++i) if (d->warning[i].number > 0) return false;
+    for (int i = 0; i < mjNWARNING; ++i) {
+      if (d->warning[i].number > 0) {
+        kin_valid_[worker] = 0;  // MuJoCo may have reset the data
+        return false;
+      }
+    }
     for (int i = 0; i < nq_; ++i) if (!std::isfinite(d->qpos[i])) return false;
     for (int i = 0; i < nv_; ++i) if (!std::isfinite(d->qvel[i])) return false;
   }
@@ -152,7 +210,6 @@ bool MujocoDynamics::simulate(const Eigen::VectorXd& x0, const std::vector<Eigen
   check_state(x0, u.empty() ? Eigen::VectorXd::Zero(nu_) : u[0]);
   mjData* d = data_.at(worker);
   set_state(d, x0);
-  const mjModel* m = model_;
   for (int t = 0; t < static_cast<int>(u.size()); ++t) {
     check_state(x0, u[t]);
     // Each knot starts from a zero warm start, exactly as step() does.
@@ -162,12 +219,20 @@ bool MujocoDynamics::simulate(const Eigen::VectorXd& x0, const std::vector<Eigen
     for (int s = 0; s < settings_.substeps; ++s) {
       const Eigen::VectorXd c = substep_ctrl(c0, u[t], s);
       for (int i = 0; i < nu_; ++i) d->ctrl[i] = c[i];
+      const mjModel* m = step_model(worker);
+      record_kinematics(worker);
       try {
         sim::call_guarded("mj_step", [m, d] { mj_step(m, d); });
       } catch (const sim::MujocoError&) {
+        kin_valid_[worker] = 0;
         return false;
       }
-      for (int i = 0; i < mjNWARNING; ++i) if (d->warning[i].number > 0) return false;
+      for (int i = 0; i < mjNWARNING; ++i) {
+        if (d->warning[i].number > 0) {
+          kin_valid_[worker] = 0;
+          return false;
+        }
+      }
       observe(t, s, d);
     }
   }
@@ -180,7 +245,7 @@ bool MujocoDynamics::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Ei
   if (!x.allFinite() || !u.allFinite()) return false;
   mjData* d = data_.at(worker);
   set_state(d, x);
-  if (!step_substeps(d, x.tail(nu_), u, nullptr, nullptr, nullptr, nullptr)) return false;
+  if (!step_substeps(worker, x.tail(nu_), u, nullptr, nullptr, nullptr, nullptr)) return false;
   x_next = state_of(d);  // ctrl = the last substep's target = clamp(ctrl + u)
   return true;
 }
@@ -195,7 +260,7 @@ bool MujocoDynamics::linearize(const Eigen::VectorXd& x, const Eigen::VectorXd& 
   mjData* d = data_.at(worker);
   set_state(d, x);
   Eigen::MatrixXd Phi, Gc, Gu;
-  if (!step_substeps(d, x.tail(nu_), u, &fd, &Phi, &Gc, &Gu)) return false;
+  if (!step_substeps(worker, x.tail(nu_), u, &fd, &Phi, &Gc, &Gu)) return false;
   // The carried target ctrl' = clamp(ctrl + u): derivative 1 inside the range, 0 when clamped.
   const Eigen::VectorXd raw = x.tail(nu_) + u;
   const Eigen::VectorXd end = clamp_ctrl(raw);

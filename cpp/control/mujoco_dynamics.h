@@ -24,7 +24,9 @@
 #include <functional>
 #include <vector>
 
+#include "control/contact_gate.h"
 #include "control/dynamics.h"
+#include "control/planning_model.h"
 
 namespace baxter::control {
 
@@ -38,6 +40,10 @@ struct MujocoDynamicsSettings {
   int linearized_substeps = 6;
   // Ramp the target over the knot (first-order hold) instead of holding ctrl' (zero-order hold).
   bool ramp_ctrl = true;
+  // Skip collision detection on the physics steps where ContactGate proves that no contact can arise
+  // (a model copy with mjDSBL_CONTACT steps them), and the filtered geom pairs where only the explicit
+  // <pair>s can touch (a copy without them): the same steps, bit for bit, in less time.
+  bool gate_contacts = true;
 };
 
 class MujocoDynamics : public Dynamics {
@@ -79,7 +85,18 @@ class MujocoDynamics : public Dynamics {
   Eigen::VectorXd substep_ctrl(const Eigen::VectorXd& c0, const Eigen::VectorXd& u, int s) const;
 
   // Per-worker scratch (for costs that share the dynamics' data layout, e.g. to evaluate contacts).
-  mjData* data(int worker) const { return data_.at(worker); }
+  // Handing it out forgets the geom poses the contact gate relies on.
+  mjData* data(int worker) const {
+    kin_valid_.at(worker) = 0;
+    return data_.at(worker);
+  }
+
+  // Physics steps a worker has taken; how many of them skipped collision detection (the gate), and
+  // how many tested the explicit pairs only.
+  long steps(int worker) const { return steps_.at(worker); }
+  long gated_steps(int worker) const { return gated_steps_.at(worker); }
+  long pairs_only_steps(int worker) const { return pairs_only_steps_.at(worker); }
+  const ContactGate* contact_gate() const { return gate_.get(); }
 
  private:
   void check_state(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const;
@@ -87,14 +104,27 @@ class MujocoDynamics : public Dynamics {
   // error or warning or a non-finite state.
   // Runs the knot's substeps on d from ctrl c0 with increment u (ctrl clamped); with `fd`, also
   // the chained Jacobians: Phi = d(q,v)/d(q,v)_0, Gc = d(q,v)/dc0, Gu = d(q,v)/du.
-  bool step_substeps(mjData* d, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
+  bool step_substeps(int worker, const Eigen::VectorXd& c0, const Eigen::VectorXd& u,
                      const FiniteDifferenceSettings* fd, Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gc,
                      Eigen::MatrixXd* Gu) const;
+  // The model to step worker's data with now: the contact-free copy when the gate proves no
+  // contact possible at the current qpos from the last recorded kinematics, the pairs-only copy when
+  // only explicit pairs can touch, else the model. Counts the step.
+  const mjModel* step_model(int worker) const;
+  // Records that worker's geom poses are now those of its current qpos (called before a step, whose
+  // kinematics pass runs at that qpos).
+  void record_kinematics(int worker) const;
 
   const mjModel* model_;
   MujocoDynamicsSettings settings_;
   int nq_, nv_, nu_;
   std::vector<mjData*> data_;
+  std::unique_ptr<ContactGate> gate_;  // null when gate_contacts is off or the gate is unusable
+  ModelPtr contact_free_;              // the model with mjDSBL_CONTACT
+  ModelPtr pairs_only_;                // the model with every contype/conaffinity zero (null: no <pair>s)
+  mutable std::vector<std::vector<mjtNum>> kin_qpos_;  // per worker: the qpos of its geom poses
+  mutable std::vector<char> kin_valid_;
+  mutable std::vector<long> steps_, gated_steps_, pairs_only_steps_;
 };
 
 }  // namespace baxter::control

@@ -165,7 +165,9 @@ double SwipeCost::evaluate(int t, bool terminal, const Eigen::VectorXd& x, const
   const Eigen::Vector3d& n = screen.normal;
   const int iq = 0, iv = nq_, it = nq_ + nv_;
   Kinematics k;
-  kinematics(x, worker, deriv, k);
+  // The touching terms need the tip Jacobian even for a value: one kinematics pass for both.
+  const bool touching_knot = !terminal && reference_.phase[t] == SwipePhase::kContact;
+  kinematics(x, worker, deriv || touching_knot, k);
   double c = 0;
   auto add = [&c, terms](Term term, double value) {
     c += value;
@@ -272,7 +274,7 @@ double SwipeCost::evaluate(int t, bool terminal, const Eigen::VectorXd& x, const
 
   // On the glass: damp the tip's speed along the normal (hopping on the stiff glass ends touches).
   if (touching) {
-    const Eigen::RowVectorXd Jn = n.transpose() * (deriv ? k.Jp : tip_jacobian(x, worker));
+    const Eigen::RowVectorXd Jn = n.transpose() * k.Jp;
     const double vn = Jn.dot(qd);
     add(Term::k_normal_velocity, w.contact_normal_velocity * vn * vn);
     if (deriv) {
@@ -287,7 +289,7 @@ double SwipeCost::evaluate(int t, bool terminal, const Eigen::VectorXd& x, const
   // distance). What sets it is the servos' push through the tip; quasi-statically (gravity
   // compensated) tau + J^T F = 0, so F_n = -n^T (J J^T)^-1 J tau: smooth, and cheap to differentiate.
   if (touching) {
-    const Eigen::MatrixXd Jp = deriv ? k.Jp : tip_jacobian(x, worker);
+    const Eigen::MatrixXd& Jp = k.Jp;
     Eigen::VectorXd tau(nu_), dq_(nu_), dv_(nu_), dt_(nu_);
     servo_torque(x, tau, dq_, dv_, dt_);
     const Eigen::Matrix3d M = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();

@@ -90,6 +90,9 @@ struct SwipePlannerSettings {
     // A stalled solve (the model predicting gains the contact does not give) ends after two failed
     // line searches rather than after raising mu all the way to mu_max.
     s.max_rejected_line_searches = 2;
+    // (A, B) at every 4th knot, interpolated between, differentiated knot by knot across touch-down
+    // and lift-off: the interpolation error is ~1e-5 elsewhere (benchmarks/RESULTS.md).
+    s.derivative_skip = 4;
     return s;
   }
 };

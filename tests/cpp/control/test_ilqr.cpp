@@ -146,6 +146,62 @@ TEST(Ilqr, TwoLinkArmReachCostNeverIncreasesAndReaches) {
   EXPECT_GT(r.diagnostics.time_forward_s, 0);
 }
 
+// Derivative skip: on a smooth problem the interpolated (A, B) lead to the same optimum; where the
+// dynamics switch (a one-sided spring: a wall), the intervals across the switch are differentiated
+// knot by knot, and the result equals the exact solve's.
+TEST(Ilqr, DerivativeSkipInterpolatesSmoothStretchesAndDifferentiatesAcrossSwitches) {
+  Pendulum dyn;
+  Eigen::MatrixXd Q = Eigen::Vector2d(0.1, 0.01).asDiagonal();
+  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 0.01);
+  Eigen::MatrixXd Qf = Eigen::Vector2d(100, 10).asDiagonal();
+  QuadraticCost cost(Q, R, Qf, Eigen::Vector2d(M_PI, 0));
+  IlqrSettings s;
+  s.max_iterations = 200;
+  const std::vector<Eigen::VectorXd> u0(150, Eigen::VectorXd::Zero(1));
+  IlqrResult exact = Ilqr(dyn, cost, s).solve(Eigen::Vector2d(0, 0), u0);
+  s.derivative_skip = 3;
+  IlqrResult skipped = Ilqr(dyn, cost, s).solve(Eigen::Vector2d(0, 0), u0);
+  expect_monotone(skipped);
+  EXPECT_EQ(exact.diagnostics.interpolated_knots, 0);
+  EXPECT_GT(skipped.diagnostics.interpolated_knots, skipped.diagnostics.linearized_knots)
+      << "most knots of a smooth swing-up are interpolated";
+  EXPECT_NEAR(skipped.final_cost(), exact.final_cost(), 0.02 * exact.final_cost());
+  EXPECT_NEAR(skipped.x.back()[0], M_PI, 0.05);
+
+  // x = (position, velocity) of a unit mass pushed by u into a stiff one-sided wall at position 0.5.
+  class Wall : public Dynamics {
+   public:
+    int state_dim() const override { return 2; }
+    int control_dim() const override { return 1; }
+    bool step(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& x_next, int) const override {
+      const double dt = 0.01, pen = std::max(0.0, x[0] - 0.5);
+      const double v = x[1] + dt * (u[0] - 2000 * pen - 0.5 * x[1]);
+      x_next = Eigen::Vector2d(x[0] + dt * v, v);
+      return true;
+    }
+  } wall;
+  // Track 0.6 (past the wall) from t = 40 on: the mass must press into the wall half the horizon.
+  QuadraticCost press(Eigen::Vector2d(1, 0.01).asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 1e-4),
+                      Eigen::Vector2d(10, 1).asDiagonal(), Eigen::Vector2d(0.6, 0));
+  IlqrSettings w;
+  w.max_iterations = 100;
+  const std::vector<Eigen::VectorXd> uw(80, Eigen::VectorXd::Zero(1));
+  IlqrResult wall_exact = Ilqr(wall, press, w).solve(Eigen::Vector2d(0, 0), uw);
+  w.derivative_skip = 8;
+  IlqrResult wall_skipped = Ilqr(wall, press, w).solve(Eigen::Vector2d(0, 0), uw);
+  int anchors = 0;
+  for (int t = 0; t < 80; ++t) anchors += (t % 8 == 0 || t == 79);
+  const int linearizations = wall_skipped.diagnostics.accepted_iterations + 1;
+  EXPECT_GT(wall_skipped.diagnostics.linearized_knots, anchors * linearizations)
+      << "the intervals across the wall were differentiated knot by knot";
+  EXPECT_GT(wall_skipped.diagnostics.interpolated_knots, 0);
+  EXPECT_NEAR(wall_skipped.final_cost(), wall_exact.final_cost(), 0.02 * wall_exact.final_cost());
+  EXPECT_GT(wall_skipped.x.back()[0], 0.5) << "it presses into the wall";
+
+  s.derivative_skip = 0;
+  EXPECT_THROW(Ilqr(dyn, cost, s), std::invalid_argument);
+}
+
 // The thread count never changes the answer: knots are linearized independently and the line
 // search's batch is a setting of its own (batches of 1 and of 2 steps).
 TEST(Ilqr, OneAndTwoThreadsGiveTheSameSolution) {
