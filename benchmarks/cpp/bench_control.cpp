@@ -13,10 +13,13 @@
 //                                  iteration (iLQR wall time / backward passes), phase split
 //   warm_same_state_*              re-solve from the same state seeded with the cold solution
 //   warm_perturbed_state_*         re-solve after the arm moved 0.005 rad on every joint
+//   rollout_250_ms_{gated,ungated} one 250-knot rollout of the swipe with and without the contact
+//                                  gate (thread CPU time; both reproduce the nominal bit for bit)
 //   all4_*                         cold solves of the four directions (2 threads): mean / max wall s,
-//                                  ms an iteration, iterations; all4_baseline_*: the same with the
-//                                  session-1 planner settings (world model, six line-search steps,
-//                                  no stall limit), the baseline the ratios compare against
+//                                  ms an iteration (and its split), iterations; all4_session2_*: the
+//                                  same without the contact gate and derivative skip; all4_baseline_*:
+//                                  with the session-1 planner settings (world model, six line-search
+//                                  steps, no stall limit), the baseline the ratios compare against
 // Usage: bench_control [repeats=1]
 #include <time.h>
 
@@ -157,32 +160,82 @@ int main(int argc, char** argv) {
       world.set_qpos(viewing_q());
     }
   }
-  // The four directions, with today's settings and with the session-1 ones (the baseline).
-  SwipePlannerSettings baseline = base;
+  // One 250-knot rollout of the nominal swipe (through contact) with and without the contact gate:
+  // the same states bit for bit, measured in the same run.
+  {
+    MujocoDynamicsSettings gated, ungated;
+    ungated.gate_contacts = false;
+    MujocoDynamics with(planning.get(), 1, gated), without(planning.get(), 1, ungated);
+    for (const MujocoDynamics* d : {&with, &without}) {
+      double best = 1e30;
+      bool same = true;
+      for (int r = 0; r < 3 * repeats; ++r) {
+        Eigen::VectorXd x = nominal.ilqr.x[0], next;
+        const double t0 = cpu_now();
+        for (int t = 0; t < N; ++t) {
+          d->step(x, nominal.ilqr.u[t], next, 0);
+          x.swap(next);
+        }
+        best = std::min(best, cpu_now() - t0);
+        same = same && x == nominal.ilqr.x[N];
+      }
+      const std::string name = d == &with ? "rollout_250_ms_gated" : "rollout_250_ms_ungated";
+      put(out, name, 1e3 * best);
+      put(out, name + "_reproduces_nominal", same ? 1 : 0);
+    }
+    put(out, "rollout_gated_step_fraction", static_cast<double>(with.gated_steps(0)) / with.steps(0));
+    put(out, "rollout_pairs_only_step_fraction", static_cast<double>(with.pairs_only_steps(0)) / with.steps(0));
+    put(out, "rollout_speedup_gated", out["rollout_250_ms_ungated"] / out["rollout_250_ms_gated"]);
+  }
+
+  // The four directions, with today's settings, with session 2's (no contact gate, every knot
+  // differentiated) and with session 1's (world model, six line-search steps, no stall limit).
+  // Each direction's solve is repeated `repeats` times; the fastest counts (the iterations are the
+  // same every time).
+  SwipePlannerSettings session2 = base;
+  session2.dynamics.gate_contacts = false;
+  session2.ilqr.derivative_skip = 1;
+  SwipePlannerSettings baseline = session2;
   baseline.collision_bodies.clear();
   baseline.ilqr.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
   baseline.ilqr.max_rejected_line_searches = 0;
-  for (const auto& [name, settings] : {std::pair<std::string, SwipePlannerSettings>{"all4", base},
-                                       std::pair<std::string, SwipePlannerSettings>{"all4_baseline", baseline}}) {
+  for (const auto& [name, settings] :
+       {std::pair<std::string, SwipePlannerSettings>{"all4", base},
+        std::pair<std::string, SwipePlannerSettings>{"all4_session2", session2},
+        std::pair<std::string, SwipePlannerSettings>{"all4_baseline", baseline}}) {
     SwipePlanner planner(world.model(), settings);
-    double sum = 0, worst = 0, iters = 0, ilqr_s = 0;
+    double sum = 0, worst = 0, iters = 0, ilqr_s = 0, lin = 0, cost = 0, bwd = 0, fwd = 0;
     int intended = 0;
     for (int d = 0; d < 4; ++d) {
-      world.set_qpos(viewing_q());
-      const SwipePlan p = planner.plan(world.data(), static_cast<SwipeDirection>(d), kBoard, 640, 1380);
-      sum += p.solve_s;
-      worst = std::max(worst, p.solve_s);
-      iters += p.ilqr.diagnostics.iterations;
-      ilqr_s += p.ilqr.diagnostics.time_total_s;
-      intended += p.touch_check.intended(d, 5.0) ? 1 : 0;
+      SwipePlan best;
+      for (int r = 0; r < repeats; ++r) {
+        world.set_qpos(viewing_q());
+        SwipePlan p = planner.plan(world.data(), static_cast<SwipeDirection>(d), kBoard, 640, 1380);
+        if (r == 0 || p.ilqr.diagnostics.time_total_s < best.ilqr.diagnostics.time_total_s) best = std::move(p);
+      }
+      const auto& dg = best.ilqr.diagnostics;
+      sum += best.solve_s;
+      worst = std::max(worst, best.solve_s);
+      iters += dg.iterations;
+      ilqr_s += dg.time_total_s;
+      lin += dg.time_linearize_s;
+      cost += dg.time_cost_derivatives_s;
+      bwd += dg.time_backward_s;
+      fwd += dg.time_forward_s;
+      intended += best.touch_check.intended(d, 5.0) ? 1 : 0;
     }
     put(out, name + "_mean_s", sum / 4);
     put(out, name + "_max_s", worst);
     put(out, name + "_iterations_mean", iters / 4);
     put(out, name + "_ms_per_iteration", 1e3 * ilqr_s / iters);
+    put(out, name + "_ms_per_iteration_linearize", 1e3 * lin / iters);
+    put(out, name + "_ms_per_iteration_cost_derivatives", 1e3 * cost / iters);
+    put(out, name + "_ms_per_iteration_backward", 1e3 * bwd / iters);
+    put(out, name + "_ms_per_iteration_forward", 1e3 * fwd / iters);
     put(out, name + "_intended", intended);
   }
   put(out, "all4_speedup_vs_baseline", out["all4_baseline_mean_s"] / out["all4_mean_s"]);
+  put(out, "all4_iteration_speedup_vs_session2", out["all4_session2_ms_per_iteration"] / out["all4_ms_per_iteration"]);
   put(out, "cold_speedup_2t_vs_1t", out["cold_1t_s"] / out["cold_2t_s"]);
   put(out, "iteration_speedup_2t_vs_1t", out["cold_1t_ms_per_iteration"] / out["cold_2t_ms_per_iteration"]);
 

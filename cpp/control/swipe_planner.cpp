@@ -50,14 +50,32 @@ SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const
   const auto start = std::chrono::steady_clock::now();
   SwipePlan first = plan_with(data, direction, board, width_px, height_px, settings_.task, settings_.cost);
   const int d = static_cast<int>(direction);
-  if (!settings_.validate || first.touch_check.intended(d, settings_.touchscreen.unsafe_force)) return first;
+  const double unsafe = settings_.touchscreen.unsafe_force;
+  const bool first_ok = first.touch_check.intended(d, unsafe);
+  if (!settings_.validate || (first_ok && first.touch_check.tracking_rms <= settings_.retry_tracking_rms)) {
+    return first;
+  }
   SwipeTaskSettings task = settings_.task;
   task.target_depth *= settings_.retry_depth_factor;
   SwipeCostSettings cost = settings_.cost;
   cost.force_min = std::min(settings_.retry_force_min, cost.force_max);
   SwipePlan second = plan_with(data, direction, board, width_px, height_px, task, cost);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (second.touch_check.intended(d, settings_.touchscreen.unsafe_force)) {
+  if (first_ok) {
+    // Valid but tracking poorly: keep whichever valid plan tracks better.
+    if (second.touch_check.intended(d, unsafe) && second.touch_check.tracking_rms < first.touch_check.tracking_rms) {
+      char note[160];
+      std::snprintf(note, sizeof(note),
+                    "first plan tracked the contact segment to %.2f mm RMS in simulation; re-planned pressing "
+                    "harder (%.2f mm)", 1e3 * first.touch_check.tracking_rms, 1e3 * second.touch_check.tracking_rms);
+      second.warnings.insert(second.warnings.begin(), note);
+      second.solve_s = total;
+      return second;
+    }
+    first.solve_s = total;
+    return first;
+  }
+  if (second.touch_check.intended(d, unsafe)) {
     second.warnings.insert(second.warnings.begin(), "first attempt made no single intended gesture in simulation; "
                                                     "re-planned pressing harder");
     second.solve_s = total;
@@ -164,7 +182,10 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
   const int tip = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.tip_geom.c_str());
   const int screen = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.screen_geom.c_str());
   const ScreenFrame& sf = ref.screen;
+  const int tip_body = mj_name2id(model_, mjOBJ_BODY, settings_.cost.tip_body.c_str());
   bool touching = false;
+  double tracking_sq = 0;
+  int contact_steps = 0;
   Eigen::Vector2d down_px(0, 0), last_px(0, 0);
   auto finish = [&] {
     touching = false;
@@ -191,6 +212,10 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
     }
     c.peak_force = std::max(c.peak_force, f);
     if (f > 0) {
+      // As swipe_execution measures it: the tip body, this step's forward pass.
+      const double e = ref.distance_to_contact_segment(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip_body));
+      tracking_sq += e * e;
+      ++contact_steps;
       p /= f;
       const double lx = (p - sf.center).dot(sf.right), ly = (p - sf.center).dot(sf.up);
       const Eigen::Vector2d px((lx + sf.half_width) / (2 * sf.half_width) * sf.width_px,
@@ -207,6 +232,7 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
     if (touching) finish();
   }, 0);
   c.still_touching = touching;
+  c.tracking_rms = contact_steps ? std::sqrt(tracking_sq / contact_steps) : 0.0;
   return c;
 }
 

@@ -41,6 +41,7 @@ struct TouchCheck {
   double peak_force = 0;      // N
   bool still_touching = false;
   bool simulated = false;     // false if the simulation failed
+  double tracking_rms = 0;    // m: the tip to the expected contact segment, RMS over the steps in contact
   bool intended(int direction, double unsafe_force) const {
     return simulated && gestures == 1 && gesture == direction && !still_touching && peak_force <= unsafe_force;
   }
@@ -69,6 +70,10 @@ struct SwipePlannerSettings {
   // stylus from flickering off the glass.
   double retry_depth_factor = 1.6;
   double retry_force_min = 0.5;
+  // The harder re-plan is also tried when the kept plan makes the intended gesture but tracks the
+  // expected contact segment worse than this (m, RMS in the planning simulation) -- which happens when
+  // validation had to fall back to an early iterate (e.g. the IK seed); the better-tracking valid plan wins.
+  double retry_tracking_rms = 0.3e-3;
 
   static MujocoDynamicsSettings default_dynamics() {
     MujocoDynamicsSettings s;

@@ -144,4 +144,25 @@ TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
 }
 
 }  // namespace
+// The touch check measures the plan's contact tracking as execution does, and a valid plan that
+// tracks worse than retry_tracking_rms is re-planned pressing harder, the better-tracking one kept.
+TEST_F(SwipeOnScene, PoorlyTrackingPlanIsReplannedAndTheBetterTrackingKept) {
+  SwipePlannerSettings s;
+  s.ilqr.max_iterations = 6;
+  s.touchscreen = world->touchscreen().config();
+  s.retry_tracking_rms = 1e9;  // never retry on tracking
+  const BoardRect board{40, 400, 600, 960};
+  const SwipePlan once = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
+  ASSERT_TRUE(once.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  EXPECT_GT(once.touch_check.tracking_rms, 0);
+  const SwipeExecution e = execute_swipe(*world, once);
+  EXPECT_NEAR(once.touch_check.tracking_rms, e.tracking_rms_m, 0.05e-3) << "the planning simulation predicts execution";
+  world->set_qpos(viewing_q());
+  s.retry_tracking_rms = 0;  // always try the harder re-plan
+  const SwipePlan best = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
+  ASSERT_TRUE(best.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  EXPECT_LE(best.touch_check.tracking_rms, once.touch_check.tracking_rms);
+  EXPECT_GE(best.solve_s, once.solve_s) << "two plans were made";
+}
+
 }  // namespace baxter::control
