@@ -74,7 +74,8 @@ def format_result(res: dict) -> str:
         for name, what in (("all4", "today"), ("all4_session2", "session 2"), ("all4_baseline", "session 1")):
             lines.append(
                 f"four swipes, {what:<9}: {c[name + '_ms_per_iteration']:5.1f} ms/iteration (linearize "
-                f"{c[name + '_ms_per_iteration_linearize']:.1f}, backward {c[name + '_ms_per_iteration_backward']:.1f}, "
+                f"{c[name + '_ms_per_iteration_linearize']:.1f}, "
+                f"backward {c[name + '_ms_per_iteration_backward']:.1f}, "
                 f"line search {c[name + '_ms_per_iteration_forward']:.1f}), {c[name + '_iterations_mean']:.1f} "
                 f"iterations, solve mean {c[name + '_mean_s']:.3f} s max {c[name + '_max_s']:.3f} s, "
                 f"{c[name + '_intended']:.0f}/4 registered")

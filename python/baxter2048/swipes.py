@@ -80,7 +80,7 @@ def _summary(plan, result) -> dict:
         "registered": result.gesture,
         "registered_intended": bool(result.registered_intended),
         "touches": len(result.touches),
-        "fallback_warnings": [w for w in plan.warnings if "kept iterate" in w],
+        "fallback_warnings": [w for w in plan.warnings if "kept iterate" in w or "re-planned" in w],
         "timings": {k: (list(map(float, v)) if isinstance(v, list) else float(v)) for k, v in plan.timings.items()},
     }
 
@@ -172,7 +172,8 @@ def run(args) -> int:
             "tracking_rms_mm_max": float(np.max([e["tracking_rms_mm"] for e in ok])) if ok else None,
             "tracking_max_mm_max": float(np.max([e["tracking_max_mm"] for e in ok])) if ok else None,
             "peak_force_n_max": float(np.max([e["peak_force_n"] for e in ok])) if ok else None,
-            "fallbacks": int(sum(bool(e["fallback_warnings"]) for e in ok)),
+            "fallbacks": int(sum(any("kept iterate" in w for w in e["fallback_warnings"]) for e in ok)),
+            "replans": int(sum(any("re-planned" in w for w in e["fallback_warnings"]) for e in ok)),
         }
         report["trial_details"] = details
         print(f"trials: {args.trials}, registered correctly {counts['correct']}, wrong {counts['wrong']}, "
