@@ -88,7 +88,8 @@ class Expectimax:
 
 
 def make_agent(name: str, seed: int = 0, **kwargs):
-    """'random', 'expectimax' (or 'expectimax:deep'), or 'dqn' (the shipped weights)."""
+    """'random', 'expectimax' (or 'expectimax:deep'), or 'dqn' (the shipped weights; 'dqn:PATH' other
+    weights, e.g. a train-dqn output)."""
     base, _, preset = name.partition(":")
     if base == "random":
         return RandomAgent(seed)
@@ -97,5 +98,5 @@ def make_agent(name: str, seed: int = 0, **kwargs):
     if base == "dqn":
         from baxter2048.dqn import DQNAgent
 
-        return DQNAgent.load(kwargs.get("path"))
-    raise ValueError(f"unknown agent {name!r}: expected random, expectimax[:fast|:deep] or dqn")
+        return DQNAgent.load(preset or kwargs.get("path"))
+    raise ValueError(f"unknown agent {name!r}: expected random, expectimax[:fast|:deep] or dqn[:PATH]")

@@ -18,7 +18,8 @@ REPORT_TILES = (128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768)
 
 def add_arguments(p) -> None:
     p.add_argument("--agent", default="random",
-                   help="random | expectimax (the <= 5 ms setting) | expectimax:deep | dqn")
+                   help="random | expectimax (the <= 5 ms setting) | expectimax:deep | dqn (the shipped weights) | "
+                        "dqn:PATH (other weights, e.g. a train-dqn output)")
     p.add_argument("--games", type=int, default=100)
     p.add_argument("--seed", type=int, default=1_000_000, help="game i uses seed SEED + i")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
@@ -48,13 +49,13 @@ _AGENT = None
 
 def _init_worker(agent_name: str) -> None:
     global _AGENT
-    if agent_name == "dqn":
+    if agent_name.partition(":")[0] == "dqn":
         import torch
 
         torch.set_num_threads(1)
         from baxter2048.agents import make_agent
 
-        _AGENT = make_agent("dqn")
+        _AGENT = make_agent(agent_name)
 
 
 def _play_one(job: tuple[str, int, int]) -> dict:

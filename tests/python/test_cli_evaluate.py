@@ -39,6 +39,16 @@ def test_evaluate_expectimax_runs_through_the_cli():
     assert r["moves_per_game"] == 60 and r["seconds_per_move"] > 0
 
 
+def test_evaluate_dqn_with_a_weights_path_equals_the_shipped_agent(tmp_path):
+    from baxter2048 import dqn
+
+    shipped = evaluate.evaluate("dqn", 3, 11, workers=1, max_moves=80, progress=False)
+    named = evaluate.evaluate(f"dqn:{dqn.SHIPPED_WEIGHTS}", 3, 11, workers=1, max_moves=80, progress=False)
+    assert {**named, "agent": "dqn", "seconds_per_move": 0} == {**shipped, "seconds_per_move": 0}
+    with pytest.raises(Exception, match="nowhere.pt"):
+        evaluate.evaluate(f"dqn:{tmp_path / 'nowhere.pt'}", 1, 0, workers=1, progress=False)
+
+
 def test_wilson_interval():
     lo, hi = evaluate.wilson(50, 100)
     assert lo == pytest.approx(0.4038, abs=1e-3) and hi == pytest.approx(0.5962, abs=1e-3)
