@@ -3,7 +3,8 @@
 Readable top to bottom, like CleanRL's dqn.py:
 
   1. the input bitmap: the paper's 16 x 12 one-hot (value x cell), extended to 17 values (0, 2 .. 65536),
-     for the current state plus the two previous (state, action) pairs;
+     for the current state plus the two previous (state, action) pairs; the board's 8 symmetries
+     (rotations, reflections) for --symmetry-augment;
   2. the Q-network: three fully connected hidden layers of 500 ReLU units, 4 outputs;
   3. the replay memory: 64-bit boards, not one-hots (30,000 transitions in about 2 MB);
   4. the reward: the goal-tile reward plus heuristic shaping far below it;
