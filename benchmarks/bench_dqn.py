@@ -8,7 +8,8 @@ baseline measured in the same run.
   same network fed by a naive bitmap (Python loops over cells and values, then torch.tensor) — the
   "un-optimised encoding" baseline — and against the raw forward pass alone (the ceiling);
 - training steps/s of the train-dqn loop (engine step + replay + one learning iteration a step, the
-  paper's ratio) with torch's fused CPU Adam against the default (for-loop) Adam.
+  paper's ratio) with torch's fused CPU Adam against the default (for-loop) Adam, and what
+  --symmetry-augment with --double-dqn costs on top.
 Timings use one torch thread, as training does, and this process's CPU time (time.process_time), so
 that they mean the same on a machine shared with other jobs.
 """
@@ -71,7 +72,7 @@ def naive_act(network: dqn.QNetwork, board: np.ndarray) -> int:
     return max((a for a in range(4) if legal[a]), key=lambda a: float(q[a]))
 
 
-def training_steps_per_second(fused: bool, steps: int) -> float:
+def training_steps_per_second(fused: bool, steps: int, **options) -> float:
     """Steps/s of the training loop once learning has started (epsilon at its floor, so the policy's
     forward pass runs at nearly every step, as in most of a run)."""
     cfg = dqn.DQNConfig(
@@ -81,6 +82,7 @@ def training_steps_per_second(fused: bool, steps: int) -> float:
         eval_every=10**9,
         checkpoint_every=10**9,
         eval_games=1,
+        **options,
     )
     with tempfile.TemporaryDirectory() as tmp:
         trainer = dqn.Trainer(cfg, Path(tmp) / "dqn.pt")
@@ -112,6 +114,7 @@ def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0
             forward = per_second(lambda _: agent.network(x), list(range(200)), seconds)
         fused = training_steps_per_second(True, train_steps)
         plain = training_steps_per_second(False, train_steps)
+        symmetric = training_steps_per_second(True, train_steps, symmetry_augment=True, double_dqn=True)
     finally:
         torch.set_num_threads(threads)
     memory = dqn.ReplayMemory(30_000, 2, np.random.default_rng(0))
@@ -125,6 +128,8 @@ def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0
         "train_steps_per_s_fused_adam": fused,
         "train_steps_per_s_default_adam": plain,
         "ratio_fused_vs_default_adam": fused / plain,
+        "train_steps_per_s_symmetry_double_dqn": symmetric,
+        "ratio_symmetry_double_dqn_vs_plain": symmetric / fused,
         "replay_memory_30000_bytes": memory.nbytes,
     }
 
@@ -139,6 +144,8 @@ def format_result(r: dict) -> str:
             f"training steps/s, fused Adam:                 {r['train_steps_per_s_fused_adam']:9.1f}",
             f"  baseline, default Adam:                     {r['train_steps_per_s_default_adam']:9.1f}"
             f"   ratio {r['ratio_fused_vs_default_adam']:.2f}x",
+            f"  with --symmetry-augment --double-dqn:      {r['train_steps_per_s_symmetry_double_dqn']:9.1f}"
+            f"   ratio {r['ratio_symmetry_double_dqn_vs_plain']:.2f}x",
             f"replay memory, 30,000 transitions:            {r['replay_memory_30000_bytes'] / 2**20:9.2f} MiB",
             f"({r['timing']})",
         ]
