@@ -150,6 +150,17 @@ class DQNConfig:
     loss_penalty: float = field(
         default=0.0, metadata={"help": "better shaping: - this when the game is lost"}
     )
+    lr_schedule: str = field(
+        default="constant",
+        metadata={
+            "help": "'constant' Adam rate, or 'linear': from --learning-rate at step 0 down to "
+            "--learning-rate-final at --steps (the later, smaller steps stop the policy drifting)",
+            "choices": ("constant", "linear"),
+        },
+    )
+    learning_rate_final: float = field(
+        default=1e-5, metadata={"help": "the Adam rate at the last step with --lr-schedule linear"}
+    )
     symmetry_augment: bool = field(
         default=False,
         metadata={
@@ -182,6 +193,10 @@ class DQNConfig:
         return sizes
 
     def validate(self) -> None:
+        if self.lr_schedule not in ("constant", "linear"):
+            raise ValueError(f"lr_schedule must be 'constant' or 'linear', got {self.lr_schedule!r}")
+        if not self.learning_rate_final > 0:
+            raise ValueError(f"learning_rate_final must be > 0, got {self.learning_rate_final}")
         if self.target < 4 or self.target & (self.target - 1):
             raise ValueError(f"target must be a tile value (a power of two >= 4), got {self.target}")
         if self.target > game.MAX_BITBOARD_TILE:
@@ -720,6 +735,10 @@ class Trainer:
             y = torch.from_numpy(m.reward[idx]) + torch.from_numpy(m.discount[idx]) * torch.where(
                 alive, v_next, torch.zeros_like(v_next)
             )
+        if cfg.lr_schedule == "linear":  # a function of the step alone, so resuming keeps it
+            frac = min(1.0, self.step / max(1, cfg.steps))
+            for group in self.optimizer.param_groups:
+                group["lr"] = cfg.learning_rate + frac * (cfg.learning_rate_final - cfg.learning_rate)
         q = self.online(x_now).gather(1, action[:, None]).squeeze(1)
         loss = F.mse_loss(q, y) if cfg.loss == "mse" else F.smooth_l1_loss(q, y)
         self.optimizer.zero_grad(set_to_none=True)

@@ -133,6 +133,20 @@ def test_symmetry_augmented_training_runs_and_differs(tmp_path):
     assert all(torch.isfinite(p).all() for p in augmented)
 
 
+def test_linear_lr_schedule_decays_to_the_final_rate_and_constant_stays(tmp_path):
+    linear, _ = final_weights(tmp_path, "linear", seed=7, lr_schedule="linear", learning_rate_final=1e-6)
+    constant, _ = final_weights(tmp_path, "constant", seed=7)
+    cfg = linear.cfg
+    assert linear.optimizer.param_groups[0]["lr"] == pytest.approx(cfg.learning_rate_final, rel=1e-9)
+    linear.step = cfg.steps // 2  # halfway: halfway between the rates
+    linear.learn()
+    mid = 0.5 * (cfg.learning_rate + cfg.learning_rate_final)
+    assert linear.optimizer.param_groups[0]["lr"] == pytest.approx(mid, rel=1e-9)
+    assert constant.optimizer.param_groups[0]["lr"] == constant.cfg.learning_rate
+    with pytest.raises(ValueError, match="lr_schedule"):
+        dqn.DQNConfig(lr_schedule="cosine").validate()
+
+
 def test_smoke_training_writes_weights_curve_checkpoint_and_log(tmp_path):
     out = tmp_path / "run" / "dqn.pt"
     result = dqn.train(tiny_config(), out, progress=False)
