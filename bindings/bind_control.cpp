@@ -134,12 +134,13 @@ void bind_control(py::module_& m) {
 
   py::class_<BoundPlanner>(m, "SwipePlanner", "iLQR swipe planner on a World's model (cpp/control).")
       .def(py::init([](baxter::sim::World& world, int threads, int max_iterations, int linearized_substeps,
-                       double swipe_length, bool prune_collisions, const py::dict& ilqr) {
+                       double swipe_length, bool prune_collisions, const py::dict& ilqr, bool gate_contacts) {
              if (threads < 1) throw std::invalid_argument("threads must be >= 1");
              if (max_iterations < 0) throw std::invalid_argument("max_iterations must be >= 0");
              SwipePlannerSettings s;
              s.ilqr.threads = threads;
              s.ilqr.max_iterations = max_iterations;
+             s.dynamics.gate_contacts = gate_contacts;
              s.dynamics.linearized_substeps = linearized_substeps;
              s.task.swipe_length = swipe_length;
              if (!prune_collisions) s.collision_bodies.clear();
@@ -168,7 +169,7 @@ void bind_control(py::module_& m) {
            }),
            py::arg("world"), py::arg("threads") = 2, py::arg("max_iterations") = 15,
            py::arg("linearized_substeps") = 1, py::arg("swipe_length") = 0.024, py::arg("prune_collisions") = true,
-           py::arg("ilqr") = py::dict(), py::keep_alive<1, 2>())
+           py::arg("ilqr") = py::dict(), py::arg("gate_contacts") = true, py::keep_alive<1, 2>())
       .def("plan", [](BoundPlanner& b, const std::string& direction) {
         const SwipeDirection d = parse_swipe_direction(direction);
         const BoardRect board = board_of(*b.world);

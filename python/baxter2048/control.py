@@ -103,16 +103,22 @@ class SwipeController:
 
     threads: worker threads for the per-knot linearization and line search; max_iterations: the
     iLQR's budget; linearized_substeps: mjd_transitionFD calls per 12 ms knot (1 = reuse for all 6
-    substeps, 6 = exact chain); swipe_length in m."""
+    substeps, 6 = exact chain); swipe_length in m; prune_collisions: plan on a model whose contacts are
+    pruned to the stylus and the phone; ilqr: IlqrSettings fields by name (mu_min, mu_max, mu_factor,
+    cost_tolerance, min_improvement_ratio, max_rejected_line_searches, line_search_batch,
+    line_search_steps, derivative_skip, derivative_interpolation_tolerance); gate_contacts: skip
+    collision detection on the physics steps where no contact can arise (the same plan, faster)."""
 
     def __init__(self, world, threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
-                 swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None):
+                 swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None,
+                 gate_contacts: bool = True):
         self.world = world
         self._core = _core_world(world)
         self._planner = _control.SwipePlanner(self._core, threads=int(threads), max_iterations=int(max_iterations),
                                               linearized_substeps=int(linearized_substeps),
                                               swipe_length=float(swipe_length),
-                                              prune_collisions=bool(prune_collisions), ilqr=dict(ilqr or {}))
+                                              prune_collisions=bool(prune_collisions), ilqr=dict(ilqr or {}),
+                                              gate_contacts=bool(gate_contacts))
 
     def plan(self, direction) -> SwipePlan:
         """iLQR swipe from the arm's current state. UnreachableWaypoint if the phone is out of reach."""

@@ -65,6 +65,25 @@ def test_warm_resolve_starts_at_the_cold_optimum(left_swipe):
     assert again.cost[-1] <= 1.05 * plan.cost[-1] + 1e-9
 
 
+def test_contact_gate_changes_nothing_but_the_time():
+    """The same plan, bit for bit, with collision detection skipped where no contact can arise, and
+    derivative skip and unknown iLQR settings pass through by name."""
+    plans = []
+    for gate in (True, False):
+        world = sim.World(game=game.Game(seed=3))
+        world.set_qpos(sim.VIEWING_Q)
+        ctl = control.SwipeController(world, max_iterations=3, gate_contacts=gate)
+        plans.append(ctl.plan("up"))
+    assert np.array_equal(plans[0].x, plans[1].x) and np.array_equal(plans[0].u, plans[1].u)
+    assert plans[0].timings["interpolated_knots"] > plans[0].timings["linearized_knots"]
+    world = sim.World(game=game.Game(seed=3))
+    world.set_qpos(sim.VIEWING_Q)
+    exact = control.SwipeController(world, max_iterations=3, ilqr={"derivative_skip": 1}).plan("up")
+    assert exact.timings["interpolated_knots"] == 0
+    with pytest.raises(ValueError, match="unknown iLQR setting"):
+        control.SwipeController(world, ilqr={"derivative_skipping": 2})
+
+
 def test_directions_and_errors():
     assert [control.direction_name(d) for d in ("up", 1, "2", "LEFT")] == ["up", "right", "down", "left"]
     with pytest.raises(ValueError, match="sideways"):
