@@ -20,6 +20,25 @@ import numpy as np
 DIRECTIONS = ("up", "right", "down", "left")
 
 
+def parse_ilqr(items: list[str]) -> dict:
+    """['mu_min=1', 'line_search_steps=1,0.3'] -> {'mu_min': 1.0, 'line_search_steps': [1.0, 0.3]}."""
+    out: dict = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--ilqr wants KEY=VALUE, got {item!r}")
+        try:
+            if key == "line_search_steps":
+                out[key] = [float(v) for v in value.split(",")]
+            elif key in ("max_rejected_line_searches", "line_search_batch", "derivative_skip"):
+                out[key] = int(value)
+            else:
+                out[key] = float(value)
+        except ValueError as e:
+            raise ValueError(f"--ilqr {item!r}: {e}") from None
+    return out
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--direction", default=None, help="one of up/right/down/left (default: all four)")
     parser.add_argument("--trials", type=int, default=20,
@@ -30,6 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=2, help="iLQR worker threads")
     parser.add_argument("--max-iterations", type=int, default=15, help="iLQR iteration budget a swipe")
     parser.add_argument("--scene", default=None, help="MuJoCo scene (default: the project's urdf/scene.xml)")
+    parser.add_argument("--ilqr", action="append", default=[], metavar="KEY=VALUE",
+                        help="an IlqrSettings field for the planner, e.g. --ilqr mu_min=1 (repeatable; "
+                             "line_search_steps takes a comma list)")
 
 
 # ------------------------------------------------------------------------------------------ scenes
@@ -111,7 +133,8 @@ def run(args) -> int:
     for d in directions:
         world = sim.World(scene)
         world.set_qpos(sim.VIEWING_Q)
-        ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations)
+        ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations,
+                                      ilqr=parse_ilqr(args.ilqr))
         try:
             plan, result = ctl.swipe(d)
         except control.UnreachableWaypoint as e:
@@ -144,7 +167,8 @@ def run(args) -> int:
                 path.write_text(perturbed_scene(scene_text, dpos, drot))
                 world = sim.World(path)
                 world.set_qpos(sim.VIEWING_Q + dq)
-                ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations)
+                ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations,
+                                      ilqr=parse_ilqr(args.ilqr))
                 entry = {"trial": i, "direction": d, "dq": dq.tolist(), "phone_dpos_m": dpos.tolist(),
                          "phone_drot_deg": np.rad2deg(drot).tolist()}
                 try:

@@ -37,3 +37,12 @@ def test_swipes_command_writes_the_schema(tmp_path):
     assert report["registered_correct"] + report["registered_wrong"] + report["not_registered"] == 1
     assert rc == (0 if d["registered_intended"] and report["registered_correct"] == 1 else 1)
     assert d["registered_intended"], d
+
+
+def test_ilqr_settings_from_the_command_line():
+    assert swipes.parse_ilqr(["mu_min=1", "derivative_skip=2", "line_search_steps=1,0.3"]) == {
+        "mu_min": 1.0, "derivative_skip": 2, "line_search_steps": [1.0, 0.3]}
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        swipes.parse_ilqr(["mu_min"])
+    with pytest.raises(ValueError, match="mu_min=x"):
+        swipes.parse_ilqr(["mu_min=x"])
