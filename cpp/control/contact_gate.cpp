@@ -146,25 +146,10 @@ double ContactGate::motion_bound(int geom, const mjtNum* qpos, const mjtNum* kin
   return moved;
 }
 
-double ContactGate::clearance(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const {
-  if (!usable_) return -std::numeric_limits<double>::infinity();
-  double worst = std::numeric_limits<double>::infinity();
-  for (const Pair& p : pairs_) {
-    const double b = pair_bound(d, p) - motion_bound(p.geom1, qpos, kin_qpos) -
-                     motion_bound(p.geom2, qpos, kin_qpos) - p.margin - slack_;
-    worst = std::min(worst, b);
-  }
-  return worst;
-}
-
 bool ContactGate::impossible(const mjData* d, const Pair& p, const mjtNum* qpos, const mjtNum* kin_qpos) const {
   const double b = pair_bound(d, p) - motion_bound(p.geom1, qpos, kin_qpos) -
                    motion_bound(p.geom2, qpos, kin_qpos) - p.margin - slack_;
   return b > 0;  // false for NaN too
-}
-
-bool ContactGate::contact_impossible(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const {
-  return possible(d, qpos, kin_qpos) == Possible::kNone;
 }
 
 ContactGate::Possible ContactGate::possible(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const {

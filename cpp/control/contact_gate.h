@@ -45,19 +45,14 @@ class ContactGate {
   // around the state the step starts from (1e-6 rad x a metre of lever arm = 1e-6 m; 1e-4 is ample).
   explicit ContactGate(const mjModel* model, double slack = 1e-4);
 
-  // True if no geom pair can be in contact at joint positions `qpos`, given geom poses in `d` that
-  // were computed at `kin_qpos`. False whenever in doubt. O(pairs x spheres); no allocation.
-  bool contact_impossible(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const;
-
-  // Which contacts can arise (the same test, pair class by pair class).
+  // Which contacts can arise at joint positions `qpos`, given geom poses in `d` that were computed at
+  // `kin_qpos`: kNone only if no geom pair can touch. kAny whenever in doubt. O(pairs x spheres); no
+  // allocation.
   Possible possible(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const;
-
-  // The smallest pair bound (m; negative: a contact may exist); +inf without candidate pairs.
-  double clearance(const mjData* d, const mjtNum* qpos, const mjtNum* kin_qpos) const;
 
   int num_pairs() const { return static_cast<int>(pairs_.size()); }
   // False when the model has something the bound does not cover (mocap bodies with colliding geoms,
-  // joints other than hinge and slide): then contact_impossible() is always false.
+  // joints other than hinge and slide): then possible() is always kAny.
   bool usable() const { return usable_; }
 
  private:

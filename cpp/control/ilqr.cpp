@@ -83,6 +83,7 @@ bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
   const int N = static_cast<int>(nominal.u.size());
   const int nx = dynamics_.state_dim(), nu = dynamics_.control_dim();
   const int skip = std::max(1, settings_.derivative_skip);
+  auto anchor = [skip, N](int t) { return t % skip == 0 || t == N - 1; };  // differentiated in pass 1
   model_.A.resize(N);
   model_.B.resize(N);
   model_.cost.resize(N);
@@ -109,7 +110,7 @@ bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
       cost_time[worker] += seconds_since(c0);
       return;
     }
-    if (t % skip == 0 || t == N - 1) differentiate(t, worker);
+    if (anchor(t)) differentiate(t, worker);
     const auto t1 = Clock::now();
     CostDerivatives& d = model_.cost[t];
     d.lx = Eigen::VectorXd::Zero(nx);
@@ -121,7 +122,7 @@ bool Ilqr::linearize(const Trajectory& nominal, IlqrDiagnostics& diag) {
     cost_time[worker] += seconds_since(t1);
   });
   int anchors = 0;
-  for (int t = 0; t < N; ++t) anchors += (t % skip == 0 || t == N - 1);
+  for (int t = 0; t < N; ++t) anchors += anchor(t);
   int differentiated = anchors;
   if (skip > 1 && ok) {
     // Pass 2: the interior knots of the intervals whose ends differ too much are differentiated;

@@ -141,12 +141,6 @@ void SwipeCost::servo_torque(const Eigen::VectorXd& x, Eigen::VectorXd& tau, Eig
   }
 }
 
-Eigen::MatrixXd SwipeCost::tip_jacobian(const Eigen::VectorXd& x, int worker) const {
-  Kinematics k;
-  kinematics(x, worker, true, k);
-  return k.Jp;
-}
-
 Eigen::Vector3d SwipeCost::tip_position(const Eigen::VectorXd& x, int worker) const {
   Kinematics k;
   kinematics(x, worker, false, k);

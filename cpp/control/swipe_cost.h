@@ -103,7 +103,6 @@ class SwipeCost : public Cost {
   };
   void kinematics(const Eigen::VectorXd& x, int worker, bool jacobians, Kinematics& k) const;
   double force_at(const Eigen::VectorXd& x, mjData* d) const;
-  Eigen::MatrixXd tip_jacobian(const Eigen::VectorXd& x, int worker) const;
   // Servo torques at x and their derivatives along q, qdot and q_target (diagonal).
   void servo_torque(const Eigen::VectorXd& x, Eigen::VectorXd& tau, Eigen::VectorXd& dq, Eigen::VectorXd& dv,
                     Eigen::VectorXd& dt) const;
