@@ -76,6 +76,7 @@ void bind_sim(py::module_& m) {
   m.attr("available") = true;
   m.attr("egl_available") = OffscreenContext::egl_available();
   py::register_exception<MujocoError>(m, "MujocoError", PyExc_RuntimeError);
+  m.def("viewing_qpos", &viewing_qpos, "The scene's viewing pose of the 7 arm joints (sim.VIEWING_Q).");
   m.def("gesture_of", &Touchscreen::gesture_of, py::arg("dx_css"), py::arg("dy_css"), py::arg("threshold_css") = 10.0,
         "The original game's swipe rule: 0 up, 1 right, 2 down, 3 left, or -1 for none.");
 

@@ -49,12 +49,6 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-Eigen::VectorXd viewing_q() {
-  Eigen::VectorXd q(7);
-  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
-  return q;
-}
-
 const BoardRect kBoard{40, 400, 600, 960};  // display.LAYOUT's board, as the World configures it
 
 void put(std::map<std::string, double>& out, const std::string& k, double v) { out[k] = v; }
@@ -78,7 +72,7 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 1;
   const std::string scene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
   baxter::sim::World world(scene);
-  world.set_qpos(viewing_q());
+  world.set_qpos(baxter::sim::viewing_qpos());
   std::map<std::string, double> out;
 
   // A planned swipe gives the nominal trajectory (through contact) to linearize along.
@@ -146,18 +140,18 @@ int main(int argc, char** argv) {
     SwipePlannerSettings s = base;
     s.ilqr.threads = threads;
     SwipePlanner planner(world.model(), s);
-    world.set_qpos(viewing_q());
+    world.set_qpos(baxter::sim::viewing_qpos());
     const SwipePlan cold = planner.plan(world.data(), SwipeDirection::kLeft, kBoard, 640, 1380);
     solve_figures(out, "cold_" + std::to_string(threads) + "t", cold);
     if (threads == 2) {
       const SwipePlan same = planner.replan(world.data(), cold, 0);
       solve_figures(out, "warm_same_state", same);
-      Eigen::VectorXd q = viewing_q();
+      Eigen::VectorXd q = baxter::sim::viewing_qpos();
       q.array() += 0.005;
       world.set_qpos(q);
       const SwipePlan moved = planner.replan(world.data(), cold, 0);
       solve_figures(out, "warm_perturbed_state", moved);
-      world.set_qpos(viewing_q());
+      world.set_qpos(baxter::sim::viewing_qpos());
     }
   }
   // One 250-knot rollout of the nominal swipe (through contact) with and without the contact gate:
@@ -209,7 +203,7 @@ int main(int argc, char** argv) {
     for (int d = 0; d < 4; ++d) {
       SwipePlan best;
       for (int r = 0; r < repeats; ++r) {
-        world.set_qpos(viewing_q());
+        world.set_qpos(baxter::sim::viewing_qpos());
         SwipePlan p = planner.plan(world.data(), static_cast<SwipeDirection>(d), kBoard, 640, 1380);
         if (r == 0 || p.ilqr.diagnostics.time_total_s < best.ilqr.diagnostics.time_total_s) best = std::move(p);
       }

@@ -74,7 +74,7 @@ double frames_per_s(F&& fn, double seconds) {
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
   const std::string scene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
-  const Eigen::VectorXd viewing = vec({0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874});
+  const Eigen::VectorXd viewing = viewing_qpos();
   // The stylus tip 1.2 mm below the glass over the board's centre (StylusIK in python/baxter2048/sim.py).
   const Eigen::VectorXd pressed = vec({0.5449, -0.278, 0.049, 1.1491, -0.0731, 0.7013, 0.0});
 

@@ -25,6 +25,12 @@ Eigen::Matrix4d pose_of(const mjtNum* pos, const mjtNum* mat) {
 }
 }  // namespace
 
+Eigen::VectorXd viewing_qpos() {
+  Eigen::VectorXd q(7);
+  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
+  return q;
+}
+
 // The GL side of a World, made at its first render.
 struct World::Renderer {
   std::unique_ptr<OffscreenContext> gl;

@@ -19,6 +19,10 @@ namespace baxter::sim {
 
 class OffscreenContext;
 
+// The viewing pose of the scene's 7 arm joints: the hand camera 17 cm above the screen's centre looking
+// straight down, the whole screen upright in view (found by IK on the scene). Python: sim.VIEWING_Q.
+Eigen::VectorXd viewing_qpos();
+
 struct WorldState {
   double time = 0;
   Eigen::VectorXd qpos, qvel, ctrl;

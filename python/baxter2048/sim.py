@@ -35,7 +35,7 @@ HAND_CAMERA_SIZE = (640, 400)
 # Viewing pose: the hand camera 17 cm above the screen's centre looking straight down, the screen
 # upright in the image (its top at the image's top), the whole screen in view; found by IK on the
 # scene (tests/python/test_sim.py::test_viewing_pose_sees_the_whole_screen checks it).
-VIEWING_Q = np.array([0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874])
+VIEWING_Q = np.asarray(_sim.viewing_qpos())  # cpp/sim/world.h viewing_qpos(), the one definition
 TIMESTEP = 0.002
 
 

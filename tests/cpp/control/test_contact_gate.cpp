@@ -19,16 +19,10 @@ namespace {
 
 const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
 
-Eigen::VectorXd viewing_q() {
-  Eigen::VectorXd q(7);
-  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
-  return q;
-}
-
 // A planned swipe (from the viewing pose, through contact) shared by the tests.
 const SwipePlan& nominal_swipe(sim::World& world) {
   static SwipePlan plan = [&world] {
-    world.set_qpos(viewing_q());
+    world.set_qpos(sim::viewing_qpos());
     SwipePlannerSettings s;
     s.touchscreen = world.touchscreen().config();
     SwipePlanner planner(world.model(), s);

@@ -56,7 +56,7 @@ TEST(PlanningModel, FreeSpaceStepIsTheWorldsStep) {
   ModelPtr p = make_planning_model(m, {"stylus", "stylus_tip", "phone"});
   mjData* a = mj_makeData(m);
   mjData* b = mj_makeData(p.get());
-  const double q[7] = {0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874};
+  const Eigen::VectorXd q = sim::viewing_qpos();
   for (mjData* d : {a, b}) {
     for (int i = 0; i < 7; ++i) d->qpos[i] = d->ctrl[i] = q[i];
   }

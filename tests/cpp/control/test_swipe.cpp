@@ -13,13 +13,6 @@ namespace baxter::control {
 namespace {
 
 const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
-// The hand camera's viewing pose over the phone (python/baxter2048/sim.py VIEWING_Q).
-Eigen::VectorXd viewing_q() {
-  Eigen::VectorXd q(7);
-  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
-  return q;
-}
-
 ScreenFrame test_screen() {
   ScreenFrame s;
   s.center = Eigen::Vector3d(0.7, -0.4, -0.19);
@@ -75,7 +68,7 @@ class SwipeOnScene : public ::testing::Test {
   void SetUp() override {
     if (!std::ifstream(kScene).good()) GTEST_SKIP() << "no " << kScene;
     world = std::make_unique<sim::World>(kScene);
-    world->set_qpos(viewing_q());
+    world->set_qpos(sim::viewing_qpos());
     sim::TouchscreenConfig c = world->touchscreen().config();
     c.board_x0 = 40, c.board_y0 = 400, c.board_x1 = 600, c.board_y1 = 960;  // display.LAYOUT's board
     world->touchscreen().set_config(c);
@@ -138,7 +131,7 @@ TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
   EXPECT_LT(e.tracking_max_m, 2e-3);
 
   // A warm re-solve from the state at knot 0 (the same) starts from the optimum: few iterations.
-  world->set_qpos(viewing_q());
+  world->set_qpos(sim::viewing_qpos());
   const SwipePlan again = planner.replan(world->data(), plan, 0);
   EXPECT_LE(again.ilqr.cost.front(), plan.ilqr.cost.front());
 }
@@ -157,7 +150,7 @@ TEST_F(SwipeOnScene, PoorlyTrackingPlanIsReplannedAndTheBetterTrackingKept) {
   EXPECT_GT(once.touch_check.tracking_rms, 0);
   const SwipeExecution e = execute_swipe(*world, once);
   EXPECT_NEAR(once.touch_check.tracking_rms, e.tracking_rms_m, 0.05e-3) << "the planning simulation predicts execution";
-  world->set_qpos(viewing_q());
+  world->set_qpos(sim::viewing_qpos());
   s.retry_tracking_rms = 0;  // always try the harder re-plan
   const SwipePlan best = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
   ASSERT_TRUE(best.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));

@@ -16,12 +16,6 @@ namespace {
 
 const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
 
-Eigen::VectorXd viewing_q() {
-  Eigen::VectorXd q(7);
-  q << 0.1706, -0.2011, 0.7794, 1.069, -0.933, 1.0299, 0.1874;
-  return q;
-}
-
 TEST(World, LoadsTheScene) {
   World w(kScene);
   EXPECT_EQ(w.nq(), 7);
@@ -68,16 +62,16 @@ TEST(World, LoadErrorsCarryMuJoCosText) {
 
 TEST(World, GravityCompensatedServosHoldStill) {
   World w(kScene);
-  w.set_qpos(viewing_q());
+  w.set_qpos(viewing_qpos());
   w.step(500);
-  EXPECT_LT((w.state().qpos - viewing_q()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((w.state().qpos - viewing_qpos()).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(w.time(), 1.0, 1e-9);
 }
 
 TEST(World, StateRoundTripsAndReplaysExactly) {
   World w(kScene);
-  w.set_qpos(viewing_q());
-  Eigen::VectorXd target = viewing_q().array() + 0.1;
+  w.set_qpos(viewing_qpos());
+  Eigen::VectorXd target = viewing_qpos().array() + 0.1;
   w.step(target, 20);
   WorldState s = w.state();
   w.step(30);
@@ -89,7 +83,7 @@ TEST(World, StateRoundTripsAndReplaysExactly) {
 
 TEST(World, WarningsAndDivergenceThrowMujocoError) {
   World w(kScene);
-  w.set_qpos(viewing_q());
+  w.set_qpos(viewing_qpos());
   WorldState s = w.state();
   s.qvel[1] = 1e12;
   w.set_state(s);
@@ -99,7 +93,7 @@ TEST(World, WarningsAndDivergenceThrowMujocoError) {
   } catch (const MujocoError& e) {
     EXPECT_NE(std::string(e.what()).find("QVEL"), std::string::npos) << e.what();
   }
-  w.set_qpos(viewing_q());  // usable again
+  w.set_qpos(viewing_qpos());  // usable again
   EXPECT_NO_THROW(w.step(5));
 }
 
