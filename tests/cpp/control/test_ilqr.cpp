@@ -113,12 +113,15 @@ void expect_monotone(const IlqrResult& r) {
   }
 }
 
+// The pendulum swing-up: from hanging (theta = 0) to upright (pi) and still.
+QuadraticCost swing_up_cost() {
+  return QuadraticCost(Eigen::Vector2d(0.1, 0.01).asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 0.01),
+                       Eigen::Vector2d(100, 10).asDiagonal(), Eigen::Vector2d(M_PI, 0));
+}
+
 TEST(Ilqr, PendulumSwingUpCostNeverIncreases) {
   Pendulum dyn;
-  Eigen::MatrixXd Q = Eigen::Vector2d(0.1, 0.01).asDiagonal();
-  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 0.01);
-  Eigen::MatrixXd Qf = Eigen::Vector2d(100, 10).asDiagonal();
-  QuadraticCost cost(Q, R, Qf, Eigen::Vector2d(M_PI, 0));
+  const QuadraticCost cost = swing_up_cost();
   IlqrSettings s;
   s.max_iterations = 200;
   Ilqr solver(dyn, cost, s);  // default forward-difference linearization of step()
@@ -151,10 +154,7 @@ TEST(Ilqr, TwoLinkArmReachCostNeverIncreasesAndReaches) {
 // knot by knot, and the result equals the exact solve's.
 TEST(Ilqr, DerivativeSkipInterpolatesSmoothStretchesAndDifferentiatesAcrossSwitches) {
   Pendulum dyn;
-  Eigen::MatrixXd Q = Eigen::Vector2d(0.1, 0.01).asDiagonal();
-  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 0.01);
-  Eigen::MatrixXd Qf = Eigen::Vector2d(100, 10).asDiagonal();
-  QuadraticCost cost(Q, R, Qf, Eigen::Vector2d(M_PI, 0));
+  const QuadraticCost cost = swing_up_cost();
   IlqrSettings s;
   s.max_iterations = 200;
   const std::vector<Eigen::VectorXd> u0(150, Eigen::VectorXd::Zero(1));
