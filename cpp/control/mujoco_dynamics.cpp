@@ -77,6 +77,17 @@ const mjModel* MujocoDynamics::step_model(int worker) const {
   return model_;
 }
 
+bool MujocoDynamics::warned(int worker) const {
+  const mjData* d = data_[worker];
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (d->warning[i].number > 0) {
+      kin_valid_[worker] = 0;  // MuJoCo may have reset the data: its poses are no longer kin_qpos's
+      return true;
+    }
+  }
+  return false;
+}
+
 void MujocoDynamics::record_kinematics(int worker) const {
   const mjData* d = data_[worker];
   std::copy(d->qpos, d->qpos + nq_, kin_qpos_[worker].begin());
@@ -193,12 +204,7 @@ bool MujocoDynamics::step_substeps(int worker, const Eigen::VectorXd& c0, const 
       *Gc = As * *Gc + BD;
       *Gu = As * *Gu + f * BD;
     }
-    for (int i = 0; i < mjNWARNING; ++i) {
-      if (d->warning[i].number > 0) {
-        kin_valid_[worker] = 0;  // MuJoCo may have reset the data
-        return false;
-      }
-    }
+    if (warned(worker)) return false;
     for (int i = 0; i < nq_; ++i) if (!std::isfinite(d->qpos[i])) return false;
     for (int i = 0; i < nv_; ++i) if (!std::isfinite(d->qvel[i])) return false;
   }
@@ -227,12 +233,7 @@ bool MujocoDynamics::simulate(const Eigen::VectorXd& x0, const std::vector<Eigen
         kin_valid_[worker] = 0;
         return false;
       }
-      for (int i = 0; i < mjNWARNING; ++i) {
-        if (d->warning[i].number > 0) {
-          kin_valid_[worker] = 0;
-          return false;
-        }
-      }
+      if (warned(worker)) return false;
       observe(t, s, d);
     }
   }

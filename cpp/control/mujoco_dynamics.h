@@ -114,6 +114,8 @@ class MujocoDynamics : public Dynamics {
   // Records that worker's geom poses are now those of its current qpos (called before a step, whose
   // kinematics pass runs at that qpos).
   void record_kinematics(int worker) const;
+  // True if the last step raised a MuJoCo warning (bad qacc, full buffers): the step counts as failed.
+  bool warned(int worker) const;
 
   const mjModel* model_;
   MujocoDynamicsSettings settings_;
