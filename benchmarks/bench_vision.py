@@ -14,7 +14,10 @@ import time
 
 import numpy as np
 import torch
-from baxter2048 import digits, vision
+from baxter2048 import vision
+from baxter2048.vision.hand_camera import HAND_CAMERA, HandCameraSource
+from baxter2048.vision.screen_camera import render_screen
+from baxter2048.vision.views import random_board
 from PIL import Image
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -60,15 +63,15 @@ def numpy_tiles(image_bgr: np.ndarray, corners: np.ndarray, padding: float, size
 
 
 def _camera_images() -> dict[str, np.ndarray]:
-    source = digits.HandCameraSource()
+    source = HandCameraSource()
     rng = np.random.default_rng([2024, 0])
-    board = digits.random_board(rng)
-    screen, _ = digits._render_screen(source.display, board, rng)
+    board = random_board(rng)
+    screen, _ = render_screen(board, rng)
     source.world.set_screen_texture(np.ascontiguousarray(screen))
     source.world.set_qpos(source.q_view)
     out = {}
     for w, h in ((640, 400), (1280, 800)):
-        out[f"camera_{w}x{h}"] = np.ascontiguousarray(source.world.render(digits.HAND_CAMERA, w, h)[..., ::-1])
+        out[f"camera_{w}x{h}"] = np.ascontiguousarray(source.world.render(HAND_CAMERA, w, h)[..., ::-1])
     return out
 
 

@@ -9,9 +9,9 @@ import sys
 
 # name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "play": ("baxter2048.play", "play one game (the robot, end to end, once it exists)"),
+    "play": ("baxter2048.play", "play one game: the robot end to end, or the engine in the terminal"),
     "evaluate": ("baxter2048.evaluate", "play many games with an agent and report reach rates"),
-    "train-digits": ("baxter2048.digits", "train the tile classifier from hand-camera renders"),
+    "train-digits": ("baxter2048.vision.train", "train the tile classifier from hand-camera renders"),
     "train-dqn": ("baxter2048.dqn", "train the paper's deep Q-network on the C++ engine"),
     "swipes": ("baxter2048.swipes", "optimize and execute the four iLQR swipes and report"),
     "bench": ("baxter2048.bench", "run the benchmarks and print their figures"),
@@ -19,8 +19,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only the chosen command's module is imported (so one command's heavy imports, or
-    a module still being written, never stop another command)."""
+    """The parser; only the chosen command's module is imported (one command's heavy imports, torch
+    or MuJoCo, never slow down another)."""
     parser = argparse.ArgumentParser(
         prog="baxter2048",
         description="A simulated Baxter robot that plays 2048 end to end.",
@@ -28,20 +28,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        if name != command:
-            continue
-        try:
+        if name == command:
             module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            p.set_defaults(_missing=module_name)
-            continue
-        if not hasattr(module, "add_arguments") or not hasattr(module, "run"):
-            p.set_defaults(_missing=module_name)
-            continue
-        module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+            module.add_arguments(p)
+            p.set_defaults(_run=module.run)
     return parser
 
 
@@ -52,9 +42,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
-        return 2
-    if getattr(args, "_missing", None):
-        print(f"baxter2048 {args.command}: {args._missing} is not part of this build yet", file=sys.stderr)
         return 2
     return int(args._run(args) or 0)
 

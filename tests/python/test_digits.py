@@ -1,29 +1,33 @@
-"""The tile MLP, its checkpoints, the training data pipeline and a tiny end-to-end training run."""
+"""The tile MLP (vision.tile_model), its checkpoints, the training data pipeline (views, screen_camera,
+harvest) and a tiny end-to-end `train-digits` run (vision.train)."""
 
 import argparse
 
 import numpy as np
 import pytest
 import torch
-from baxter2048 import digits, vision
+from baxter2048 import vision
+from baxter2048.vision import harvest, tile_model, train
+from baxter2048.vision.screen_camera import ScreenCameraSource
+from baxter2048.vision.views import random_board, render_views
 
 torch.set_num_threads(1)
 
 
 def test_network_shape_is_1024_500_17():
-    m = digits.TileMLP()
+    m = tile_model.TileMLP()
     assert m.hidden.in_features == 1024 and m.hidden.out_features == 500
-    assert m.out.out_features == len(digits.CLASSES) == 17
-    assert digits.CLASSES[0] == 0 and digits.CLASSES[-1] == 65536
+    assert m.out.out_features == len(tile_model.CLASSES) == 17
+    assert tile_model.CLASSES[0] == 0 and tile_model.CLASSES[-1] == 65536
     assert m(torch.zeros(3, 1024)).shape == (3, 17)
 
 
 def test_checkpoint_round_trip(tmp_path):
     torch.manual_seed(0)
-    m = digits.TileMLP()
+    m = tile_model.TileMLP()
     p = tmp_path / "w.pt"
-    digits.save_checkpoint(m, p, {"note": "test"})
-    loaded, meta = digits.load_model(p)
+    tile_model.save_checkpoint(m, p, {"note": "test"})
+    loaded, meta = tile_model.load_model(p)
     x = torch.rand(200, 1024) * 2 - 1
     # Stored as float16: outputs agree to float16 precision, decisions exactly.
     torch.testing.assert_close(loaded(x), m(x), atol=2e-3, rtol=2e-3)
@@ -36,54 +40,54 @@ def test_corrupt_or_missing_checkpoints_are_clear_errors(tmp_path):
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a checkpoint at all")
     with pytest.raises(ValueError, match="bad.pt.*corrupt"):
-        digits.load_model(bad)
+        tile_model.load_model(bad)
     good = tmp_path / "good.pt"
-    digits.save_checkpoint(digits.TileMLP(), good, {})
+    tile_model.save_checkpoint(tile_model.TileMLP(), good, {})
     truncated = tmp_path / "truncated.pt"
     truncated.write_bytes(good.read_bytes()[:5000])
     with pytest.raises(ValueError, match="truncated.pt"):
-        digits.load_model(truncated)
+        tile_model.load_model(truncated)
     foreign = tmp_path / "foreign.pt"
     torch.save({"weights": torch.zeros(3)}, foreign)
     with pytest.raises(ValueError, match="not a baxter2048 digits checkpoint"):
-        digits.load_model(foreign)
+        tile_model.load_model(foreign)
     with pytest.raises(FileNotFoundError, match="missing.pt"):
-        digits.load_model(tmp_path / "missing.pt")
+        tile_model.load_model(tmp_path / "missing.pt")
 
 
 def test_shipped_weights_load():
-    model, meta = digits.load_model()
+    model, meta = tile_model.load_model()
     assert meta["test"]["tile_accuracy"] >= 0.999
     assert model.hidden.out_features == 500
 
 
 def test_random_boards_cover_every_class_and_follow_the_seed():
     rng = np.random.default_rng(3)
-    boards = np.stack([digits.random_board(rng) for _ in range(100)])
-    counts = np.array([(boards == v).sum() for v in digits.CLASSES])
+    boards = np.stack([random_board(rng) for _ in range(100)])
+    counts = np.array([(boards == v).sum() for v in tile_model.CLASSES])
     assert counts.min() > 0.5 * counts.mean()
-    again = np.stack([digits.random_board(np.random.default_rng(3)) for _ in range(1)])
+    again = np.stack([random_board(np.random.default_rng(3)) for _ in range(1)])
     np.testing.assert_array_equal(again[0], boards[0])
 
 
 def test_jittered_corners_stay_close_and_follow_the_seed():
     c = np.array([[100, 100], [300, 100], [300, 300], [100, 300]], np.float32)
-    a = digits.jitter_corners(c, np.random.default_rng(1))
-    b = digits.jitter_corners(c, np.random.default_rng(1))
+    a = harvest.jitter_corners(c, np.random.default_rng(1))
+    b = harvest.jitter_corners(c, np.random.default_rng(1))
     np.testing.assert_array_equal(a, b)
     assert 0 < np.abs(a - c).max() < 0.1 * 200
 
 
 @pytest.fixture(scope="module")
 def screen_source():
-    return digits.ScreenCameraSource()
+    return ScreenCameraSource()
 
 
 def test_screen_views_are_found_where_the_truth_says(screen_source):
     ex = vision.BoardExtractor()
     for i in range(4):
         rng = np.random.default_rng([99, i])
-        view = screen_source.view(digits.random_board(rng), rng)
+        view = screen_source.view(random_board(rng), rng)
         e = ex.extract(view.image_bgr)
         assert e.found, e.reason
         assert np.abs(e.corners - view.corners).max() < 2.0
@@ -91,21 +95,21 @@ def test_screen_views_are_found_where_the_truth_says(screen_source):
 
 def test_harvest_counts_tiles_and_marks_outliers(screen_source):
     ex = vision.BoardExtractor()
-    views = list(digits.render_views(screen_source, seed=5, count=3))
-    tiles, stats = digits.harvest_tiles(views, ex, np.random.default_rng(0), augment=2, outliers_per_image=2)
+    views = list(render_views(screen_source, seed=5, count=3))
+    tiles, stats = harvest.harvest_tiles(views, ex, np.random.default_rng(0), augment=2, outliers_per_image=2)
     assert stats["images"] == 3 and stats["not_found"] == 0
     assert tiles.tiles.shape[1] == 1024 and tiles.tiles.dtype == np.float32
     assert len(tiles.tiles) == len(tiles.labels) == len(tiles.image_ids)
     known = tiles.labels >= 0
     assert known.sum() >= 3 * 16 * 3  # detection + 2 jittered copies of each board, at least
-    assert (tiles.labels == digits.OUTLIER).sum() == stats["outlier_tiles"] > 0
+    assert (tiles.labels == harvest.OUTLIER).sum() == stats["outlier_tiles"] > 0
     assert np.abs(tiles.tiles).max() <= 1.0
 
 
 def test_tiny_training_run_writes_weights_and_report(tmp_path):
     out = tmp_path / "w.pt"
     parser = argparse.ArgumentParser()
-    digits.add_arguments(parser)
+    train.add_arguments(parser)
     args = parser.parse_args(
         [
             "--tiles",
@@ -125,8 +129,8 @@ def test_tiny_training_run_writes_weights_and_report(tmp_path):
             "--no-progress",
         ]
     )
-    assert digits.run(args) == 0
-    model, meta = digits.load_model(out)
+    assert train.run(args) == 0
+    model, meta = tile_model.load_model(out)
     assert meta["seed"] == 0 and meta["test"]["images"] == 2
     assert (tmp_path / "report" / "confusion_test.png").stat().st_size > 1000
     assert "| 2048 |" in (tmp_path / "report" / "accuracy_test.md").read_text()
@@ -134,5 +138,5 @@ def test_tiny_training_run_writes_weights_and_report(tmp_path):
 
 def test_cli_rejects_too_few_tiles(capsys):
     parser = argparse.ArgumentParser()
-    digits.add_arguments(parser)
-    assert digits.run(parser.parse_args(["--tiles", "3"])) == 2
+    train.add_arguments(parser)
+    assert train.run(parser.parse_args(["--tiles", "3"])) == 2

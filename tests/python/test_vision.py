@@ -6,7 +6,8 @@ import json
 import numpy as np
 import pytest
 import torch
-from baxter2048 import digits, vision
+from baxter2048 import vision
+from baxter2048.vision.hand_camera import HandCameraSource
 
 torch.set_num_threads(1)
 
@@ -42,7 +43,7 @@ def test_reads_web_game_screenshots_without_confident_errors(web2048, reader):
 
 def test_reads_a_hand_camera_render_exactly():
     try:
-        source = digits.HandCameraSource()
+        source = HandCameraSource()
     except (ImportError, RuntimeError) as exc:
         pytest.skip(f"no MuJoCo hand camera here: {exc}")
     rng = np.random.default_rng([12345, 0])  # a seed no training image used
@@ -149,7 +150,7 @@ def test_random_images_never_crash_and_never_give_a_board_silently(reader):
         if not r.found:
             assert r.reason and not r.values.any()
         else:
-            assert set(np.unique(r.values)) <= set(digits.CLASSES)
+            assert set(np.unique(r.values)) <= set(vision.CLASSES)
 
 
 def test_a_found_reading_has_the_documented_types(web2048, reader):

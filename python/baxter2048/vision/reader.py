@@ -1,10 +1,5 @@
 """Reading the board from a camera image: the C++ extractor finds the board and cuts 16 normalised
-32x32 tiles; the tile MLP (baxter2048.digits) classifies each.
-
-    from baxter2048 import vision
-    reading = vision.read_board(image_bgr)      # HxWx3 uint8, BGR (what the hand camera gives)
-    if reading.found and reading.confident:
-        board = reading.values                  # 4x4 int64, 0 = empty, row 0 at the top
+32x32 tiles; the tile MLP (tile_model) classifies each.
 
 `found` is False when no board is seen (blank, noise, board cut off by the image border, ...):
 then `values` is all zeros and `confidence` all zeros -- never a guess. A found board's cells whose
@@ -19,20 +14,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from baxter2048 import _core, digits
+from baxter2048 import _core
+from baxter2048.vision.tile_model import CLASS_VALUES, CONFIDENCE_THRESHOLD, load_model, predict
 
 _v = _core.vision
-
-# Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at 0.9
-# no confident error was measured on hand-camera renders, the web screenshots (as they are and
-# camera-warped) or the robustness sets (glare, the stylus over tiles), while 98 % of hand-camera
-# tiles are read above it; at 0.75 two glared cells were already confidently wrong.
-CONFIDENCE_THRESHOLD = 0.9
-
-ExtractorOptions = _v.ExtractorOptions
-BoardExtractor = _v.BoardExtractor
 
 
 @dataclass(frozen=True)
@@ -80,22 +66,15 @@ class BoardReader:
     """Extractor + tile classifier. Holds its own buffers: one reader per thread is fastest, but a
     reader is safe to share (the extractor locks)."""
 
-    def __init__(
-        self, weights: str | Path | None = None, options=None, threshold: float = CONFIDENCE_THRESHOLD
-    ):
-        self.model, self.checkpoint_meta = digits.load_model(weights)
-        self.extractor = BoardExtractor(options if options is not None else ExtractorOptions())
+    def __init__(self, weights: str | Path | None = None, options=None, threshold: float = CONFIDENCE_THRESHOLD):
+        self.model, self.checkpoint_meta = load_model(weights)
+        self.extractor = _v.BoardExtractor(options if options is not None else _v.ExtractorOptions())
         self.threshold = float(threshold)
-        self._classes = torch.tensor(digits.CLASSES, dtype=torch.int64)
 
     def classify_tiles(self, tiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """N x 1024 normalised tiles -> (values[N] int64, confidence[N] float32)."""
-        with torch.inference_mode():
-            probs = torch.softmax(
-                self.model(torch.from_numpy(np.ascontiguousarray(tiles, np.float32))), dim=1
-            )
-            conf, idx = probs.max(dim=1)
-        return self._classes[idx].numpy(), conf.numpy().astype(np.float32)
+        idx, conf = predict(self.model, np.ascontiguousarray(tiles, np.float32))
+        return CLASS_VALUES[idx], conf
 
     def read(self, image_bgr) -> BoardReading:
         image = _check_image(image_bgr)
@@ -128,11 +107,3 @@ def default_reader() -> BoardReader:
 def read_board(image_bgr) -> BoardReading:
     """Read the 2048 board in an HxWx3 uint8 BGR image with the shipped model."""
     return default_reader().read(image_bgr)
-
-
-# Image utilities from the C++ core (Python does not import cv2).
-perspective_transform = _v.perspective_transform
-warp_perspective = _v.warp_perspective
-gaussian_blur = _v.gaussian_blur
-resize = _v.resize
-load_bgr = _v.load_bgr

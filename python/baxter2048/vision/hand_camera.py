@@ -1,0 +1,156 @@
+"""The MuJoCo world's hand camera looking at the phone from random arm poses around the viewing pose,
+with camera noise, blur and lighting changes; and views with the real stylus over the board."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from baxter2048 import _core, sim
+from baxter2048.vision.screen_camera import camera_effects, render_screen
+from baxter2048.vision.views import View
+
+_v = _core.vision
+
+HAND_CAMERA = sim.HAND_CAMERA
+# The camera frame that looks straight down at the screen, image "up" = the screen's top (+x of
+# Baxter's base): MuJoCo cameras look along -z with +y up, so the columns are x = -y_base,
+# y = +x_base, z = +z_base.
+LOOK_DOWN = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rotation(axis_angle: np.ndarray) -> np.ndarray:
+    a = float(np.linalg.norm(axis_angle))
+    if a < 1e-12:
+        return np.eye(3)
+    k = axis_angle / a
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(a) * kx + (1 - math.cos(a)) * kx @ kx
+
+
+class HandCameraSource:
+    """The MuJoCo world's hand camera looking at the phone from random arm poses around the viewing
+    pose (camera straight above the screen centre), with camera noise, blur and lighting changes.
+
+    A random pose: the camera target is moved from the viewing pose (distance: see `poses`,
+    sideways up to 8 mm, tilted up to 8 degrees, rolled up to 6 degrees) and the arm's joints are solved for it
+    by damped Gauss-Newton on the world's own forward kinematics (finite differences of the camera
+    pose), so the pose is exactly what MuJoCo renders."""
+
+    def __init__(self, scene: str | Path | None = None):
+        self.world = _core.sim.World(str(sim.scene_path(scene)))  # the bare world: no game attached
+        self.lower, self.upper = np.asarray(self.world.ctrl_range).T
+        w, h = self.world.screen_size
+        self.screen_centre = self.screen_to_world(np.array([[w / 2, h / 2]], np.float64))[0]
+        self.q_view = np.asarray(sim.VIEWING_Q, np.float64)
+
+    def _camera_error(self, q, p_star, r_star):
+        self.world.set_qpos(q)
+        t = self.world.camera_pose(HAND_CAMERA)
+        r = t[:3, :3]
+        rot_err = 0.5 * sum(np.cross(r[:, i], r_star[:, i]) for i in range(3))
+        return np.r_[t[:3, 3] - p_star, 0.1 * rot_err]
+
+    def solve_pose(self, q0, p_star, r_star, iterations=30, tol=1e-7):
+        """Joint angles that put the hand camera at position p_star with orientation r_star (3x3), from
+        q0; returns (q, residual norm). Leaves the world at q."""
+        q = np.array(q0, np.float64)
+        for _ in range(iterations):
+            r = self._camera_error(q, p_star, r_star)
+            if np.linalg.norm(r) < tol:
+                break
+            jac = np.empty((6, 7))
+            for j in range(7):
+                dq = np.zeros(7)
+                dq[j] = 1e-6
+                jac[:, j] = (self._camera_error(q + dq, p_star, r_star) - r) / 1e-6
+            q = np.clip(q + np.linalg.solve(jac.T @ jac + 1e-6 * np.eye(7), -jac.T @ r), self.lower, self.upper)
+        return q, float(np.linalg.norm(self._camera_error(q, p_star, r_star)))
+
+    # Where the camera goes: half the images near the robot's own viewing pose (sim.VIEWING_Q: 17 cm
+    # above the screen centre at 640 x 400, where the board is ~135 px wide), the rest closer or at
+    # the camera's native 1280 x 800, so that the reader also works for other viewing poses.
+    # (size, distance range in metres, probability)
+    poses = (((640, 400), (0.15, 0.19), 0.5), ((640, 400), (0.08, 0.15), 0.25), ((1280, 800), (0.09, 0.22), 0.25))
+
+    def random_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, tuple[int, int]]:
+        """(joint angles, render size) of a random camera pose around the viewing pose."""
+        k = rng.choice(len(self.poses), p=[p[2] for p in self.poses])
+        size, distances, _ = self.poses[k]
+        d = rng.uniform(*distances)
+        p = self.screen_centre + np.r_[rng.uniform(-0.008, 0.008, 2), d]
+        tilt = rng.normal(0, 1, 3)
+        tilt[2] = 0
+        tilt *= math.radians(rng.uniform(0, 8)) / max(np.linalg.norm(tilt), 1e-9)
+        r = _rotation(tilt) @ LOOK_DOWN @ _rotation(np.r_[0, 0, math.radians(rng.uniform(-6, 6))])
+        q, _ = self.solve_pose(self.q_view, p, r, iterations=12)
+        return q, size
+
+    def project(self, points_world: np.ndarray, width: int, height: int) -> np.ndarray:
+        """Nx3 world points -> Nx2 image pixels of the hand camera at the world's current pose."""
+        t = self.world.camera_pose(HAND_CAMERA)
+        k = self.world.camera_intrinsics(HAND_CAMERA, width, height)
+        pc = (points_world - t[:3, 3]) @ t[:3, :3]  # camera frame: x right, y up, looking along -z
+        x = k[0, 0] * pc[:, 0] / -pc[:, 2] + k[0, 2]
+        y = k[1, 2] - k[1, 1] * pc[:, 1] / -pc[:, 2]
+        return np.c_[x, y].astype(np.float32) - 0.5  # pixel centres at integer coordinates
+
+    def screen_to_world(self, px: np.ndarray) -> np.ndarray:
+        """Screen-texture pixels (u right, v down, continuous) -> world points on the glass (as
+        sim.World.pixel_to_world)."""
+        hx, hy, hz = self.world.screen_half_size
+        w_px, h_px = self.world.screen_size
+        local = np.c_[px[:, 0] / w_px * 2 * hx - hx, hy - px[:, 1] / h_px * 2 * hy, np.full(len(px), hz)]
+        pose = self.world.geom_pose("screen")
+        return local @ pose[:3, :3].T + pose[:3, 3]
+
+    def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
+        screen_rgb, corners_px = render_screen(board, rng)
+        self.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
+        q, (width, height) = self.random_pose(rng)
+        self.world.set_qpos(q)
+        rgb = self.world.render(HAND_CAMERA, width, height)
+        corners = self.project(self.screen_to_world(np.asarray(corners_px, np.float64)), width, height)
+        bgr = np.ascontiguousarray(rgb[..., ::-1])
+        return View(camera_effects(bgr, rng), board, corners)
+
+
+def stylus_view(cam: HandCameraSource, board: np.ndarray, rng: np.random.Generator):
+    """A hand-camera view where the real stylus (fixed in the camera's view, at the top of the
+    image) lies over the board's top row; returns (view, per-cell stylus coverage [16])."""
+    screen_rgb, corners_px = render_screen(board, rng)
+    corners_world = cam.screen_to_world(np.asarray(corners_px, np.float64))
+    width, height = 640, 400
+    d = rng.uniform(0.09, 0.13)
+    target = np.array([rng.uniform(330, 430), rng.uniform(4, 30)])  # a top-row cell's top under the stylus
+    col = rng.integers(4)
+    p = cam.screen_centre + np.r_[0, 0, d]
+    q = cam.q_view
+    for _ in range(3):  # move the camera until the chosen cell's top edge is at `target`
+        q, _ = cam.solve_pose(q, p, LOOK_DOWN, iterations=15)
+        cam.world.set_qpos(q)
+        c = cam.project(corners_world, width, height)
+        top_left, top_right = c[0], c[1]
+        u = top_left + (top_right - top_left) * (0.125 + 0.25 * col)
+        err = target - u
+        f = cam.world.camera_intrinsics(HAND_CAMERA, width, height)[0, 0]
+        # Image x = -y_base and image y (down) = -x_base: the camera moving by +dx_base moves the
+        # scene down in the image by f * dx / d, by +dy_base moves it right.
+        p = p + np.r_[err[1], err[0], 0] * d / f
+    q, _ = cam.solve_pose(q, p, LOOK_DOWN, iterations=15)
+    cam.world.set_qpos(q)
+    h, w = cam.world.screen_size[1], cam.world.screen_size[0]
+    cam.world.set_screen_texture(np.zeros((h, w, 3), np.uint8))
+    dark = cam.world.render(HAND_CAMERA, width, height).astype(np.int16)
+    cam.world.set_screen_texture(np.full((h, w, 3), 255, np.uint8))
+    bright = cam.world.render(HAND_CAMERA, width, height).astype(np.int16)
+    cam.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
+    rgb = cam.world.render(HAND_CAMERA, width, height)
+    corners = cam.project(corners_world, width, height)
+    hidden = ((bright - dark).sum(axis=2) < 60).astype(np.uint8) * 255  # the screen does not show
+    ex = _v.BoardExtractor()
+    cover = ex.extract_at(np.ascontiguousarray(np.repeat(hidden[..., None], 3, 2)), corners).cells
+    view = View(camera_effects(np.ascontiguousarray(rgb[..., ::-1]), rng), board, corners)
+    return view, cover.reshape(16, -1).mean(axis=1) / 255.0

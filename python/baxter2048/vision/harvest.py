@@ -1,0 +1,190 @@
+"""Labelled tiles from camera views: the C++ extractor's own detection (as at run time), augmented
+copies cut at jittered corners (small rotations, shifts, scales), and "outlier" tiles -- a stylus-like
+bar or glare over a cell, a grid cut half a cell off, the real stylus over the top row -- labelled
+OUTLIER, to be trained toward the uniform distribution so that they read as low confidence (outlier
+exposure): the robot then looks again instead of acting on a guess."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from baxter2048 import _core
+from baxter2048.vision.hand_camera import stylus_view
+from baxter2048.vision.screen_camera import apply_homography
+from baxter2048.vision.tile_model import TILE_PIXELS, class_indices
+from baxter2048.vision.views import random_board
+
+_v = _core.vision
+
+OUTLIER = -1  # label of a tile trained toward the uniform distribution
+
+
+@dataclass
+class TileSet:
+    tiles: np.ndarray  # N x 1024 float32
+    labels: np.ndarray  # N int64 class index, or OUTLIER
+    image_ids: np.ndarray  # N int64: which image a tile came from (for splits)
+
+
+def jitter_corners(corners: np.ndarray, rng: np.random.Generator, amount: float = 1.0) -> np.ndarray:
+    """Small similarity jitter of the board corners: rotation up to 3 degrees, shift up to 2 % and
+    scale up to 3 % of the board side (each cell moves by up to ~8 % of its side), plus corner noise."""
+    c = np.asarray(corners, np.float64)
+    centre = c.mean(axis=0)
+    side = np.linalg.norm(c[1] - c[0])
+    a = math.radians(rng.uniform(-3, 3) * amount)
+    s = 1 + rng.uniform(-0.03, 0.03) * amount
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) * s
+    shift = rng.uniform(-0.02, 0.02, size=2) * side * amount
+    out = (c - centre) @ rot.T + centre + shift + rng.normal(0, 0.003 * side * amount, size=c.shape)
+    return out.astype(np.float32)
+
+
+def cell_centres(corners: np.ndarray, padding: float) -> np.ndarray:
+    """16x2 image positions of the cell centres for a board with these corners."""
+    unit = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float64)
+    h = _v.perspective_transform(unit, np.asarray(corners, np.float64))
+    pitch = (1 - padding) / 4
+    cs = padding + np.arange(4) * pitch + (1 - 5 * padding) / 8
+    grid = np.array([[x, y] for y in cs for x in cs])
+    return apply_homography(h, grid)
+
+
+def draw_occluder(image: np.ndarray, centre, board_side: float, rng: np.random.Generator, kind: str):
+    """Draws on a copy of image (BGR) a stylus-like bar ending over `centre`, or a glare blob on it,
+    within a window of +-0.8 board sides around it (cheap on large images). Returns (new image,
+    mask HxW uint8 of strongly changed pixels)."""
+    h, w = image.shape[:2]
+    half = int(0.8 * board_side)
+    cx, cy = int(centre[0]), int(centre[1])
+    x0, x1 = max(0, cx - half), min(w, cx + half)
+    y0, y1 = max(0, cy - half), min(h, cy + half)
+    out = image.copy()
+    mask = np.zeros((h, w), np.uint8)
+    if x1 <= x0 or y1 <= y0:
+        return out, mask
+    yy, xx = np.mgrid[y0:y1, x0:x1].astype(np.float32)
+    f = out[y0:y1, x0:x1].astype(np.float32)
+    if kind == "bar":
+        ang = rng.uniform(0, 2 * math.pi)
+        width = rng.uniform(0.05, 0.14) * board_side
+        tip = np.asarray(centre, np.float32) + rng.normal(0, 0.03 * board_side, 2)
+        d = np.array([math.cos(ang), math.sin(ang)], np.float32)
+        rx, ry = xx - tip[0], yy - tip[1]
+        along = rx * d[0] + ry * d[1]
+        across = np.abs(-rx * d[1] + ry * d[0])
+        inside = (along >= 0) & (across <= width / 2) | (rx**2 + ry**2 <= (width / 2) ** 2)
+        shade = rng.uniform(15, 130)
+        colour = np.array([shade, shade, shade * rng.uniform(0.9, 1.1)], np.float32)
+        light = 1 + 0.5 * (1 - across / (width / 2 + 1e-6)).clip(0, 1)  # a round rod catches light
+        f[inside] = (colour[None, :] * light[inside][:, None]).clip(0, 255)
+        changed = inside
+    else:  # glare: a bright, often saturating blob
+        r = rng.uniform(0.04, 0.15) * board_side
+        c = np.asarray(centre, np.float32) + rng.normal(0, 0.03 * board_side, 2)
+        amp = rng.uniform(150, 400)
+        blob = amp * np.exp(-((xx - c[0]) ** 2 + (yy - c[1]) ** 2) / (2 * r * r))
+        f += blob[..., None]
+        changed = blob > 60
+    out[y0:y1, x0:x1] = np.clip(f, 0, 255).astype(np.uint8)
+    mask[y0:y1, x0:x1] = changed.astype(np.uint8) * 255
+    return out, mask
+
+
+def harvest_tiles(
+    views,
+    extractor,
+    rng: np.random.Generator,
+    augment: int = 5,
+    outliers_per_image: float = 1.0,
+    progress=None,
+) -> tuple[TileSet, dict]:
+    """Tiles from camera views: the extractor's own detection (as at run time) plus `augment` copies
+    cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
+    was not found, or found in the wrong place, are counted and skipped)."""
+    tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
+    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0}
+    padding = extractor.padding
+    for n, view in enumerate(views):
+        stats["images"] += 1
+        if progress is not None:
+            progress.update(1)
+        first = len(labels)
+        image = np.ascontiguousarray(view.image_bgr)
+        e = extractor.extract(image)
+        if not e.found:
+            stats["not_found"] += 1
+            continue
+        side = float(np.linalg.norm(e.corners[1] - e.corners[0]))
+        if view.corners is not None and np.abs(e.corners - view.corners).max() > 0.03 * side:
+            stats["misplaced"] += 1
+            continue
+        y = class_indices(view.board)
+        tiles.append(e.tiles)
+        labels.append(y)
+        for _ in range(augment):
+            a = extractor.extract_at(image, jitter_corners(e.corners, rng))
+            tiles.append(a.tiles)
+            labels.append(y)
+        # Outliers: occluders or glare over cells; cells covered a lot -> OUTLIER, barely -> their
+        # label, in between -> left out (ambiguous).
+        k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
+        centres = cell_centres(e.corners, padding)
+        for _ in range(k):
+            kind = "bar" if rng.random() < 0.5 else "glare"
+            occluded, mask = draw_occluder(image, centres[rng.integers(16)], side, rng, kind)
+            o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
+            m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
+            cover = m.cells.reshape(16, -1).mean(axis=1) / 255.0
+            for i in range(16):
+                if cover[i] > 0.2:
+                    tiles.append(o.tiles[i : i + 1])
+                    labels.append(np.array([OUTLIER]))
+                    stats["outlier_tiles"] += 1
+                elif cover[i] < 0.01:
+                    tiles.append(o.tiles[i : i + 1])
+                    labels.append(y[i : i + 1])
+        # A grid cut half a cell off: every cell straddles two -> outliers.
+        if rng.random() < 0.3 * outliers_per_image:
+            c = np.asarray(e.corners, np.float64)
+            step = (c[1] - c[0]) if rng.random() < 0.5 else (c[3] - c[0])
+            shifted = (c + step * rng.choice([-1, 1]) * rng.uniform(0.09, 0.14)).astype(np.float32)
+            s = extractor.extract_at(image, shifted)
+            tiles.append(s.tiles)
+            labels.append(np.full(16, OUTLIER))
+            stats["outlier_tiles"] += 16
+        ids.extend([n] * sum(len(y_) for y_ in labels[first:]))
+    ts = TileSet(
+        np.concatenate(tiles).astype(np.float32) if tiles else np.zeros((0, TILE_PIXELS), np.float32),
+        np.concatenate(labels).astype(np.int64) if labels else np.zeros(0, np.int64),
+        np.asarray(ids, np.int64),
+    )
+    return ts, stats
+
+
+def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generator, progress=None):
+    """Tiles from hand-camera views with the real stylus over the board's top row (stylus_view):
+    detected as at run time; cells the stylus covers by more than 10 % are outliers, cells it does
+    not touch keep their label, the few in between are left out."""
+    tiles, labels = [], []
+    for i in range(count):
+        r = np.random.default_rng([seed, 500_000 + i])
+        view, cover = stylus_view(cam, random_board(r), r)
+        e = extractor.extract(view.image_bgr)
+        if progress is not None:
+            progress.update(1)
+        if not e.found or np.abs(e.corners - view.corners).max() > 0.03 * np.linalg.norm(
+            view.corners[1] - view.corners[0]
+        ):
+            continue
+        y = np.where(cover > 0.1, OUTLIER, class_indices(view.board))
+        keep = (cover > 0.1) | (cover < 0.005)
+        for t in (e.tiles, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5)).tiles):
+            tiles.append(t[keep])
+            labels.append(y[keep])
+    if not tiles:
+        return np.zeros((0, TILE_PIXELS), np.float32), np.zeros(0, np.int64)
+    return np.concatenate(tiles).astype(np.float32), np.concatenate(labels)
