@@ -22,6 +22,14 @@ def test_network_shape_is_1024_500_17():
     assert m(torch.zeros(3, 1024)).shape == (3, 17)
 
 
+def test_class_indices_invert_the_class_values():
+    board = tile_model.CLASS_VALUES[[0, 1, 16, 5] * 4].reshape(4, 4)
+    np.testing.assert_array_equal(tile_model.class_indices(board), [0, 1, 16, 5] * 4)
+    assert tile_model.class_indices(board).dtype == np.int64
+    with pytest.raises(KeyError):
+        tile_model.class_indices(np.full((4, 4), 3))
+
+
 def test_checkpoint_round_trip(tmp_path):
     torch.manual_seed(0)
     m = tile_model.TileMLP()

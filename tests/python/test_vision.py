@@ -2,6 +2,8 @@
 hand-camera renders, robustness (no board, cut-off board, occluded tile), bad input, image utilities."""
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -160,3 +162,9 @@ def test_a_found_reading_has_the_documented_types(web2048, reader):
     assert r.values.dtype == np.int64 and r.confidence.dtype == np.float32 and r.corners.shape == (4, 2)
     assert ((0 <= r.confidence) & (r.confidence <= 1)).all()
     assert r.threshold == vision.CONFIDENCE_THRESHOLD
+
+
+def test_importing_the_reader_loads_neither_the_trainer_nor_the_image_sources():
+    code = "import sys, baxter2048.vision; print(sorted(m for m in sys.modules if m.startswith('baxter2048.vision.')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "['baxter2048.vision.reader', 'baxter2048.vision.tile_model']"
