@@ -79,6 +79,17 @@ def camera_effects(image_bgr: np.ndarray, rng: np.random.Generator, strength: fl
     return f.astype(np.uint8)
 
 
+def as_camera_sees(
+    image_bgr: np.ndarray, corners: np.ndarray, rng: np.random.Generator, size: tuple[int, int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """A flat image of the board (corners 4x2 in it) put into a width x height camera frame by a random
+    camera-like homography on a random background, with camera effects. Returns (image, corners in it)."""
+    hom = random_camera_homography(rng, corners, size)
+    bg = [float(c) for c in rng.integers(0, 256, size=3)]
+    warped = _v.warp_perspective(image_bgr, hom, size[0], size[1], bg)
+    return camera_effects(warped, rng), apply_homography(hom, corners)
+
+
 def render_screen(board: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(screen RGB image, board corners in it: TL, TR, BR, BL, continuous pixel coordinates) drawn by
     baxter2048.display with a random score and random font scales."""
@@ -107,11 +118,8 @@ class ScreenCameraSource:
 
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
         screen_rgb, corners = render_screen(board, rng)
-        h = random_camera_homography(rng, corners, self.size)
-        bg = [float(c) for c in rng.integers(0, 256, size=3)]
-        bgr = np.ascontiguousarray(screen_rgb[..., ::-1])
-        warped = _v.warp_perspective(bgr, h, self.size[0], self.size[1], bg)
-        return View(camera_effects(warped, rng), board, apply_homography(h, corners))
+        image, corners = as_camera_sees(np.ascontiguousarray(screen_rgb[..., ::-1]), corners, rng, self.size)
+        return View(image, board, corners)
 
 
 def web2048_views(directory: Path = WEB2048, warped: bool = False, seed: int = 0, size=(640, 480)):
@@ -127,10 +135,7 @@ def web2048_views(directory: Path = WEB2048, warped: bool = False, seed: int = 0
         corners = np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], np.float32) - 0.5
         board = np.array(labels[name], np.int64)
         if warped:
-            rng = np.random.default_rng([seed, i])
-            hom = random_camera_homography(rng, corners, size)
-            bg = [float(c) for c in rng.integers(0, 256, size=3)]
-            image = camera_effects(_v.warp_perspective(bgr, hom, size[0], size[1], bg), rng)
-            yield View(image, board, apply_homography(hom, corners))
+            image, image_corners = as_camera_sees(bgr, corners, np.random.default_rng([seed, i]), size)
+            yield View(image, board, image_corners)
         else:
             yield View(bgr, board, corners)
