@@ -40,7 +40,26 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # Where the sources and the shared reference data live (tests use them).
 set(BAXTER_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
-# One static library per folder of cpp/.
+# One static library per folder of cpp/: the folder's *.cpp, its headers included as "<folder>/<file>.h"
+# from cpp/, warnings as errors, and what it links (PUBLIC: its users link it too). Third-party include
+# directories named in SYSTEM_INCLUDES are included as SYSTEM, so that their warnings are not ours.
+#   baxter_add_library(<target> [DEPENDS <target or library>...] [SYSTEM_INCLUDES <dir>...])
+function(baxter_add_library target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "DEPENDS;SYSTEM_INCLUDES")
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  if(NOT sources)
+    message(FATAL_ERROR "baxter_add_library(${target}): no .cpp files in ${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
+  add_library(${target} STATIC ${sources})
+  target_include_directories(${target} PUBLIC ${BAXTER_SOURCE_DIR}/cpp)
+  target_compile_options(${target} PRIVATE ${BAXTER_WARNINGS})
+  target_link_libraries(${target} PUBLIC ${arg_DEPENDS})
+  if(arg_SYSTEM_INCLUDES)
+    target_include_directories(${target} SYSTEM PUBLIC ${arg_SYSTEM_INCLUDES})
+  endif()
+endfunction()
+
+# The libraries, each after those it links.
 add_subdirectory(cpp/game)
 add_subdirectory(cpp/kinematics)
 add_subdirectory(cpp/sim)

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "common.h"
-#include "control/swipe_execution.h"
-#include "control/swipe_planner.h"
+#include "control/swipe/execution.h"
+#include "control/swipe/planner.h"
 #include "sim/world.h"
 
 using namespace baxter::control;

@@ -31,9 +31,9 @@
 #include <string>
 #include <vector>
 
-#include "control/planning_model.h"
-#include "control/swipe_planner.h"
-#include "control/thread_pool.h"
+#include "control/mujoco/planning_model.h"
+#include "control/swipe/planner.h"
+#include "control/ilqr/thread_pool.h"
 #include "sim/world.h"
 
 using namespace baxter::control;

@@ -1,12 +1,8 @@
-file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(sources)
-  add_library(baxter_control STATIC ${sources})
-  target_include_directories(baxter_control PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
-  target_compile_options(baxter_control PRIVATE ${BAXTER_WARNINGS})
-  set(vis PUBLIC)
-else()  # header-only until the folder has sources
-  add_library(baxter_control INTERFACE)
-  target_include_directories(baxter_control INTERFACE ${CMAKE_SOURCE_DIR}/cpp)
-  set(vis INTERFACE)
-endif()
-target_link_libraries(baxter_control ${vis} baxter_sim mujoco::mujoco Eigen3::Eigen Threads::Threads)
+# Three layers, each its own library, each linking only the one below (see README.md).
+add_subdirectory(ilqr)    # baxter_control_ilqr: the generic iLQR (Eigen and threads only)
+add_subdirectory(mujoco)  # baxter_control_mujoco: MuJoCo as iLQR dynamics (the only layer on MuJoCo)
+add_subdirectory(swipe)   # baxter_control_swipe: the swipe task on the MuJoCo world
+
+# cpp/control as a whole (the bindings, the benchmark): the top layer, and through it the other two.
+add_library(baxter_control INTERFACE)
+target_link_libraries(baxter_control INTERFACE baxter_control_swipe)

@@ -1,12 +1,1 @@
-file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(sources)
-  add_library(baxter_game STATIC ${sources})
-  target_include_directories(baxter_game PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
-  target_compile_options(baxter_game PRIVATE ${BAXTER_WARNINGS})
-  set(vis PUBLIC)
-else()  # header-only until the folder has sources
-  add_library(baxter_game INTERFACE)
-  target_include_directories(baxter_game INTERFACE ${CMAKE_SOURCE_DIR}/cpp)
-  set(vis INTERFACE)
-endif()
-target_link_libraries(baxter_game ${vis} Threads::Threads)
+baxter_add_library(baxter_game DEPENDS Threads::Threads)

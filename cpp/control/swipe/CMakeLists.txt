@@ -1,0 +1,1 @@
+baxter_add_library(baxter_control_swipe DEPENDS baxter_control_mujoco baxter_sim baxter_game)

@@ -1,0 +1,126 @@
+#include "control/swipe/execution.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "control/ilqr/feedback_policy.h"
+#include "control/mujoco/mujoco_dynamics.h"
+#include "sim/mujoco_errors.h"
+
+namespace baxter::control {
+namespace {
+
+// Normal force between two geoms summed over their contacts, and whether any other contact exists.
+double pair_force(const mjModel* m, const mjData* d, int a, int b, bool* other) {
+  double f = 0;
+  *other = false;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool ours = (c.geom1 == a && c.geom2 == b) || (c.geom1 == b && c.geom2 == a);
+    if (!ours) {
+      *other = true;
+      continue;
+    }
+    if (c.efc_address < 0) continue;
+    mjtNum w[6];
+    mj_contactForce(m, d, i, w);
+    f += std::max<double>(0.0, w[0]);
+  }
+  return f;
+}
+
+double plane_distance(const SwipeReference& r, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d& n = r.screen.normal;
+  auto flat = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - n * n.dot(v)); };
+  const Eigen::Vector3d a = flat(r.waypoints[1].position), b = flat(r.waypoints[3].position), q = flat(p);
+  const Eigen::Vector3d ab = b - a;
+  const double s = std::clamp((q - a).dot(ab) / std::max(1e-18, ab.squaredNorm()), 0.0, 1.0);
+  return (a + s * ab - q).norm();
+}
+
+}  // namespace
+
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback) {
+  SwipeExecution out;
+  const mjModel* m = world.model();
+  mjData* d = world.data();
+  const int N = static_cast<int>(plan.ilqr.u.size());
+  if (N == 0 || plan.ilqr.x.size() != plan.ilqr.u.size() + 1 || plan.ilqr.K.size() != plan.ilqr.u.size()) {
+    throw std::invalid_argument("execute_swipe: the plan has no consistent trajectory");
+  }
+  const int nq = m->nq, nv = m->nv, nu = m->nu;
+  if (plan.ilqr.x[0].size() != nq + nv + nu) throw std::invalid_argument("execute_swipe: plan is for another model");
+  const int tip_body = mj_name2id(m, mjOBJ_BODY, "stylus_tip");
+  const int tip_geom = world.touchscreen().tip_geom();
+  const int screen_geom = world.touchscreen().screen_geom();
+  if (tip_body < 0) throw std::invalid_argument("execute_swipe: the world has no body 'stylus_tip'");
+  const int substeps = plan.substeps;
+  if (substeps < 1) throw std::invalid_argument("execute_swipe: plan.substeps must be >= 1");
+  const size_t touches_before = world.touchscreen().touches().size();
+
+  const FeedbackPolicy policy(plan.ilqr.x, plan.ilqr.u, plan.ilqr.K);
+  Eigen::VectorXd x(nq + nv + nu), u(nu);
+  double sq = 0, sq_plane = 0;
+  try {
+    for (int t = 0; t < N; ++t) {
+      for (int i = 0; i < nq; ++i) x[i] = d->qpos[i];
+      for (int i = 0; i < nv; ++i) x[nq + i] = d->qvel[i];
+      for (int i = 0; i < nu; ++i) x[nq + nv + i] = d->ctrl[i];
+      if (feedback) {
+        policy.control(t, x, u);
+      } else {
+        u = plan.ilqr.u[t];
+      }
+      const Eigen::VectorXd c0 = x.tail(nu);
+      // Each knot starts from a zero solver warm start, as in the planner's dynamics: physically
+      // nothing changes (the constraint solver converges either way), but the contact solution is then
+      // the one the plan was validated with, to the last bit when the state is the nominal one.
+      mju_zero(d->qacc_warmstart, nv);
+      for (int s = 0; s < substeps; ++s) {
+        // As the planner's dynamics: the target ramps from c0 to c0 + u over the knot.
+        world.set_ctrl(knot_ctrl(m, c0, u, s, substeps, plan.ramp_ctrl));
+        world.step(1);
+        bool other = false;
+        const double f = pair_force(m, d, tip_geom, screen_geom, &other);
+        // xpos is from this step's forward pass, the same instant as its contacts.
+        const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip_body);
+        out.time.push_back(d->time);
+        out.tip.push_back(p);
+        out.force.push_back(f);
+        if (s + 1 == substeps) out.qpos.push_back(Eigen::Map<const Eigen::VectorXd>(d->qpos, m->nq));
+        out.peak_force = std::max(out.peak_force, f);
+        if (other) ++out.other_contact_steps;
+        if (f > 0) {
+          ++out.contact_steps;
+          const double e = plan.reference.distance_to_contact_segment(p);
+          const double ep = plane_distance(plan.reference, p);
+          sq += e * e;
+          sq_plane += ep * ep;
+          out.tracking_max_m = std::max(out.tracking_max_m, e);
+          out.tracking_plane_max_m = std::max(out.tracking_plane_max_m, ep);
+        }
+      }
+    }
+  } catch (const sim::MujocoError& e) {
+    out.error = e.what();
+  }
+  if (out.contact_steps > 0) {
+    out.tracking_rms_m = std::sqrt(sq / out.contact_steps);
+    out.tracking_plane_rms_m = std::sqrt(sq_plane / out.contact_steps);
+  }
+  const auto& all = world.touchscreen().touches();
+  out.touches.assign(all.begin() + static_cast<long>(std::min(touches_before, all.size())), all.end());
+  out.still_touching = world.touchscreen().touching();
+  int gestures = 0;
+  for (const auto& t : out.touches) {
+    if (t.unsafe) out.unsafe_force = true;
+    if (t.gesture != sim::kNoGesture) {
+      if (gestures == 0) out.gesture = t.gesture;
+      ++gestures;
+    }
+  }
+  out.registered_intended = gestures == 1 && out.gesture == static_cast<int>(plan.reference.direction);
+  return out;
+}
+
+}  // namespace baxter::control

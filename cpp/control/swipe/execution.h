@@ -1,0 +1,43 @@
+// Executes a planned swipe in the World with the plan's feedback gains,
+//   u_t = u_bar_t + K_t (x_t - x_bar_t),  q_target ramps to q_target + u_t over the knot's substeps
+//   (each knot from a zero solver warm start, as planned),
+// and measures what happened: the tip path and contact force at every physics step, the touches and
+// gestures the touchscreen registered, and the tracking of the expected path while in contact.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "control/swipe/planner.h"
+#include "sim/touchscreen.h"
+#include "sim/world.h"
+
+namespace baxter::control {
+
+struct SwipeExecution {
+  std::vector<double> time;             // s, world time at each physics step
+  std::vector<Eigen::Vector3d> tip;     // stylus tip at each physics step
+  std::vector<double> force;            // N, stylus-screen normal force at each physics step
+  std::vector<Eigen::VectorXd> qpos;    // the world's qpos at the end of each knot (for videos)
+  std::vector<sim::Touch> touches;      // touches completed during the swipe (in order)
+  int gesture = sim::kNoGesture;        // the gesture of the first touch that registered one
+  bool registered_intended = false;     // exactly one gesture, the planned direction
+  bool still_touching = false;          // the stylus was still on the glass at the end
+  double peak_force = 0;                // N
+  bool unsafe_force = false;            // a touch above the touchscreen's unsafe force (5 N)
+  int other_contact_steps = 0;          // physics steps with any contact other than stylus-screen
+  int contact_steps = 0;                // physics steps with stylus-screen force > 0
+  // Tracking of the expected path while in contact (distance from the tip to the polyline's
+  // contact segment, touch start -> touch end, which lies press_depth into the glass), and its part
+  // in the plane of the glass alone.
+  double tracking_rms_m = 0, tracking_max_m = 0;
+  double tracking_plane_rms_m = 0, tracking_plane_max_m = 0;
+  std::string error;                    // a MuJoCo error that stopped the swipe ("" if none)
+};
+
+// Runs the plan from the world's current state (which should be the plan's x0). feedback = false
+// plays the nominal controls open loop (for comparison).
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true);
+
+}  // namespace baxter::control

@@ -1,0 +1,159 @@
+#include "control/swipe/reference.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <stdexcept>
+
+namespace baxter::control {
+namespace {
+
+// 0 -> 0, 1 -> 1 with zero slope at both ends: waypoints are reached at rest in the approach,
+// descent and lift, so the tip does not overshoot into the glass.
+double smoothstep(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * (3 - 2 * s);
+}
+
+double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
+}  // namespace
+
+SwipeDirection parse_swipe_direction(const std::string& text) {
+  std::string t;
+  for (char c : text) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (t == "up" || t == "0" || t == "forward") return SwipeDirection::kUp;
+  if (t == "right" || t == "1") return SwipeDirection::kRight;
+  if (t == "down" || t == "2" || t == "backward") return SwipeDirection::kDown;
+  if (t == "left" || t == "3") return SwipeDirection::kLeft;
+  throw std::invalid_argument("unknown swipe direction '" + text + "' (use up, right, down, left or 0-3)");
+}
+
+const char* to_string(SwipeDirection d) {
+  switch (d) {
+    case SwipeDirection::kUp: return "up";
+    case SwipeDirection::kRight: return "right";
+    case SwipeDirection::kDown: return "down";
+    case SwipeDirection::kLeft: return "left";
+  }
+  return "?";
+}
+
+Eigen::Vector3d ScreenFrame::point_at_pixel(double x_px, double y_px, double height_above) const {
+  const double lx = (x_px / width_px * 2 - 1) * half_width;
+  const double ly = (1 - y_px / height_px * 2) * half_height;
+  return center + lx * right + ly * up + height_above * normal;
+}
+
+ScreenFrame screen_frame(const mjModel* m, const mjData* d, const std::string& screen_geom, int width_px,
+                         int height_px) {
+  const int g = mj_name2id(m, mjOBJ_GEOM, screen_geom.c_str());
+  if (g < 0) throw std::invalid_argument("screen_frame: the model has no geom '" + screen_geom + "'");
+  if (m->geom_type[g] != mjGEOM_BOX) throw std::invalid_argument("screen_frame: '" + screen_geom + "' is not a box");
+  if (width_px <= 0 || height_px <= 0) throw std::invalid_argument("screen_frame: pixel size must be positive");
+  ScreenFrame s;
+  const mjtNum* R = d->geom_xmat + 9 * g;  // row-major; columns are the geom's axes
+  s.right = Eigen::Vector3d(R[0], R[3], R[6]);
+  s.up = Eigen::Vector3d(R[1], R[4], R[7]);
+  s.normal = Eigen::Vector3d(R[2], R[5], R[8]);
+  s.center = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g) + m->geom_size[3 * g + 2] * s.normal;
+  s.half_width = m->geom_size[3 * g];
+  s.half_height = m->geom_size[3 * g + 1];
+  s.width_px = width_px;
+  s.height_px = height_px;
+  return s;
+}
+
+std::vector<Eigen::Vector3d> SwipeReference::polyline() const {
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& w : waypoints) p.push_back(w.position);
+  return p;
+}
+
+double SwipeReference::distance_to_contact_segment(const Eigen::Vector3d& p) const {
+  return std::min(segment_distance(p, waypoints[1].position, waypoints[2].position),
+                  segment_distance(p, waypoints[2].position, waypoints[3].position));
+}
+
+double SwipeReference::distance_to_polyline(const Eigen::Vector3d& p) const {
+  double d = INFINITY;
+  for (int i = 0; i + 1 < 5; ++i) d = std::min(d, segment_distance(p, waypoints[i].position, waypoints[i + 1].position));
+  return d;
+}
+
+SwipeReference make_swipe_reference(const ScreenFrame& screen, const BoardRect& board_in, SwipeDirection direction,
+                                    const Eigen::Vector3d& start_tip, const SwipeTaskSettings& s) {
+  const int N = s.horizon;
+  if (N < 4) throw std::invalid_argument("SwipeTaskSettings.horizon must be >= 4");
+  if (!(0 < s.knot_hover && s.knot_hover < s.knot_touch_start && s.knot_touch_start < s.knot_touch_end &&
+        s.knot_touch_end < s.knot_lift && s.knot_lift <= N)) {
+    throw std::invalid_argument(
+        "SwipeTaskSettings: need 0 < knot_hover < knot_touch_start < knot_touch_end < knot_lift <= horizon");
+  }
+  if (!(s.swipe_length > 0) || !(s.hover_height > 0) || s.press_depth < 0) {
+    throw std::invalid_argument("SwipeTaskSettings: swipe_length and hover_height must be > 0, press_depth >= 0");
+  }
+  const int d = static_cast<int>(direction);
+  if (d < 0 || d > 3) throw std::invalid_argument("swipe direction must be 0..3");
+  BoardRect board = board_in;
+  if (board.x1 < 0) board.x1 = screen.width_px;
+  if (board.y1 < 0) board.y1 = screen.height_px;
+  if (!(board.x0 < board.x1 && board.y0 < board.y1)) throw std::invalid_argument("the board rectangle is empty");
+
+  // Pixel geometry: centre of the board, direction in pixels (y down), length within the board.
+  const double px_per_m = screen.width_px / (2 * screen.half_width);
+  const Eigen::Vector2d center((board.x0 + board.x1) / 2, (board.y0 + board.y1) / 2);
+  const Eigen::Vector2d dir_px[4] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
+  const Eigen::Vector2d v = dir_px[d];
+  const double extent_px = v.x() != 0 ? board.x1 - board.x0 : board.y1 - board.y0;
+  const double length_px = std::min(s.swipe_length * px_per_m, s.max_board_fraction * extent_px);
+
+  SwipeReference r;
+  r.direction = direction;
+  r.screen = screen;
+  r.start_tip = start_tip;
+  r.press_depth = s.press_depth;
+  r.start_px = center - 0.5 * length_px * v;
+  r.end_px = center + 0.5 * length_px * v;
+  const Eigen::Vector3d touch_start = screen.point_at_pixel(r.start_px.x(), r.start_px.y(), -s.press_depth);
+  const Eigen::Vector3d touch_end = screen.point_at_pixel(r.end_px.x(), r.end_px.y(), -s.press_depth);
+  const Eigen::Vector3d hover = screen.point_at_pixel(r.start_px.x(), r.start_px.y(), s.hover_height);
+  const Eigen::Vector3d lift = screen.point_at_pixel(r.end_px.x(), r.end_px.y(), s.hover_height);
+  const int knot_mid = (s.knot_touch_start + s.knot_touch_end) / 2;
+  r.waypoints = {Waypoint{"hover above start", hover, s.knot_hover},
+                 Waypoint{"touch start", touch_start, s.knot_touch_start},
+                 Waypoint{"midway", 0.5 * (touch_start + touch_end), knot_mid},
+                 Waypoint{"touch end", touch_end, s.knot_touch_end},
+                 Waypoint{"lift off", lift, s.knot_lift}};
+
+  r.tip.resize(N + 1);
+  r.phase.resize(N + 1);
+  for (int t = 0; t <= N; ++t) {
+    auto frac = [t](int a, int b) { return static_cast<double>(t - a) / (b - a); };
+    if (t <= s.knot_hover) {
+      r.phase[t] = SwipePhase::kApproach;
+      r.tip[t] = start_tip + smoothstep(frac(0, s.knot_hover)) * (hover - start_tip);
+    } else if (t < s.knot_touch_start) {
+      r.phase[t] = SwipePhase::kDescend;
+      r.tip[t] = hover + smoothstep(frac(s.knot_hover, s.knot_touch_start)) * (touch_start - hover);
+    } else if (t <= s.knot_touch_end) {
+      // Touch start .. touch end: one smooth drag through the midway point (on the line, at half time).
+      r.phase[t] = SwipePhase::kContact;
+      r.tip[t] = touch_start + smoothstep(frac(s.knot_touch_start, s.knot_touch_end)) * (touch_end - touch_start);
+    } else if (t <= s.knot_lift) {
+      r.phase[t] = SwipePhase::kLift;
+      r.tip[t] = touch_end + smoothstep(frac(s.knot_touch_end, s.knot_lift)) * (lift - touch_end);
+    } else {
+      r.phase[t] = SwipePhase::kHold;
+      r.tip[t] = lift;
+    }
+  }
+  return r;
+}
+
+}  // namespace baxter::control

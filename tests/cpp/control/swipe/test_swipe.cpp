@@ -1,0 +1,161 @@
+// The swipe task on the project's scene (urdf/scene.xml): waypoint geometry, reachability errors,
+// and one full plan + execution whose gesture the touchscreen must register.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "control/swipe/execution.h"
+#include "control/swipe/planner.h"
+#include "sim/world.h"
+
+namespace baxter::control {
+namespace {
+
+const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
+ScreenFrame test_screen() {
+  ScreenFrame s;
+  s.center = Eigen::Vector3d(0.7, -0.4, -0.19);
+  s.right = Eigen::Vector3d(0, -1, 0);
+  s.up = Eigen::Vector3d(1, 0, 0);
+  s.normal = Eigen::Vector3d(0, 0, 1);
+  s.half_width = 0.032;
+  s.half_height = 0.069;
+  s.width_px = 640;
+  s.height_px = 1380;
+  return s;
+}
+
+TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
+  const ScreenFrame screen = test_screen();
+  const BoardRect board{40, 400, 600, 960};
+  SwipeTaskSettings s;
+  const Eigen::Vector2d dir_px[4] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
+  for (int d = 0; d < 4; ++d) {
+    const SwipeReference r =
+        make_swipe_reference(screen, board, static_cast<SwipeDirection>(d), screen.center + 0.2 * screen.normal, s);
+    const Eigen::Vector2d delta = r.end_px - r.start_px;
+    EXPECT_NEAR(delta.dot(dir_px[d]), 240.0, 1e-9) << "24 mm at 10 px/mm along the direction";
+    EXPECT_NEAR((delta - delta.dot(dir_px[d]) * dir_px[d]).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(0.5 * (r.start_px + r.end_px).x(), 320.0, 1e-9) << "centred on the board";
+    EXPECT_NEAR(0.5 * (r.start_px + r.end_px).y(), 680.0, 1e-9);
+    ASSERT_EQ(r.tip.size(), 251u);
+    EXPECT_EQ(r.waypoints[0].name, "hover above start");
+    EXPECT_EQ(r.waypoints[4].name, "lift off");
+    EXPECT_NEAR((r.waypoints[0].position - r.waypoints[1].position).dot(screen.normal), s.hover_height, 1e-12);
+    EXPECT_NEAR((r.waypoints[2].position - 0.5 * (r.waypoints[1].position + r.waypoints[3].position)).norm(), 0, 1e-12);
+    for (int t = 0; t <= 250; ++t) {
+      const double h = (r.tip[t] - screen.center).dot(screen.normal);
+      if (r.phase[t] == SwipePhase::kContact) {
+        EXPECT_NEAR(h, -s.press_depth, 1e-12) << "t=" << t;
+      } else {
+        EXPECT_GT(h, -1e-12) << "t=" << t;
+      }
+    }
+    EXPECT_EQ((r.tip[250] - r.waypoints[4].position).norm(), 0.0);
+    EXPECT_LT(r.distance_to_contact_segment(r.waypoints[2].position), 1e-12);
+  }
+  EXPECT_EQ(parse_swipe_direction("Left"), SwipeDirection::kLeft);
+  EXPECT_EQ(parse_swipe_direction("2"), SwipeDirection::kDown);
+  EXPECT_THROW(parse_swipe_direction("sideways"), std::invalid_argument);
+  SwipeTaskSettings bad;
+  bad.knot_touch_end = 100;
+  EXPECT_THROW(make_swipe_reference(screen, board, SwipeDirection::kUp, screen.center, bad), std::invalid_argument);
+}
+
+class SwipeOnScene : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::ifstream(kScene).good()) GTEST_SKIP() << "no " << kScene;
+    world = std::make_unique<sim::World>(kScene);
+    world->set_qpos(sim::viewing_qpos());
+    sim::TouchscreenConfig c = world->touchscreen().config();
+    c.board_x0 = 40, c.board_y0 = 400, c.board_x1 = 600, c.board_y1 = 960;  // display.LAYOUT's board
+    world->touchscreen().set_config(c);
+  }
+  std::unique_ptr<sim::World> world;
+};
+
+TEST_F(SwipeOnScene, PhoneOutOfReachNamesTheWaypoint) {
+  const int phone = mj_name2id(world->model(), mjOBJ_BODY, "phone");
+  ASSERT_GE(phone, 0);
+  world->model()->body_pos[3 * phone + 0] += 1.5;  // 1.5 m further away than the table
+  mj_forward(world->model(), world->data());
+  SwipePlanner planner(world->model());
+  try {
+    planner.plan(world->data(), SwipeDirection::kUp, BoardRect{40, 400, 600, 960}, 640, 1380);
+    FAIL() << "expected UnreachableWaypoint";
+  } catch (const UnreachableWaypoint& e) {
+    EXPECT_EQ(e.waypoint(), "hover above start");
+    EXPECT_NE(std::string(e.what()).find("'hover above start'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("out of the arm's reach"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(SwipeOnScene, ArmFarFromThePhoneIsToldToMoveCloserNotCalledOutOfReach) {
+  // All joints at 0: a straight arm, 0.84 m from the swipe's start. The phone is in reach (the IK
+  // gets there from another seed), so the error is the distance, not reachability.
+  world->set_qpos(Eigen::VectorXd::Zero(7));
+  SwipePlanner planner(world->model());
+  try {
+    planner.plan(world->data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const UnreachableWaypoint& e) {
+    FAIL() << "called unreachable: " << e.what();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_approach_distance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("VIEWING_Q"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
+  SwipePlannerSettings s;
+  s.ilqr.max_iterations = 6;  // enough to test the machinery in seconds; the CLI runs 15
+  s.touchscreen = world->touchscreen().config();
+  SwipePlanner planner(world->model(), s);
+  const SwipePlan plan = planner.plan(world->data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+  ASSERT_EQ(plan.ilqr.u.size(), 250u);
+  ASSERT_EQ(plan.ilqr.K.size(), 250u);
+  for (size_t i = 1; i < plan.ilqr.cost.size(); ++i) EXPECT_LE(plan.ilqr.cost[i], plan.ilqr.cost[i - 1]);
+  EXPECT_LT(plan.ilqr.cost.back(), 0.5 * plan.ilqr.cost.front());
+  for (const auto& x : plan.ilqr.x) ASSERT_TRUE(x.allFinite());
+  EXPECT_TRUE(plan.touch_check.intended(static_cast<int>(SwipeDirection::kLeft), 5.0));
+  const SwipeExecution e = execute_swipe(*world, plan);
+  EXPECT_EQ(e.error, "");
+  EXPECT_TRUE(e.registered_intended) << "gesture " << e.gesture << ", touches " << e.touches.size();
+  EXPECT_EQ(e.gesture, static_cast<int>(SwipeDirection::kLeft));
+  EXPECT_GT(e.peak_force, 0.1);
+  EXPECT_LT(e.peak_force, 5.0);
+  EXPECT_EQ(e.other_contact_steps, 0);
+  EXPECT_LT(e.tracking_rms_m, 0.5e-3);
+  EXPECT_LT(e.tracking_max_m, 2e-3);
+
+  // A warm re-solve from the state at knot 0 (the same) starts from the optimum: few iterations.
+  world->set_qpos(sim::viewing_qpos());
+  const SwipePlan again = planner.replan(world->data(), plan, 0);
+  EXPECT_LE(again.ilqr.cost.front(), plan.ilqr.cost.front());
+}
+
+}  // namespace
+// The touch check measures the plan's contact tracking as execution does, and a valid plan that
+// tracks worse than retry_tracking_rms is re-planned pressing harder, the better-tracking one kept.
+TEST_F(SwipeOnScene, PoorlyTrackingPlanIsReplannedAndTheBetterTrackingKept) {
+  SwipePlannerSettings s;
+  s.ilqr.max_iterations = 6;
+  s.touchscreen = world->touchscreen().config();
+  s.retry_tracking_rms = 1e9;  // never retry on tracking
+  const BoardRect board{40, 400, 600, 960};
+  const SwipePlan once = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
+  ASSERT_TRUE(once.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  EXPECT_GT(once.touch_check.tracking_rms, 0);
+  const SwipeExecution e = execute_swipe(*world, once);
+  EXPECT_NEAR(once.touch_check.tracking_rms, e.tracking_rms_m, 0.05e-3) << "the planning simulation predicts execution";
+  world->set_qpos(sim::viewing_qpos());
+  s.retry_tracking_rms = 0;  // always try the harder re-plan
+  const SwipePlan best = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
+  ASSERT_TRUE(best.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  EXPECT_LE(best.touch_check.tracking_rms, once.touch_check.tracking_rms);
+  EXPECT_GE(best.solve_s, once.solve_s) << "two plans were made";
+}
+
+}  // namespace baxter::control
