@@ -12,7 +12,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "play": ("baxter2048.play", "play one game: the robot end to end, or the engine in the terminal"),
     "evaluate": ("baxter2048.evaluate", "play many games with an agent and report reach rates"),
     "train-digits": ("baxter2048.vision.train", "train the tile classifier from hand-camera renders"),
-    "train-dqn": ("baxter2048.dqn", "train the paper's deep Q-network on the C++ engine"),
+    "train-dqn": ("baxter2048.policy.train_cli", "train the paper's deep Q-network on the C++ engine"),
     "swipes": ("baxter2048.swipes", "optimize and execute the four iLQR swipes and report"),
     "bench": ("baxter2048.bench", "run the benchmarks and print their figures"),
 }

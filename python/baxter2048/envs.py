@@ -5,9 +5,9 @@
   reward: the score gained by the move; terminated when no move changes the board. A move that does
   not change the board is a no-op (reward 0, info["moved"] False); info["action_mask"] says which
   moves are legal. `OneHotBoard` turns the observation into the DQN's 17 x 16 one-hot.
-- "baxter2048/Baxter2048-v0": the robot end to end (camera, recognition, swipes). Its module belongs
-  to the end-to-end work; it is registered here by name only, so importing this module (or making
-  Game2048-v0) never imports MuJoCo.
+- "baxter2048/Baxter2048-v0": the robot end to end (camera, recognition, swipes), in
+  `baxter2048.robot_env`. It is registered by its entry point's name only, so importing this module
+  (or making Game2048-v0) never imports the simulator.
 
 Importing this module registers both (`register_envs()` is idempotent). Gymnasium 1.x no longer reads
 the "gymnasium.envs" entry point that pyproject declares, so a user either imports baxter2048.envs
@@ -15,8 +15,6 @@ first or names the module in the id: gymnasium.make("baxter2048.envs:baxter2048/
 """
 
 from __future__ import annotations
-
-import importlib.util
 
 import gymnasium as gym
 import numpy as np
@@ -26,10 +24,8 @@ from baxter2048 import game
 
 GAME_ENV_ID = "baxter2048/Game2048-v0"
 BAXTER_ENV_ID = "baxter2048/Baxter2048-v0"
-# Where the end-to-end environment will live: registered lazily (a string entry point, imported only
-# by gymnasium.make) and only once that module exists.
-BAXTER_ENV_MODULE = "baxter2048.robot_env"
-BAXTER_ENV_ENTRY_POINT = f"{BAXTER_ENV_MODULE}:Baxter2048Env"
+# A string entry point: gymnasium.make imports the module, registering does not.
+BAXTER_ENV_ENTRY_POINT = "baxter2048.robot_env:Baxter2048Env"
 MAX_EXPONENT = 16  # 65536: the observation space's bound (the engine itself stops at 32768)
 
 
@@ -100,7 +96,7 @@ def register_envs() -> None:
     """Registers the environments with gymnasium (once; later calls do nothing)."""
     if GAME_ENV_ID not in gym.registry:
         gym.register(id=GAME_ENV_ID, entry_point=Game2048Env)
-    if BAXTER_ENV_ID not in gym.registry and importlib.util.find_spec(BAXTER_ENV_MODULE) is not None:
+    if BAXTER_ENV_ID not in gym.registry:
         gym.register(id=BAXTER_ENV_ID, entry_point=BAXTER_ENV_ENTRY_POINT)
 
 

@@ -1,6 +1,6 @@
-"""`baxter2048 play`: one game. With the robot loop built (baxter2048.robot) it is the end-to-end
-robot game; `--terminal` (or a build without the robot) plays the game engine directly in the
-terminal, drawing the board after every move."""
+"""`baxter2048 play`: one game. By default the end-to-end robot game (camera, recognition, policy,
+iLQR swipes on the simulated phone); `--terminal` plays the game engine directly in the terminal,
+drawing the board after every move."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ def add_arguments(p) -> None:
 
 def play_terminal(agent_name: str, seed: int, max_moves: int = -1, delay: float = 0.0, out=None) -> dict:
     from baxter2048 import game
-    from baxter2048.agents import make_agent
+    from baxter2048.policy import make_agent
 
     out = out or sys.stdout
     agent = make_agent(agent_name, seed=seed)
@@ -45,18 +45,26 @@ def play_terminal(agent_name: str, seed: int, max_moves: int = -1, delay: float 
     return record
 
 
+def play_robot(agent_name: str, seed: int, max_moves: int = -1, video: str | None = None) -> tuple[dict, bool]:
+    """(the game's report as JSON, failed): one robot game, its outcome printed."""
+    from baxter2048 import robot  # MuJoCo, the renderer and torch: only for the robot game
+
+    rep = robot.play_game(agent_name, seed, max_moves, video)
+    over = rep.failure is None and rep.moves_applied != max_moves
+    status = f"failed: {rep.failure}" if rep.failure else ("game over" if over else "stopped at --max-moves")
+    print(f"{status}: max tile {rep.max_tile}, "
+          f"score {rep.score}, {rep.moves_applied} moves, misreads applied {rep.misreads_applied}, "
+          f"retries {rep.retries}, unsafe touches {rep.unsafe_touches}, {rep.wall_s:.1f} s wall, "
+          f"{rep.sim_s:.1f} s simulated")
+    return rep.to_json(), rep.failure is not None
+
+
 def run(args) -> int:
-    robot = None
-    if not args.terminal:
-        try:
-            from baxter2048 import robot
-        except ModuleNotFoundError:
-            print("play: the end-to-end robot loop is not part of this build yet; playing in the terminal",
-                  file=sys.stderr)
-    if robot is not None:
-        return robot.play_command(args)
-    record = play_terminal(args.agent or "expectimax", args.seed, args.max_moves, args.delay)
+    if args.terminal:
+        record, failed = play_terminal(args.agent or "expectimax", args.seed, args.max_moves, args.delay), False
+    else:
+        record, failed = play_robot(args.agent or "dqn", args.seed, args.max_moves, args.video)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(record, f, indent=1)
-    return 0
+    return 1 if failed else 0

@@ -13,8 +13,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from baxter2048 import game as game_mod
 from baxter2048 import sim
+from baxter2048.policy import RandomAgent
+from baxter2048.robot import RobotPlayer
 
 
 class Baxter2048Env(gym.Env):
@@ -33,26 +34,28 @@ class Baxter2048Env(gym.Env):
         self._plans: dict = {}  # swipe plans survive resets: every episode starts at the viewing pose
 
     def _observe(self):
-        self._player.move_to(self._player.view_q)
-        reading, rgb = self._player.capture()
+        self._player.view()
+        reading, rgb = self._player.look()
         return rgb, reading
+
+    @property
+    def _game(self):
+        # An environment's reward, end and info are the world's: the true game, kept by the referee.
+        return self._player.referee.game
 
     def _info(self, reading, registered=None, peak_force=0.0) -> dict:
         return {
-            "true_board": self._player.game.board.copy(),
+            "true_board": self._game.board.copy(),
             "read_board": reading.values.copy() if reading.found else None,
             "read_confident": bool(reading.confident),
             "gesture": registered,
             "peak_force_n": float(peak_force),
-            "max_tile": self._player.game.max_tile,
-            "action_mask": np.array([a in self._player.game.legal_actions() for a in range(4)], np.int8),
+            "max_tile": self._game.max_tile,
+            "action_mask": np.array([a in self._game.legal_actions() for a in range(4)], np.int8),
         }
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        from baxter2048.agents import RandomAgent
-        from baxter2048.robot import RobotPlayer
-
         game_seed = int(self.np_random.integers(2**31))
         self._player = RobotPlayer(RandomAgent(game_seed), seed=game_seed, agent_name="gymnasium", plans=self._plans)
         self._moves = 0
@@ -64,19 +67,17 @@ class Baxter2048Env(gym.Env):
             raise RuntimeError("call reset() before step()")
         if not self.action_space.contains(action):
             raise ValueError(f"action must be 0..3 (0 up, 1 right, 2 down, 3 left), got {action!r}")
-        score_before = self._player.game.score
+        score_before = self._game.score
         result, _ = self._player.swipe(int(action))
         self._moves += 1
         rgb, reading = self._observe()
-        reward = float(self._player.game.score - score_before)
-        terminated = self._player.game.over
+        reward = float(self._game.score - score_before)
+        terminated = self._game.over
         truncated = self._moves >= self.max_moves and not terminated
         return rgb, reward, terminated, truncated, self._info(reading, result.gesture, result.peak_force_n)
 
     def render(self):
         if self.render_mode == "rgb_array" and self._player is not None:
-            return self._player.world.render(sim.OVERVIEW_CAMERA, 480, 360)
+            return self._player.body.world.render(sim.OVERVIEW_CAMERA, 480, 360)
         return None
 
-
-__all__ = ["Baxter2048Env", "game_mod"]

@@ -3,7 +3,8 @@ import subprocess
 import sys
 
 import pytest
-from baxter2048 import cli, evaluate
+from baxter2048 import cli, evaluate, stats
+from baxter2048.evaluate.records import GameRecord, read_records
 
 
 def test_evaluate_json_has_the_documented_fields(tmp_path):
@@ -40,7 +41,7 @@ def test_evaluate_expectimax_runs_through_the_cli():
 
 
 def test_evaluate_dqn_with_a_weights_path_equals_the_shipped_agent(tmp_path):
-    from baxter2048 import dqn
+    from baxter2048.policy import network as dqn
 
     shipped = evaluate.evaluate("dqn", 3, 11, workers=1, max_moves=80, progress=False)
     named = evaluate.evaluate(f"dqn:{dqn.SHIPPED_WEIGHTS}", 3, 11, workers=1, max_moves=80, progress=False)
@@ -49,8 +50,19 @@ def test_evaluate_dqn_with_a_weights_path_equals_the_shipped_agent(tmp_path):
         evaluate.evaluate(f"dqn:{tmp_path / 'nowhere.pt'}", 1, 0, workers=1, progress=False)
 
 
+def test_records_file_holds_every_game_and_gives_back_the_same_summary(tmp_path):
+    path = tmp_path / "games.jsonl"
+    s = evaluate.evaluate("expectimax", 3, 40, workers=1, max_moves=30, progress=False, records_path=str(path))
+    records = read_records(str(path))
+    assert sorted(r.seed for r in records) == [40, 41, 42]
+    assert all(r.agent == "expectimax" and r.moves == 30 and r.robot is None for r in records)
+    assert all(GameRecord.from_json(r.to_json()) == r for r in records)
+    again = stats.summarize("expectimax", 40, [r.to_json() for r in sorted(records, key=lambda r: r.seed)])
+    assert again == s
+
+
 def test_wilson_interval():
-    lo, hi = evaluate.wilson(50, 100)
+    lo, hi = stats.wilson(50, 100)
     assert lo == pytest.approx(0.4038, abs=1e-3) and hi == pytest.approx(0.5962, abs=1e-3)
 
 

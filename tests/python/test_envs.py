@@ -1,5 +1,7 @@
 """The Gymnasium environment baxter2048/Game2048-v0 and its one-hot wrapper."""
 
+import subprocess
+import sys
 import warnings
 
 import gymnasium as gym
@@ -26,14 +28,13 @@ def test_make_by_module_name_registers_without_a_prior_import():
 def test_register_envs_is_idempotent_and_the_robot_env_is_lazy():
     envs.register_envs()
     envs.register_envs()
-    assert envs.GAME_ENV_ID in gym.registry
-    # The robot environment is registered by name only once its module exists; never imported here.
-    import importlib.util
-    import sys
-
-    exists = importlib.util.find_spec(envs.BAXTER_ENV_MODULE) is not None
-    assert (envs.BAXTER_ENV_ID in gym.registry) == exists
-    assert "mujoco" not in sys.modules or exists
+    assert envs.GAME_ENV_ID in gym.registry and envs.BAXTER_ENV_ID in gym.registry
+    # Registering the robot environment, and making the game's, import neither the robot nor the simulator.
+    code = ("import sys, gymnasium as gym, baxter2048.envs as e; gym.make(e.GAME_ENV_ID).reset(seed=0); "
+            "print(e.BAXTER_ENV_ID in gym.registry, sorted(m for m in sys.modules "
+            "if m.startswith(('baxter2048.robot', 'baxter2048.sim'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "[]"]
 
 
 def test_observation_reward_info_follow_the_game():

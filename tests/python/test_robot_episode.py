@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from baxter2048 import agents, game, robot
+from baxter2048 import game, robot
+from baxter2048 import policy as agents
 
 
 @pytest.fixture(scope="module")

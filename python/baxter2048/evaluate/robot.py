@@ -1,0 +1,130 @@
+"""Many games of one agent on the simulated robot, beside the same games on the engine (the
+simulator column of the paper's Tables I and II), with each worker's memory after every game.
+
+With --records PATH each finished robot game is appended to PATH as it ends, and a rerun with the
+same PATH plays only the seeds not yet in it (a long evaluation survives an interruption)."""
+
+from __future__ import annotations
+
+import gc
+import multiprocessing as mp
+import os
+import sys
+
+from tqdm import tqdm
+
+from baxter2048 import robot
+from baxter2048.evaluate import engine
+from baxter2048.evaluate.records import GameRecord, RecordSink, read_records
+from baxter2048.stats import REPORT_TILES, summarize
+
+COMPARED_TILES = tuple(str(t) for t in REPORT_TILES if t <= 2048)  # the robot/simulator difference
+
+_GAMES_IN_PROCESS = 0
+
+
+def rss_mb() -> float:
+    """Resident set size of this process now (Linux /proc), in MB."""
+    with open("/proc/self/statm") as f:
+        pages = int(f.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def record_of(rep: robot.GameReport) -> GameRecord:
+    """A robot game's GameRecord: its score and max tile as the referee saw them, its moves and first
+    reaches as the robot counted them, and the robot's own figures (without the per-move records)."""
+    figures = rep.to_json()
+    for k in ("seed", "agent", "score", "max_tile", "moves_applied", "first_reach", "moves"):
+        figures.pop(k)
+    return GameRecord(seed=rep.seed, agent=rep.agent, score=rep.score, moves=rep.moves_applied,
+                      max_tile=rep.max_tile, first_reach={int(t): m for t, m in rep.first_reach.items()},
+                      decision_s=rep.time_split_s["policy"], robot=figures)
+
+
+def play_one(agent_name: str, seed: int, max_moves: int = -1) -> GameRecord:
+    """One robot game in a worker process: one planner thread, one torch thread (the workers share
+    the cores), and the worker's RSS after it (a leak in the C++ core or the loop shows as growth)."""
+    global _GAMES_IN_PROCESS
+    import torch
+
+    torch.set_num_threads(1)
+    rep = robot.play_game(agent_name, seed, max_moves, progress=False,
+                          settings=robot.RobotSettings(planner_threads=1))
+    record = record_of(rep)
+    del rep
+    gc.collect()
+    _GAMES_IN_PROCESS += 1
+    record.robot["worker"] = {"pid": os.getpid(), "game_index": _GAMES_IN_PROCESS, "rss_mb": rss_mb()}
+    return record
+
+
+def _play_job(job: tuple[str, int, int]) -> GameRecord:
+    return play_one(*job)
+
+
+def rss_growth(workers: list[dict]) -> dict:
+    """Per worker (pid, game_index, rss_mb after each of its games): RSS after its first game and its
+    last, the most, and the growth between first and last (fraction)."""
+    by_pid: dict[int, list[tuple[int, float]]] = {}
+    for w in workers:
+        by_pid.setdefault(w["pid"], []).append((w["game_index"], w["rss_mb"]))
+    out = {}
+    for pid, xs in sorted(by_pid.items()):
+        xs.sort()
+        first, last = xs[0][1], xs[-1][1]
+        out[str(pid)] = {"games": len(xs), "rss_first_mb": first, "rss_last_mb": last,
+                         "rss_max_mb": max(x[1] for x in xs), "growth": (last - first) / first}
+    return out
+
+
+def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
+               records_path: str | None = None) -> list[GameRecord]:
+    """Robot games seed .. seed + games - 1 (those already in records_path are not replayed), sorted by seed."""
+    seeds = set(range(seed, seed + games))
+    records = [r for r in read_records(records_path) if r.seed in seeds and r.agent == agent]
+    todo = sorted(seeds - {r.seed for r in records})
+    jobs = [(agent, s, max_moves) for s in todo]
+    bar = tqdm(total=games, initial=games - len(todo), desc=f"robot {agent}", unit="game",
+               disable=not progress, file=sys.stderr)
+    with RecordSink(records_path) as sink, mp.get_context("spawn").Pool(max(1, workers)) as pool:
+        for r in pool.imap_unordered(_play_job, jobs):
+            records.append(r)
+            sink.write(r)
+            bar.update()
+    bar.close()
+    records.sort(key=lambda r: r.seed)
+    return records
+
+
+def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
+             records_path: str | None = None) -> dict:
+    """The robot's summary beside the engine's on the same seeds, their difference in percentage
+    points, and the robot's totals (misreads, unsafe touches, failures, retries, worker memory)."""
+    sim_summary = engine.evaluate(agent, games, seed, workers, max_moves, progress=progress)
+    records = play_games(agent, games, seed, workers, max_moves, progress, records_path)
+    robot_summary = summarize(agent + "@robot", seed, [r.to_json() for r in records])
+    figures = [r.robot for r in records]
+    return {"simulator": sim_summary, "robot": robot_summary,
+            "difference_pp": {k: 100 * (robot_summary["reach"][k] - sim_summary["reach"][k])
+                              for k in COMPARED_TILES},
+            "misreads_applied": sum(f["misreads_applied"] for f in figures),
+            "unsafe_touches": sum(f["unsafe_touches"] for f in figures),
+            "failures": [f["failure"] for f in figures if f["failure"]],
+            "retries": {k: sum(f["retries"][k] for f in figures) for k in ("capture", "swipe")},
+            "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f])}
+
+
+def format_table(out: dict) -> str:
+    sim_summary, robot_summary = out["simulator"], out["robot"]
+    lines = [f"{'tile':>6} {'simulator %':>12} {'robot %':>9} {'diff pp':>8} {'sim moves':>10} {'robot moves':>12}"]
+    for k in COMPARED_TILES:
+        sm, rm = sim_summary["moves_to_reach"][k], robot_summary["moves_to_reach"][k]
+        lines.append(f"{k:>6} {100 * sim_summary['reach'][k]:>12.2f} {100 * robot_summary['reach'][k]:>9.2f} "
+                     f"{out['difference_pp'][k]:>8.2f} {'-' if sm is None else f'{sm:.1f}':>10} "
+                     f"{'-' if rm is None else f'{rm:.1f}':>12}")
+    lines.append(f"misreads applied {out['misreads_applied']}, unsafe touches {out['unsafe_touches']}, "
+                 f"failures {len(out['failures'])}, retries {out['retries']}")
+    for pid, w in out["worker_rss"].items():
+        lines.append(f"worker {pid}: {w['games']} games, RSS {w['rss_first_mb']:.0f} MB after its first, "
+                     f"{w['rss_last_mb']:.0f} MB after its last ({100 * w['growth']:+.1f} %)")
+    return "\n".join(lines)
