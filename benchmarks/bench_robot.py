@@ -12,8 +12,7 @@ import numpy as np
 
 
 def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) -> dict:
-    from baxter2048 import policy as agents
-    from baxter2048 import robot, sim
+    from baxter2048 import policy, robot, sim
 
     moves = moves or (15 if quick else 40)
     # Warm-up game: makes the four plans (shared by every game of this process) and the GL context.
@@ -21,7 +20,7 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
     for a in range(4):
         if a not in robot.SHARED_PLANS:
             robot.play_game("random", seed=seed + a + 1, max_moves=8, progress=False)
-    player = robot.RobotPlayer(agents.Expectimax(), seed=seed + 100, agent_name="expectimax",
+    player = robot.RobotPlayer(policy.Expectimax(), seed=seed + 100, agent_name="expectimax",
                                plans=robot.SHARED_PLANS)
     t0 = time.perf_counter()
     rep = player.play(max_moves=moves, progress=False)

@@ -2,8 +2,7 @@
 
 import numpy as np
 import pytest
-from baxter2048 import game, robot
-from baxter2048 import policy as agents
+from baxter2048 import game, policy, robot
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +26,7 @@ def test_robot_episode_has_no_misread_no_unsafe_touch_and_no_failure(episode):
 def test_robot_game_is_the_simulator_game_on_the_same_seed(episode):
     # The robot saw every board right and every swipe registered, so the game must be the one the
     # agent plays on the engine directly with the same seed.
-    g, ex = game.Game(3), agents.Expectimax()
+    g, ex = game.Game(3), policy.Expectimax()
     for m in episode.moves:
         assert np.array_equal(g.board, np.array(m.true_board))
         assert ex.act(g.board) == m.action
