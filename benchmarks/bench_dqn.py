@@ -25,7 +25,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from baxter2048 import dqn, game
+from baxter2048 import game
+from baxter2048.policy.agent import DQNAgent
+from baxter2048.policy.encoding import encode_exponents
+from baxter2048.policy.network import QNetwork
+from baxter2048.policy.replay import ReplayMemory
+from baxter2048.policy.train import DQNConfig, Trainer
 
 
 def boards_from_play(n: int, seed: int = 0) -> list[np.ndarray]:
@@ -55,7 +60,7 @@ def per_second(fn, items, seconds: float) -> float:
             return n / elapsed
 
 
-def naive_act(network: dqn.QNetwork, board: np.ndarray) -> int:
+def naive_act(network: QNetwork, board: np.ndarray) -> int:
     """The baseline: the same decision with a straightforward Python bitmap (no history kept)."""
     bitmap = []
     for state in range(network.history + 1):
@@ -75,7 +80,7 @@ def naive_act(network: dqn.QNetwork, board: np.ndarray) -> int:
 def training_steps_per_second(fused: bool, steps: int, **options) -> float:
     """Steps/s of the training loop once learning has started (epsilon at its floor, so the policy's
     forward pass runs at nearly every step, as in most of a run)."""
-    cfg = dqn.DQNConfig(
+    cfg = DQNConfig(
         steps=steps + 500,
         learning_starts=500,
         fused_adam=fused,
@@ -85,7 +90,7 @@ def training_steps_per_second(fused: bool, steps: int, **options) -> float:
         **options,
     )
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = dqn.Trainer(cfg, Path(tmp) / "dqn.pt")
+        trainer = Trainer(cfg, Path(tmp) / "dqn.pt")
         trainer.learning_iterations = 10**6  # epsilon floor
         for _ in range(500):  # fill the memory
             trainer.env_step()
@@ -103,11 +108,11 @@ def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        agent = dqn.DQNAgent.load(weights)
+        agent = DQNAgent.load(weights)
         boards = boards_from_play(500, seed)
         act = per_second(agent.act, boards, seconds)
         naive = per_second(lambda b: naive_act(agent.network, b), boards, seconds)
-        x = dqn.encode_exponents(
+        x = encode_exponents(
             np.zeros((1, 3, 16), np.int64), np.ones((1, 3), bool), np.zeros((1, 2), np.int64)
         )
         with torch.no_grad():
@@ -117,7 +122,7 @@ def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0
         symmetric = training_steps_per_second(True, train_steps, symmetry_augment=True, double_dqn=True)
     finally:
         torch.set_num_threads(threads)
-    memory = dqn.ReplayMemory(30_000, 2, np.random.default_rng(0))
+    memory = ReplayMemory(30_000, 2, np.random.default_rng(0))
     return {
         "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
         "timing": "CPU seconds of this process, one torch thread",

@@ -1,12 +1,18 @@
-"""The DQN: input bitmap, masking, replay memory, training smoke run, checkpoints, determinism, agent."""
+"""The DQN: input bitmap, history, masking, replay memory, training smoke run, checkpoints, determinism,
+agent, and what importing the agent pulls in."""
 
 import argparse
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import torch
-from baxter2048 import dqn, game
+from baxter2048 import game, stats
+from baxter2048.policy import encoding, greedy, network, train, train_cli
+from baxter2048.policy.agent import DQNAgent
+from baxter2048.policy.replay import ReplayMemory
 
 torch.set_num_threads(1)
 
@@ -16,8 +22,8 @@ TINY = dict(
 )
 
 
-def tiny_config(**overrides) -> dqn.DQNConfig:
-    return dqn.DQNConfig(**{**TINY, **overrides})
+def tiny_config(**overrides) -> train.DQNConfig:
+    return train.DQNConfig(**{**TINY, **overrides})
 
 
 def test_input_bitmap_is_the_papers_value_by_cell_one_hot_with_history():
@@ -25,8 +31,8 @@ def test_input_bitmap_is_the_papers_value_by_cell_one_hot_with_history():
     bits = game.to_bits(board)
     boards = np.array([[bits, bits, 0]], np.uint64)  # current, previous, none yet
     actions = np.array([[3, -1]], np.int8)
-    x = dqn.encode_boards(boards, actions)
-    assert x.shape == (1, dqn.input_size(2, 17)) == (1, 3 * 17 * 16 + 2 * 4)
+    x = encoding.encode_boards(boards, actions)
+    assert x.shape == (1, encoding.input_size(2, 17)) == (1, 3 * 17 * 16 + 2 * 4)
     states = x[0, : 3 * 272].reshape(3, 17, 16)
     for cell in range(16):  # row v (value 2^v) holds the cells with that tile
         assert states[0, cell, cell] == 1 and states[0, :, cell].sum() == 1
@@ -36,21 +42,21 @@ def test_input_bitmap_is_the_papers_value_by_cell_one_hot_with_history():
 
 
 def test_epsilon_steps_down_every_2000_learning_iterations():
-    cfg = dqn.DQNConfig()
-    assert dqn.epsilon_at(cfg, 0) == 1.0 == dqn.epsilon_at(cfg, 1999)
-    assert dqn.epsilon_at(cfg, 2000) == pytest.approx(0.95)
-    assert dqn.epsilon_at(cfg, 10**7) == 0.05
+    cfg = train.DQNConfig()
+    assert train.epsilon_at(cfg, 0) == 1.0 == train.epsilon_at(cfg, 1999)
+    assert train.epsilon_at(cfg, 2000) == pytest.approx(0.95)
+    assert train.epsilon_at(cfg, 10**7) == 0.05
 
 
 def test_replay_memory_of_30000_transitions_fits_in_10_mb_and_stays_bounded():
     rng = np.random.default_rng(0)
-    m = dqn.ReplayMemory(30_000, 2, rng)
+    m = ReplayMemory(30_000, 2, rng)
     assert m.nbytes <= 10 * 2**20
-    small = dqn.ReplayMemory(50, 2, rng)
+    small = ReplayMemory(50, 2, rng)
     b, a = np.ones(3, np.uint64), np.zeros(2, np.int8)
     for i in range(200):
         small.add(b * i, a, 0, float(i), b, a, np.ones(4, bool), False, 0.9)
-    assert len(small) == 50 and small.nbytes == dqn.ReplayMemory(50, 2, rng).nbytes
+    assert len(small) == 50 and small.nbytes == ReplayMemory(50, 2, rng).nbytes
     assert small.reward.max() == 199  # new entries replaced old ones
 
 
@@ -70,7 +76,7 @@ def boards_with_few_legal_moves(n=200, seed=0):
 
 def test_masking_never_picks_an_illegal_action():
     cfg = tiny_config()
-    trainer = dqn.Trainer(cfg, pytest.importorskip("pathlib").Path("/nonexistent/unused.pt"))
+    trainer = train.Trainer(cfg, pytest.importorskip("pathlib").Path("/nonexistent/unused.pt"))
     bits = boards_with_few_legal_moves()
     legal = game.legal_mask_bits(bits)
     for eps_iterations in (0, 10**6):  # epsilon 1.0 (random) and 0.05 (mostly greedy)
@@ -79,13 +85,13 @@ def test_masking_never_picks_an_illegal_action():
             trainer.history.start(int(b))
             assert mask[trainer.choose_action(mask)]
     q = torch.randn(len(bits), 4)
-    chosen = dqn.masked_argmax(q, torch.from_numpy(legal)).numpy()
+    chosen = network.masked_argmax(q, torch.from_numpy(legal)).numpy()
     assert legal[np.arange(len(bits)), chosen].all()
 
 
 def test_agent_never_makes_an_illegal_move_and_rejects_bad_boards():
     torch.manual_seed(0)
-    agent = dqn.DQNAgent(dqn.QNetwork(hidden=(32, 32, 32)))
+    agent = DQNAgent(network.QNetwork(hidden=(32, 32, 32)))
     g = game.Game(7)
     agent.reset()
     while not g.over:
@@ -111,18 +117,18 @@ def test_symmetric_views_commute_with_the_game_rules():
 
     def view(board, k):
         e = np.asarray(board, np.int64).reshape(1, 1, 16)
-        return dqn.symmetric_view(e, np.zeros((1, 0), np.int64), np.array([k]))[0].reshape(4, 4)
+        return encoding.symmetric_view(e, np.zeros((1, 0), np.int64), np.array([k]))[0].reshape(4, 4)
 
     for b in boards:
         for k in range(8):
             for a in range(4):
                 moved, gain = game.slide(b, a)
-                moved_view, gain_view = game.slide(view(b, k), int(dqn.ACTION_IMAGE[k][a]))
+                moved_view, gain_view = game.slide(view(b, k), int(encoding.ACTION_IMAGE[k][a]))
                 assert np.array_equal(moved_view, view(moved, k)) and gain_view == gain, (k, a)
     distinct = 2 ** np.arange(1, 17).reshape(4, 4)
     assert len({view(distinct, k).tobytes() for k in range(8)}) == 8
     # history actions map with the board; "no action yet" (-1) stays -1
-    _, acts = dqn.symmetric_view(np.zeros((2, 3, 16), np.int64), np.array([[0, -1], [3, 1]]), np.array([1, 4]))
+    _, acts = encoding.symmetric_view(np.zeros((2, 3, 16), np.int64), np.array([[0, -1], [3, 1]]), np.array([1, 4]))
     assert acts.tolist() == [[1, -1], [1, 3]]
 
 
@@ -144,23 +150,23 @@ def test_linear_lr_schedule_decays_to_the_final_rate_and_constant_stays(tmp_path
     assert linear.optimizer.param_groups[0]["lr"] == pytest.approx(mid, rel=1e-9)
     assert constant.optimizer.param_groups[0]["lr"] == constant.cfg.learning_rate
     with pytest.raises(ValueError, match="lr_schedule"):
-        dqn.DQNConfig(lr_schedule="cosine").validate()
+        train.DQNConfig(lr_schedule="cosine").validate()
 
 
 def test_smoke_training_writes_weights_curve_checkpoint_and_log(tmp_path):
     out = tmp_path / "run" / "dqn.pt"
-    result = dqn.train(tiny_config(), out, progress=False)
+    result = train.train(tiny_config(), out, progress=False)
     assert result["steps"] == 300 and result["learning_iterations"] == 251
     assert (tmp_path / "run" / "learning_curve.png").stat().st_size > 1000
     assert (tmp_path / "run" / "checkpoint.pt").is_file()
     assert len((tmp_path / "run" / "log.jsonl").read_text().splitlines()) == 2
-    agent = dqn.DQNAgent.load(out)
+    agent = DQNAgent.load(out)
     assert agent.act(game.Game(1).board) in range(4)
     assert out.stat().st_size < 1_000_000
 
 
 def final_weights(tmp_path, name, **overrides):
-    trainer = dqn.Trainer(tiny_config(**overrides), tmp_path / name / "dqn.pt")
+    trainer = train.Trainer(tiny_config(**overrides), tmp_path / name / "dqn.pt")
     (tmp_path / name).mkdir()
     trainer.run(progress=False)
     return trainer, [p.detach().clone() for p in trainer.online.parameters()]
@@ -176,19 +182,19 @@ def test_training_is_deterministic_under_a_seed(tmp_path):
 
 def test_checkpoint_round_trip_resumes_bit_for_bit(tmp_path):
     straight, w_straight = final_weights(tmp_path, "straight", seed=5, n_step=3, double_dqn=True)
-    half = dqn.Trainer(
+    half = train.Trainer(
         tiny_config(seed=5, n_step=3, double_dqn=True, steps=150), tmp_path / "half" / "dqn.pt"
     )
     (tmp_path / "half").mkdir()
     half.run(progress=False)
-    resumed = dqn.Trainer(tiny_config(seed=5, n_step=3, double_dqn=True), tmp_path / "half" / "dqn.pt")
+    resumed = train.Trainer(tiny_config(seed=5, n_step=3, double_dqn=True), tmp_path / "half" / "dqn.pt")
     resumed.load_checkpoint(tmp_path / "half" / "checkpoint.pt")
     assert resumed.step == 150 and len(resumed.memory) == len(half.memory)
     resumed.run(progress=False)
     assert all(torch.equal(x, p) for x, p in zip(w_straight, resumed.online.parameters(), strict=True))
     assert resumed.episode == straight.episode
     with pytest.raises(ValueError, match="gamma"):
-        dqn.Trainer(
+        train.Trainer(
             tiny_config(seed=5, n_step=3, double_dqn=True, gamma=0.5), tmp_path / "x.pt"
         ).load_checkpoint(tmp_path / "half" / "checkpoint.pt")
 
@@ -197,19 +203,19 @@ def test_corrupt_or_missing_weights_give_an_error_naming_the_file(tmp_path):
     bad = tmp_path / "broken.pt"
     bad.write_bytes(b"\x80\x02 this is not a torch file")
     with pytest.raises(ValueError, match="broken.pt"):
-        dqn.DQNAgent.load(bad)
+        DQNAgent.load(bad)
     with pytest.raises(FileNotFoundError, match="missing.pt"):
-        dqn.DQNAgent.load(tmp_path / "missing.pt")
+        DQNAgent.load(tmp_path / "missing.pt")
     other = tmp_path / "other.pt"
     torch.save({"hello": torch.zeros(1)}, other)
     with pytest.raises(ValueError, match="other.pt"):
-        dqn.DQNAgent.load(other)
+        DQNAgent.load(other)
 
 
 def test_shipped_weights_load_and_play():
-    assert dqn.SHIPPED_WEIGHTS.is_file(), "python/baxter2048/assets/dqn.pt is not shipped"
-    assert dqn.SHIPPED_WEIGHTS.stat().st_size < 2 * 2**20
-    agent = dqn.DQNAgent.load()
+    assert network.SHIPPED_WEIGHTS.is_file(), "python/baxter2048/assets/dqn.pt is not shipped"
+    assert network.SHIPPED_WEIGHTS.stat().st_size < 2 * 2**20
+    agent = DQNAgent.load()
     assert agent.network.hidden == (500, 500, 500) and agent.network.history == 2
     assert agent.network.num_values == 17
     g = game.Game(11)
@@ -220,21 +226,68 @@ def test_shipped_weights_load_and_play():
 
 def test_greedy_evaluation_reports_reach_rates_with_intervals():
     torch.manual_seed(0)
-    net = dqn.QNetwork(hidden=(16, 16, 16))
-    s = dqn.summarize_games(dqn.play_greedy_games(net, range(20)))
+    net = network.QNetwork(hidden=(16, 16, 16))
+    s = greedy.summarize_games(greedy.play_greedy_games(net, range(20)))
     assert s["games"] == 20
     r = s["reach"]
     assert 1.0 >= r["64"]["rate"] >= r["128"]["rate"] >= r["256"]["rate"] >= 0.0
     lo, hi = r["128"]["ci95"]
     assert lo <= r["128"]["rate"] <= hi
-    assert dqn.wilson_interval(50, 100) == pytest.approx((0.404, 0.596), abs=1e-3)
+    assert (lo, hi) == stats.wilson(round(20 * r["128"]["rate"]), 20)  # the one interval every report uses
+
+
+def test_batched_greedy_games_play_the_agents_moves():
+    """The validation's batched games and the agent's one-at-a-time games read the same history: the
+    same network gives the same games."""
+    torch.manual_seed(1)
+    net = network.QNetwork(hidden=(16, 16, 16)).eval()
+    records = greedy.play_greedy_games(net, range(5, 13))
+    agent = DQNAgent(net)
+    for r in records:
+        g, first = game.Game(r["seed"]), stats.FirstReach()
+        agent.reset()
+        first.update(g.max_tile, g.moves)
+        while not g.over:
+            g.step(agent.act(g.board))
+            first.update(g.max_tile, g.moves)
+        assert (g.score, g.moves, g.max_tile) == (r["score"], r["moves"], r["max_tile"]), r["seed"]
+        assert first.moves == r["first_reach"]
+
+
+def test_history_keeps_the_last_pairs_newest_first():
+    h = encoding.History(2, 2)
+    h.start([10, 20])
+    h.push([3, 1], [11, 21])
+    h.push([0], [12], rows=[0])  # only game 0 moves
+    assert h.states.tolist() == [[12, 11, 10], [21, 20, 0]]
+    assert h.actions.tolist() == [[0, 3], [1, -1]]
+    assert h.present().tolist() == [[True, True, True], [True, True, False]]
+    rows = encoding.History(1, 1, (16,), np.int64, none=-1)
+    rows.start(np.arange(16))
+    assert rows.present().tolist() == [[True, False]]
+    none = encoding.History(1, 0)  # no history: the current state alone
+    none.start([5])
+    none.push([2], [6])
+    assert none.states.tolist() == [[6]] and none.actions.shape == (1, 0)
+
+
+def test_importing_the_agent_leaves_out_the_trainer():
+    """What the robot imports: the policy, not the replay memory, the trainer or matplotlib."""
+    code = (
+        "import sys, baxter2048.policy, baxter2048.policy.agent\n"
+        "heavy = [m for m in ('baxter2048.policy.train', 'baxter2048.policy.replay', 'baxter2048.policy.reward',"
+        " 'baxter2048.policy.curves', 'matplotlib') if m in sys.modules]\n"
+        "print(heavy)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def train_dqn_command(argv) -> int:
     """`baxter2048 train-dqn ARGV` through this module's add_arguments/run (as cli.py dispatches it)."""
     parser = argparse.ArgumentParser(prog="baxter2048 train-dqn")
-    dqn.add_arguments(parser)
-    return dqn.run(parser.parse_args(argv))
+    train_cli.add_arguments(parser)
+    return train_cli.run(parser.parse_args(argv))
 
 
 def test_cli_train_dqn(tmp_path, capsys):

@@ -3,8 +3,9 @@ here from the definition, and the deeper search of crowded boards."""
 
 import numpy as np
 import pytest
-from baxter2048 import agents, game
+from baxter2048 import game, policy
 from baxter2048._core import game as _g
+from baxter2048.policy import search
 
 CROWDED = np.array([[2048, 1024, 512, 256], [16, 32, 64, 128], [8, 4, 2, 4], [2, 0, 0, 8]])
 
@@ -38,7 +39,7 @@ def test_values_match_a_plain_recursion():
     # Four distinct tiles: the adaptive depth is min_depth itself, and nothing here is cheap enough
     # to be worth deepening past it (distinct - 2 = 2).
     board = np.array([[16, 8, 4, 2], [8, 4, 2, 0], [4, 2, 0, 0], [2, 16, 8, 4]])
-    r = agents.Expectimax("fast", min_depth=2, max_depth=2).search(board)
+    r = search.Expectimax("fast", min_depth=2, max_depth=2).search(board)
     assert r["depth"] == 2
     for a in range(4):
         assert r["values"][a] == pytest.approx(reference_value(board, a, 2), rel=1e-6), a
@@ -46,31 +47,40 @@ def test_values_match_a_plain_recursion():
 
 
 def test_fast_preset_searches_a_crowded_board_past_its_cap():
-    r = agents.Expectimax("fast").search(CROWDED)
+    r = search.Expectimax("fast").search(CROWDED)
     assert r["depth"] > 4  # max_depth 4 caps only searches that are expensive
     assert r["values"][0] == 0.0  # up does not move anything
     assert r["action"] == int(np.argmax(r["values"]))
-    again = agents.Expectimax("fast").search(CROWDED)
+    again = search.Expectimax("fast").search(CROWDED)
     assert again == r  # deterministic: node counts, not clocks, decide the depth
 
 
 def test_presets_and_bad_settings():
-    s = agents.expectimax_settings("fast")
+    s = search.expectimax_settings("fast")
     assert (s.min_depth, s.max_depth, s.prob_cutoff, s.time_budget_s) == (3, 4, 1e-4, 0.0)
-    assert agents.expectimax_settings("deep").max_depth == 8
+    assert search.expectimax_settings("deep").max_depth == 8
     with pytest.raises(ValueError, match="preset"):
-        agents.expectimax_settings("fastest")
+        search.expectimax_settings("fastest")
     with pytest.raises(ValueError, match="min_depth"):
-        agents.Expectimax("fast", min_depth=5, max_depth=4)
+        search.Expectimax("fast", min_depth=5, max_depth=4)
     with pytest.raises(ValueError, match="no legal action"):
         lost = np.array([[2, 4, 2, 4], [4, 2, 4, 2], [2, 4, 2, 4], [4, 2, 4, 2]])
-        agents.Expectimax("fast").act(lost)
+        search.Expectimax("fast").act(lost)
 
 
 def test_deepening_settings_are_visible_and_settable_from_python():
-    from baxter2048 import agents
-
-    s = agents.expectimax_settings("fast")
+    s = search.expectimax_settings("fast")
     assert s.extend_nodes == 80_000 and s.extend_max_depth == 6
     s.extend_nodes = 0
     assert s.extend_nodes == 0
+
+
+def test_make_agent_builds_each_named_policy_and_rejects_others():
+    assert isinstance(policy.make_agent("random", seed=3), search.RandomAgent)
+    assert policy.make_agent("expectimax").settings.max_depth == 4
+    assert policy.make_agent("expectimax:deep").settings.max_depth == 8
+    assert policy.make_agent("dqn").name == "dqn"
+    with pytest.raises(ValueError, match="unknown agent"):
+        policy.make_agent("minimax")
+    with pytest.raises(ValueError, match="preset"):
+        policy.make_agent("expectimax:fastest")

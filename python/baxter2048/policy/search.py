@@ -1,5 +1,6 @@
-"""Agents: a board in, an action out. Every agent has `reset()` and `act(board) -> int`, where
-board is the 4x4 array of tile values the agent sees (read by the camera on the robot)."""
+"""The agents that need no training: uniform random play and expectimax search over the C++ engine.
+Every agent has `reset()` and `act(board) -> int`, where board is the 4x4 array of tile values the
+agent sees (read by the camera on the robot)."""
 
 from __future__ import annotations
 
@@ -85,18 +86,3 @@ class Expectimax:
         if r["action"] < 0:
             raise ValueError("no legal action: the game is over")
         return int(r["action"])
-
-
-def make_agent(name: str, seed: int = 0, **kwargs):
-    """'random', 'expectimax' (or 'expectimax:deep'), or 'dqn' (the shipped weights; 'dqn:PATH' other
-    weights, e.g. a train-dqn output)."""
-    base, _, preset = name.partition(":")
-    if base == "random":
-        return RandomAgent(seed)
-    if base == "expectimax":
-        return Expectimax(preset or "fast", **kwargs)
-    if base == "dqn":
-        from baxter2048.dqn import DQNAgent
-
-        return DQNAgent.load(preset or kwargs.get("path"))
-    raise ValueError(f"unknown agent {name!r}: expected random, expectimax[:fast|:deep] or dqn[:PATH]")

@@ -1,0 +1,96 @@
+"""The Q-network (three fully connected layers of 500 ReLU units, one output per action), the masked
+greedy choice, and its files. Everything saved loads with torch.load(..., weights_only=True):
+
+- a weights file (WEIGHTS_FORMAT, what `assets/dqn.pt` is): architecture, state_dict (float16 by
+  default), meta (the config and how the weights were made);
+- a training checkpoint (CHECKPOINT_FORMAT, written by the trainer): architecture, config, the online
+  network as "online", and everything else a resumed run needs.
+Either one gives a network.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from baxter2048.policy.encoding import input_size
+
+SHIPPED_WEIGHTS = Path(__file__).resolve().parent.parent / "assets" / "dqn.pt"
+WEIGHTS_FORMAT = "baxter2048-dqn-weights"
+CHECKPOINT_FORMAT = "baxter2048-dqn-checkpoint"
+
+
+class QNetwork(nn.Module):
+    def __init__(self, history: int = 2, num_values: int = 17, hidden: tuple[int, ...] = (500, 500, 500)):
+        super().__init__()
+        self.history, self.num_values, self.hidden = history, num_values, tuple(hidden)
+        layers: list[nn.Module] = []
+        width = input_size(history, num_values)
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.ReLU()]
+            width = h
+        layers.append(nn.Linear(width, 4))
+        self.layers = nn.Sequential(*layers)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.layers(x)
+
+    def architecture(self) -> dict:
+        return {"history": self.history, "num_values": self.num_values, "hidden": list(self.hidden)}
+
+
+def masked_argmax(q: torch.Tensor, legal: torch.Tensor) -> torch.Tensor:
+    """Best legal action a row (illegal moves are never chosen)."""
+    return q.masked_fill(~legal, -math.inf).argmax(dim=1)
+
+
+def load_file(path: Path) -> dict:
+    """A weights file or a checkpoint, checked to be one; errors name the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"DQN weights file not found: {path}")
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for a damaged file
+        raise ValueError(
+            f"cannot read DQN weights/checkpoint {path}: the file is damaged or not a torch "
+            f"file ({type(exc).__name__}: {str(exc)[:200]})"
+        ) from exc
+    if not isinstance(obj, dict) or obj.get("format") not in (WEIGHTS_FORMAT, CHECKPOINT_FORMAT):
+        raise ValueError(f"{path} is not a baxter2048 DQN weights or checkpoint file")
+    return obj
+
+
+def network_from_file(path: Path) -> tuple[QNetwork, dict]:
+    """The network a weights file or a checkpoint describes (in eval mode), and the file's contents."""
+    obj = load_file(path)
+    arch = obj["architecture"]
+    net = QNetwork(int(arch["history"]), int(arch["num_values"]), tuple(int(h) for h in arch["hidden"]))
+    state = obj["state_dict"] if obj["format"] == WEIGHTS_FORMAT else obj["online"]
+    try:
+        net.load_state_dict({k: v.float() for k, v in state.items()})
+    except (RuntimeError, KeyError) as exc:
+        raise ValueError(f"{path}: its weights do not fit the network it describes ({exc})") from exc
+    net.eval()
+    return net, obj
+
+
+def save_weights(path: Path, net: QNetwork, meta: dict, half: bool = True) -> None:
+    """The shippable file: architecture + weights (float16 by default: half the size, same argmax moves
+    in the evaluation MODELS.md reports) + how they were made."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = {k: (v.half() if half else v.clone()) for k, v in net.state_dict().items()}
+    obj = {
+        "format": WEIGHTS_FORMAT,
+        "version": 1,
+        "architecture": net.architecture(),
+        "state_dict": state,
+        "meta": meta,
+    }
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(obj, tmp)
+    tmp.replace(path)
