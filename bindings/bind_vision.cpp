@@ -1,5 +1,6 @@
-// Bindings of cpp/vision/: the board extractor and the few image utilities Python needs (numpy in,
-// numpy out; Python does not import cv2). Images are HxWx3 (BGR) or HxW uint8 arrays.
+// Bindings of cpp/vision/: the board extractor, the camera optics, the screen localizer and the few
+// image utilities Python needs (numpy in, numpy out; Python does not import cv2). Images are HxWx3
+// (BGR unless a `channels` argument says "rgb") or HxW uint8 arrays.
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -12,6 +13,7 @@
 namespace {
 
 using baxter::vision::BoardExtractor;
+using baxter::vision::Channels;
 using baxter::vision::ExtractorOptions;
 using baxter::vision::Quad;
 
@@ -63,7 +65,7 @@ struct PyExtraction {
   py::array_t<float> tiles;    // 16 x tile_size^2
   py::array_t<uint8_t> cells;  // 16 x tile_size x tile_size, before normalisation
   int candidates;
-  double colour_distance;
+  bool low_contrast;
 };
 
 PyExtraction to_python(const baxter::vision::Extraction& e, int tile_size) {
@@ -71,7 +73,7 @@ PyExtraction to_python(const baxter::vision::Extraction& e, int tile_size) {
   p.found = e.found;
   p.reason = e.reason;
   p.candidates = e.candidates;
-  p.colour_distance = e.colour_distance;
+  p.low_contrast = e.low_contrast;
   p.corners = py::array_t<float>({4, 2});
   auto c = p.corners.mutable_unchecked<2>();
   for (int i = 0; i < 4; ++i) {
@@ -95,7 +97,6 @@ struct PyBoardExtractor {
 }  // namespace
 
 void bind_vision(py::module_& m) {
-  m.attr("available") = true;
   // OpenCV single-threaded: each call here is a few milliseconds on small images, and handing work
   // to a thread pool on a busy 2-core machine costs more wall time than it saves.
   cv::setNumThreads(1);
@@ -110,11 +111,11 @@ void bind_vision(py::module_& m) {
       .def_readwrite("detect_max_side", &ExtractorOptions::detect_max_side)
       .def_readwrite("canny_low", &ExtractorOptions::canny_low)
       .def_readwrite("canny_high", &ExtractorOptions::canny_high)
+      .def_readwrite("low_contrast_factor", &ExtractorOptions::low_contrast_factor)
       .def_readwrite("min_area_fraction", &ExtractorOptions::min_area_fraction)
       .def_readwrite("max_area_fraction", &ExtractorOptions::max_area_fraction)
       .def_readwrite("min_side_ratio", &ExtractorOptions::min_side_ratio)
       .def_readwrite("border_margin_px", &ExtractorOptions::border_margin_px)
-      .def_readwrite("colour_tolerance", &ExtractorOptions::colour_tolerance)
       .def_readwrite("max_candidates", &ExtractorOptions::max_candidates)
       .def_readwrite("normalise_sigma", &ExtractorOptions::normalise_sigma)
       .def_readwrite("normalise_floor", &ExtractorOptions::normalise_floor)
@@ -127,39 +128,43 @@ void bind_vision(py::module_& m) {
       .def_readonly("tiles", &PyExtraction::tiles)
       .def_readonly("cells", &PyExtraction::cells)
       .def_readonly("candidates", &PyExtraction::candidates)
-      .def_readonly("colour_distance", &PyExtraction::colour_distance)
+      .def_readonly("low_contrast", &PyExtraction::low_contrast)
       .def("__repr__", [](const PyExtraction& e) {
         return e.found ? std::string("<Extraction found>") : "<Extraction not found: " + e.reason + ">";
       });
 
   py::class_<PyBoardExtractor>(m, "BoardExtractor",
-                               "Finds the 2048 board in a BGR image and cuts 16 normalised tiles")
+                               "Finds the 2048 board in a colour image and cuts 16 normalised tiles")
       .def(py::init<const ExtractorOptions&>(), py::arg("options") = ExtractorOptions{})
       .def_property_readonly("options", [](const PyBoardExtractor& self) { return self.extractor.options(); })
       .def_property_readonly("padding", [](const PyBoardExtractor& self) { return self.extractor.layout().padding; })
       .def(
           "extract",
-          [](PyBoardExtractor& self, const py::array& image) {
+          [](PyBoardExtractor& self, const py::array& image, const std::string& channels) {
             const cv::Mat mat = as_mat(image, "BoardExtractor.extract", true);
+            const Channels order = baxter::vision::parse_channels(channels);
             py::gil_scoped_release release;
             std::lock_guard<std::mutex> guard(self.lock);
-            const auto& e = self.extractor.extract(mat);
+            const auto& e = self.extractor.extract(mat, order);
             py::gil_scoped_acquire acquire;
             return to_python(e, self.extractor.options().tile_size);
           },
-          py::arg("image"), "Find the board in an HxWx3 uint8 BGR image")
+          py::arg("image"), py::arg("channels") = "bgr",
+          "Find the board in an HxWx3 uint8 image whose channels are in the order `channels` (\"bgr\" or "
+          "\"rgb\"). Detection is the same for either order; the order only weighs the tiles' luminance")
       .def(
           "extract_at",
-          [](PyBoardExtractor& self, const py::array& image, const py::array& corners) {
+          [](PyBoardExtractor& self, const py::array& image, const py::array& corners, const std::string& channels) {
             const cv::Mat mat = as_mat(image, "BoardExtractor.extract_at", true);
             const Quad q = as_quad(corners, "BoardExtractor.extract_at corners");
+            const Channels order = baxter::vision::parse_channels(channels);
             py::gil_scoped_release release;
             std::lock_guard<std::mutex> guard(self.lock);
-            const auto& e = self.extractor.extract_at(mat, q);
+            const auto& e = self.extractor.extract_at(mat, q, order);
             py::gil_scoped_acquire acquire;
             return to_python(e, self.extractor.options().tile_size);
           },
-          py::arg("image"), py::arg("corners"),
+          py::arg("image"), py::arg("corners"), py::arg("channels") = "bgr",
           "Tiles of a board with known corners (4x2: TL, TR, BR, BL), no detection");
 
   m.def(

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -35,12 +33,18 @@ void check_options(const ExtractorOptions& o) {
 
 }  // namespace
 
+Channels parse_channels(const std::string& name) {
+  if (name == "bgr") return Channels::kBgr;
+  if (name == "rgb") return Channels::kRgb;
+  throw std::invalid_argument("channels must be \"bgr\" or \"rgb\", got \"" + name + "\"");
+}
+
 BoardExtractor::BoardExtractor(const ExtractorOptions& options, const BoardLayout& layout)
     : options_((check_options(options), options)),
       layout_(layout),
       finder_(options),
       refiner_(24),
-      verifier_(options, layout),
+      verifier_(layout),
       normalizer_(options.tile_size, options.normalise_sigma, options.normalise_floor,
                   options.normalise_clip) {
   const int n = options_.tile_size * options_.tile_size;
@@ -51,11 +55,11 @@ BoardExtractor::BoardExtractor(const ExtractorOptions& options, const BoardLayou
   candidates_.reserve(options_.max_candidates);
 }
 
-void BoardExtractor::check_input(const cv::Mat& bgr) const {
-  if (bgr.empty()) throw std::invalid_argument("BoardExtractor: the image is empty");
-  if (bgr.type() != CV_8UC3)
-    throw std::invalid_argument("BoardExtractor: the image must be 8-bit with 3 channels (BGR), got type " +
-                                std::to_string(bgr.type()));
+void BoardExtractor::check_input(const cv::Mat& image) const {
+  if (image.empty()) throw std::invalid_argument("BoardExtractor: the image is empty");
+  if (image.type() != CV_8UC3)
+    throw std::invalid_argument("BoardExtractor: the image must be 8-bit with 3 channels, got type " +
+                                std::to_string(image.type()));
 }
 
 const Extraction& BoardExtractor::not_found(const std::string& reason) {
@@ -67,41 +71,46 @@ const Extraction& BoardExtractor::not_found(const std::string& reason) {
   return result_;
 }
 
-const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
-  check_input(bgr);
+const Extraction& BoardExtractor::extract(const cv::Mat& image, Channels channels) {
+  check_input(image);
   result_.candidates = 0;
-  result_.colour_distance = 0.0;
-  if (bgr.rows < 32 || bgr.cols < 32) return not_found("image smaller than 32 x 32 px");
-  // Edges are found on a downscaled grey copy; the full-resolution image is only sampled near the
+  result_.low_contrast = false;
+  result_.verdict = Verdict{};
+  if (image.rows < 32 || image.cols < 32) return not_found("image smaller than 32 x 32 px");
+  // Edges are found on a downscaled copy; the full-resolution image is only sampled near the
   // board's sides (refinement) and converted to grey inside the board's bounding box (tiles).
-  const int longest = std::max(bgr.rows, bgr.cols);
+  const int longest = std::max(image.rows, image.cols);
   // An integer factor: OpenCV's area-averaging fast path (a fractional one costs several times more).
   const int factor = (longest + options_.detect_max_side - 1) / options_.detect_max_side;
-  const double scale = 1.0 / factor;
+  const cv::Mat* small = &image;
   if (factor > 1) {
-    cv::resize(bgr, small_bgr_, cv::Size(bgr.cols / factor, bgr.rows / factor), 0, 0, cv::INTER_AREA);
-    cv::cvtColor(small_bgr_, small_, cv::COLOR_BGR2GRAY);
-  } else {
-    cv::cvtColor(bgr, small_, cv::COLOR_BGR2GRAY);
+    cv::resize(image, small_, cv::Size(image.cols / factor, image.rows / factor), 0, 0, cv::INTER_AREA);
+    small = &small_;
   }
-  result_.candidates = finder_.find(small_, candidates_);
-  if (candidates_.empty()) return not_found("no quadrilateral outline of plausible size");
-  const double radius = 2.0 / scale + 2.0;
-  const float lo = static_cast<float>(options_.border_margin_px);
-  const float hi_x = static_cast<float>(bgr.cols - 1 - options_.border_margin_px);
-  const float hi_y = static_cast<float>(bgr.rows - 1 - options_.border_margin_px);
-  std::string last_reason = "no candidate outline could be refined";
+  std::string reason = "no quadrilateral outline of plausible size";
   bool touched_border = false;
+  for (const bool low_contrast : {false, true}) {
+    if (detect(image, *small, factor, low_contrast, channels, reason, touched_border)) return result_;
+  }
+  if (touched_border) return not_found("the board is cut off by the image border");
+  return not_found(reason);
+}
+
+bool BoardExtractor::detect(const cv::Mat& image, const cv::Mat& small, int factor, bool low_contrast,
+                            Channels channels, std::string& reason, bool& touched_border) {
+  result_.candidates += finder_.find(small, candidates_, low_contrast);
+  if (candidates_.empty()) return false;
+  const double radius = 2.0 * factor + 2.0;
+  const float lo = static_cast<float>(options_.border_margin_px);
+  const float hi_x = static_cast<float>(image.cols - 1 - options_.border_margin_px);
+  const float hi_y = static_cast<float>(image.rows - 1 - options_.border_margin_px);
+  if (reason == "no quadrilateral outline of plausible size") reason = "no candidate outline could be refined";
   for (Quad q : candidates_) {
     // Small pixel i covers full-resolution pixels factor*i .. factor*i + factor - 1.
     for (auto& p : q) p = p * static_cast<float>(factor) + cv::Point2f(0.5f, 0.5f) * static_cast<float>(factor - 1);
-    if (!refiner_.refine(bgr, radius, q)) {
-      if (std::getenv("BAXTER_VISION_DEBUG"))
-        std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f): refinement failed\n", q[0].x, q[0].y, q[2].x, q[2].y);
-      continue;
-    }
+    if (!refiner_.refine(image, radius, q)) continue;
     if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
-      last_reason = "refined outline is not a plausible square";
+      reason = "refined outline is not a plausible square";
       continue;
     }
     bool inside = true;
@@ -110,40 +119,36 @@ const Extraction& BoardExtractor::extract(const cv::Mat& bgr) {
       touched_border = true;
       continue;
     }
-    const Verdict verdict = verifier_.verify(bgr, q);
-    if (std::getenv("BAXTER_VISION_DEBUG"))
-      std::fprintf(stderr, "cand (%.1f,%.1f)-(%.1f,%.1f) colour %.3f uniform %.3f/%d cells %d: %s\n", q[0].x,
-                   q[0].y, q[2].x, q[2].y, verdict.colour_distance, verdict.uniform_fraction,
-                   verdict.uniform_segments, verdict.contrasting_cells, verdict.reason.c_str());
-    if (!verdict.is_board) {
-      last_reason = verdict.reason;
+    result_.verdict = verifier_.verify(image, q);
+    if (!result_.verdict.is_board) {
+      reason = result_.verdict.reason;
       continue;
     }
     result_.found = true;
     result_.reason.clear();
     result_.corners = q;
-    result_.colour_distance = verdict.colour_distance;
-    cut_tiles(bgr, q);
-    return result_;
+    result_.low_contrast = low_contrast;
+    cut_tiles(image, q, channels);
+    return true;
   }
-  if (touched_border) return not_found("the board is cut off by the image border");
-  return not_found(last_reason);
+  return false;
 }
 
-const Extraction& BoardExtractor::extract_at(const cv::Mat& bgr, const Quad& corners) {
-  check_input(bgr);
+const Extraction& BoardExtractor::extract_at(const cv::Mat& image, const Quad& corners, Channels channels) {
+  check_input(image);
   if (!is_convex(corners))
     throw std::invalid_argument("BoardExtractor.extract_at: corners must form a convex quadrilateral");
   result_.found = true;
   result_.reason.clear();
   result_.corners = corners;
   result_.candidates = 0;
-  result_.colour_distance = 0.0;
-  cut_tiles(bgr, corners);
+  result_.low_contrast = false;
+  result_.verdict = Verdict{};
+  cut_tiles(image, corners, channels);
   return result_;
 }
 
-void BoardExtractor::cut_tiles(const cv::Mat& bgr, const Quad& corners) {
+void BoardExtractor::cut_tiles(const cv::Mat& image, const Quad& corners, Channels channels) {
   const int s = options_.canonical_size;
   // Only the board's bounding box (plus a little) is converted to grey.
   float min_x = corners[0].x, max_x = min_x, min_y = corners[0].y, max_y = min_y;
@@ -160,12 +165,13 @@ void BoardExtractor::cut_tiles(const cv::Mat& bgr, const Quad& corners) {
   const auto clamp_int = [](double v, int lo, int hi) {
     return static_cast<int>(std::clamp(v, static_cast<double>(lo), static_cast<double>(hi)));
   };
-  const int left = clamp_int(std::floor(min_x) - 2 * k, 0, bgr.cols - 1);
-  const int top = clamp_int(std::floor(min_y) - 2 * k, 0, bgr.rows - 1);
-  const int right = clamp_int(std::ceil(max_x) + 2 * k, left + 1, bgr.cols);
-  const int bottom = clamp_int(std::ceil(max_y) + 2 * k, top + 1, bgr.rows);
+  const int left = clamp_int(std::floor(min_x) - 2 * k, 0, image.cols - 1);
+  const int top = clamp_int(std::floor(min_y) - 2 * k, 0, image.rows - 1);
+  const int right = clamp_int(std::ceil(max_x) + 2 * k, left + 1, image.cols);
+  const int bottom = clamp_int(std::ceil(max_y) + 2 * k, top + 1, image.rows);
   const cv::Rect roi(left, top, right - left, bottom - top);
-  cv::cvtColor(bgr(roi), grey_, cv::COLOR_BGR2GRAY);
+  // Luminance, weighted for the true channel order: the classifier was trained on it.
+  cv::cvtColor(image(roi), grey_, channels == Channels::kRgb ? cv::COLOR_RGB2GRAY : cv::COLOR_BGR2GRAY);
   const cv::Mat* source = &grey_;
   if (k > 1 && grey_.cols >= k && grey_.rows >= k) {
     // A whole number of k x k blocks (the ROI may have been clipped by the image border).

@@ -1,17 +1,24 @@
 // Finds the 2048 board in a camera image and cuts it into 16 normalised tiles for the classifier.
 //
-//   grey -> (downscale) -> blur -> Canny -> contours -> convex quadrilaterals, largest first
-//   -> sides fitted to the contour -> sub-pixel corners from the image's edges along the sides ->
-//   verified as the board (colour and uniformity of the gaps between the cells, cells standing out)
-//   -> perspective warp to a canonical square -> 4 x 4 cells, each cropped with a
+//   (downscale) -> blur -> Canny on the three channels -> contours -> convex quadrilaterals,
+//   largest first -> sides fitted to the contour -> sub-pixel corners from the image's edges along
+//   the sides -> verified as the board (uniform gaps between the cells, cells standing out) ->
+//   perspective warp of the grey image to a canonical square -> 4 x 4 cells, each cropped with a
 //   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
+//
+// Detection does not depend on the channel order or on hue (a change of light changes both): edges
+// are taken from whichever channel has the strongest gradient, the refinement samples a brightness
+// that weighs red and blue alike, and the verification looks at structure, not colour. When the
+// first pass finds no board, a second one looks for fainter edges (a washed-out frame). Only the
+// tiles need the channel order, to weigh the channels as luminance (the classifier's input):
+// `channels` says which it is.
 //
 // Not finding the board is an answer, not an error: `found` is false and `reason` says why. Bad
 // input (empty, wrong type) throws std::invalid_argument. Every image buffer (grey, edges, the
 // rectified board, cells, tiles) lives in the extractor and is reused, so calls on images of one size
 // allocate no image memory in steady state (what is left is small: OpenCV's contour lists and 3x3
-// homographies); the returned reference stays valid until the next call. One extractor must not be used by two threads at once.
-// BAXTER_VISION_DEBUG=1 in the environment prints every candidate's verdict to stderr.
+// homographies); the returned reference stays valid until the next call. One extractor must not be
+// used by two threads at once.
 #pragma once
 #include <string>
 #include <vector>
@@ -28,6 +35,12 @@
 
 namespace baxter::vision {
 
+// The order of an image's three channels.
+enum class Channels { kBgr, kRgb };
+
+// "bgr" or "rgb" (as Python passes it); std::invalid_argument naming the value otherwise.
+Channels parse_channels(const std::string& name);
+
 struct Extraction {
   bool found = false;
   std::string reason;        // empty when found
@@ -35,7 +48,8 @@ struct Extraction {
   cv::Mat tiles;             // 16 x tile_size^2 CV_32F, row 4r + c = cell (r, c), values in [-1, 1]
   cv::Mat cells;             // 16 x tile_size^2 CV_8U: the same cells before normalisation
   int candidates = 0;        // quadrilaterals considered
-  double colour_distance = 0.0;  // of the accepted board's gaps from the board colour
+  bool low_contrast = false; // found by the second, fainter-edge pass
+  Verdict verdict;           // of the accepted board, or of the last candidate verified
 };
 
 class BoardExtractor {
@@ -43,19 +57,23 @@ class BoardExtractor {
   explicit BoardExtractor(const ExtractorOptions& options = ExtractorOptions{},
                           const BoardLayout& layout = BoardLayout{});
 
-  // Finds the board in an 8-bit BGR image (CV_8UC3) and extracts its tiles.
-  const Extraction& extract(const cv::Mat& bgr);
+  // Finds the board in an 8-bit 3-channel image (CV_8UC3, channel order `channels`) and extracts
+  // its tiles.
+  const Extraction& extract(const cv::Mat& image, Channels channels = Channels::kBgr);
 
   // Extracts tiles from a board whose corners are known (TL, TR, BR, BL), without detection or
   // verification: for training-data augmentation (jittered corners) and for tests.
-  const Extraction& extract_at(const cv::Mat& bgr, const Quad& corners);
+  const Extraction& extract_at(const cv::Mat& image, const Quad& corners, Channels channels = Channels::kBgr);
 
   const ExtractorOptions& options() const { return options_; }
   const BoardLayout& layout() const { return layout_; }
 
  private:
-  void check_input(const cv::Mat& bgr) const;
-  void cut_tiles(const cv::Mat& bgr, const Quad& corners);
+  void check_input(const cv::Mat& image) const;
+  // One detection pass over the candidates of `small` (the downscaled image); true when found.
+  bool detect(const cv::Mat& image, const cv::Mat& small, int factor, bool low_contrast, Channels channels,
+              std::string& reason, bool& touched_border);
+  void cut_tiles(const cv::Mat& image, const Quad& corners, Channels channels);
   const Extraction& not_found(const std::string& reason);
 
   ExtractorOptions options_;
@@ -65,7 +83,7 @@ class BoardExtractor {
   BoardVerifier verifier_;
   TileNormalizer normalizer_;
   Extraction result_;
-  cv::Mat small_bgr_, small_, grey_, scaled_, canonical_, cell_;
+  cv::Mat small_, grey_, scaled_, canonical_, cell_;
   std::vector<Quad> candidates_;
 };
 

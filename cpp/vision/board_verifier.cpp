@@ -2,17 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 
 namespace baxter::vision {
 namespace {
 
-constexpr int kSide = 96;  // rectified size for verification: small, the check is statistical
-// The board colour #bbada0 as (B, G, R) chromaticity.
-constexpr double kBoardB = 160.0 / 520.0, kBoardG = 173.0 / 520.0, kBoardR = 187.0 / 520.0;
+constexpr int kSide = 96;           // rectified size for verification: small, the check is statistical
+constexpr float kClipped = 250.f;   // mean of the channels at or above this: clipped to white
+// Acceptance (measured on viewing-pose renders and the original game's screenshots under gain
+// 0.6-1.4, white balance, one saturating glare patch, 7 px motion blur; a wrong quadrilateral -- the
+// page around the board, a screen, a part of the board -- puts some "gaps" on tiles or text):
+constexpr int kMinValidSegments = 20;          // half the gaps must be unclipped
+constexpr double kMinUniformSegments = 0.7;    // of the valid segments
+constexpr double kMinUniformFraction = 0.6;    // of the unclipped gap pixels
+constexpr int kMinContrastingCells = 12;
+constexpr double kMinDistinctSegments = 0.7;   // of the valid segments
 
 float median_of(std::vector<float>& v) {
   const auto mid = v.begin() + static_cast<long>(v.size() / 2);
@@ -20,26 +25,52 @@ float median_of(std::vector<float>& v) {
   return *mid;
 }
 
+float brightness(const cv::Vec3f& p) { return (p[0] + p[1] + p[2]) / 3.f; }
+
+template <class A, class B>
+double colour_distance(const A& a, const B& b) {
+  const double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
 }  // namespace
 
-BoardVerifier::BoardVerifier(const ExtractorOptions& options, const BoardLayout& layout)
-    : options_(options), layout_(layout) {
+cv::Vec3f BoardVerifier::segment_median(bool horizontal, int line, int a, int b) {
+  cv::Vec3f out(-1.f, -1.f, -1.f);
+  for (int ch = 0; ch < 3; ++ch) {
+    channel_.clear();
+    int clipped = 0;
+    for (int t = a; t <= b; ++t) {
+      const cv::Vec3b& p = horizontal ? warped_.at<cv::Vec3b>(line, t) : warped_.at<cv::Vec3b>(t, line);
+      if (brightness(cv::Vec3f(p[0], p[1], p[2])) >= kClipped) {
+        ++clipped;
+        continue;
+      }
+      channel_.push_back(p[ch]);
+    }
+    if (2 * clipped > b - a + 1) return cv::Vec3f(-1.f, -1.f, -1.f);
+    out[ch] = median_of(channel_);
+  }
+  return out;
+}
+
+BoardVerifier::BoardVerifier(const BoardLayout& layout) : layout_(layout) {
   warped_.create(kSide, kSide, CV_8UC3);
   gap_pixels_.reserve(10 * kSide);
   segment_ends_.reserve(40);
   channel_.reserve(10 * kSide);
 }
 
-Verdict BoardVerifier::verify(const cv::Mat& bgr, const Quad& quad) {
+Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
   Verdict v;
   const cv::Point2f dst[4] = {{0.f, 0.f}, {float(kSide), 0.f}, {float(kSide), float(kSide)},
                               {0.f, float(kSide)}};
   const cv::Point2f src[4] = {quad[0], quad[1], quad[2], quad[3]};
   const cv::Mat h = cv::getPerspectiveTransform(src, dst);
-  cv::warpPerspective(bgr, warped_, h, warped_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(image, warped_, h, warped_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
 
   // Gap pixels: the centre lines of the 5 horizontal and 5 vertical gaps, between the cells only
-  // (the crossings are where neighbouring tiles' glow gathers).
+  // (the crossings are where neighbouring tiles' glow gathers). Clipped pixels are left out.
   gap_pixels_.clear();
   segment_ends_.clear();
   for (int k = 0; k <= 4; ++k) {
@@ -48,13 +79,26 @@ Verdict BoardVerifier::verify(const cv::Mat& bgr, const Quad& quad) {
       const int a = static_cast<int>(std::ceil(layout_.cell_start(c) * kSide)) + 1;
       const int b = static_cast<int>((layout_.cell_start(c) + layout_.cell_size()) * kSide) - 1;
       for (int horizontal = 0; horizontal < 2; ++horizontal) {
+        const size_t start = gap_pixels_.size();
         for (int t = a; t <= b; ++t) {
           const cv::Vec3b& p = horizontal ? warped_.at<cv::Vec3b>(g, t) : warped_.at<cv::Vec3b>(t, g);
-          gap_pixels_.emplace_back(p[0], p[1], p[2]);
+          const cv::Vec3f q(p[0], p[1], p[2]);
+          if (brightness(q) < kClipped) gap_pixels_.push_back(q);
         }
+        // A mostly clipped segment is dropped whole.
+        if (2 * (gap_pixels_.size() - start) < static_cast<size_t>(b - a + 1)) gap_pixels_.resize(start);
         segment_ends_.push_back(static_cast<int>(gap_pixels_.size()));
       }
     }
+  }
+  int start = 0;
+  for (const int end : segment_ends_) {
+    if (end > start) ++v.valid_segments;
+    start = end;
+  }
+  if (v.valid_segments < kMinValidSegments) {
+    v.reason = "too much of the board is clipped to white";
+    return v;
   }
   cv::Vec3f gap_median;
   for (int ch = 0; ch < 3; ++ch) {
@@ -62,59 +106,75 @@ Verdict BoardVerifier::verify(const cv::Mat& bgr, const Quad& quad) {
     for (const auto& p : gap_pixels_) channel_.push_back(p[ch]);
     gap_median[ch] = median_of(channel_);
   }
-  const double sum = gap_median[0] + gap_median[1] + gap_median[2];
-  const double grey = sum / 3.0;
-  if (grey < 20.0 || grey > 250.0) {
-    v.reason = "gaps too dark or too bright to be the board";
+  const double grey = brightness(gap_median);
+  if (grey < 20.0) {
+    v.reason = "gaps too dark to be the board";
     return v;
   }
-  const double db = gap_median[0] / sum - kBoardB, dg = gap_median[1] / sum - kBoardG,
-               dr = gap_median[2] / sum - kBoardR;
-  v.colour_distance = std::sqrt(db * db + dg * dg + dr * dr);
-  if (v.colour_distance > options_.colour_tolerance) {
-    v.reason = "gaps are not the board's colour";
-    return v;
-  }
-  // Uniform gaps: most gap pixels within 15% of the median grey, and nearly every one of the 40 gap
-  // segments (between two cells, or a cell and the border) with its own median close to it. A wrong
-  // quadrilateral -- the page around the board, a screen -- puts some "gaps" on tiles or text.
+  // Uniform gaps: most gap pixels within 15% of the median brightness, and most segments with their
+  // own median close to it.
   int close = 0;
-  for (const auto& p : gap_pixels_) {
-    const double g = (p[0] + p[1] + p[2]) / 3.0;
-    if (std::abs(g - grey) < 0.15 * grey + 4.0) ++close;
-  }
+  for (const auto& p : gap_pixels_)
+    if (std::abs(brightness(p) - grey) < 0.15 * grey + 4.0) ++close;
   v.uniform_fraction = close / static_cast<double>(gap_pixels_.size());
-  int start = 0, good_segments = 0;
+  start = 0;
   for (const int end : segment_ends_) {
-    channel_.clear();
-    for (int i = start; i < end; ++i) {
-      const cv::Vec3f& p = gap_pixels_[i];
-      channel_.push_back((p[0] + p[1] + p[2]) / 3.f);
+    if (end > start) {
+      channel_.clear();
+      for (int i = start; i < end; ++i) channel_.push_back(brightness(gap_pixels_[i]));
+      if (std::abs(median_of(channel_) - grey) < 0.1 * grey + 4.0) ++v.uniform_segments;
     }
-    if (!channel_.empty() && std::abs(median_of(channel_) - grey) < 0.1 * grey + 4.0) ++good_segments;
     start = end;
   }
-  v.uniform_segments = good_segments;
-  if (v.uniform_fraction < 0.75 || good_segments < 36) {
-    if (std::getenv("BAXTER_VISION_DEBUG"))
-      std::fprintf(stderr, "  gaps: uniform %.3f, segments %d\n", v.uniform_fraction, good_segments);
+  if (v.uniform_fraction < kMinUniformFraction || v.uniform_segments < kMinUniformSegments * v.valid_segments) {
     v.reason = "gaps are not uniform";
     return v;
   }
-  // Cells stand out from the gaps.
+  // Cells stand out from the gaps: colour distance, not brightness (a 16 tile, #f59563, is about as
+  // bright as the board).
+  const double distinct = std::max(6.0, 0.06 * grey);
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) {
       const int x0 = static_cast<int>((layout_.cell_start(c) + 0.2 * layout_.cell_size()) * kSide);
       const int y0 = static_cast<int>((layout_.cell_start(r) + 0.2 * layout_.cell_size()) * kSide);
       const int w = std::max(1, static_cast<int>(0.6 * layout_.cell_size() * kSide));
       const cv::Scalar m = cv::mean(warped_(cv::Rect(x0, y0, w, w)));
-      // Colour distance, not grey: a 16 tile (#f59563) is about as bright as the board.
-      const double d0 = m[0] - gap_median[0], d1 = m[1] - gap_median[1], d2 = m[2] - gap_median[2];
-      if (std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) > std::max(6.0, 0.06 * grey)) ++v.contrasting_cells;
+      if (colour_distance(m, gap_median) > distinct) ++v.contrasting_cells;
     }
   }
-  if (v.contrasting_cells < 12) {
+  if (v.contrasting_cells < kMinContrastingCells) {
     v.reason = "cells do not stand out from the gaps";
+    return v;
+  }
+  // Each gap differs from the cells on either side of it, along its length: a band just inside each
+  // neighbouring cell, parallel to the gap, has a colour of its own. A quadrilateral that is not the
+  // board -- one tile, a picture -- has "gaps" of the same stuff as its "cells".
+  int valid = 0;
+  for (int k = 0; k <= 4; ++k) {
+    const int g = std::clamp(static_cast<int>(layout_.gap_centre(k) * kSide), 0, kSide - 1);
+    for (int c = 0; c < 4; ++c) {
+      const int a = static_cast<int>(std::ceil(layout_.cell_start(c) * kSide)) + 1;
+      const int b = static_cast<int>((layout_.cell_start(c) + layout_.cell_size()) * kSide) - 1;
+      for (int horizontal = 0; horizontal < 2; ++horizontal) {
+        const cv::Vec3f gap = segment_median(horizontal, g, a, b);
+        if (gap[0] < 0.f) continue;  // clipped
+        ++valid;
+        bool differs = true;
+        // The cells before (k - 1) and after (k) gap k, 15 % of a cell in from their edges.
+        for (const int cell : {k - 1, k}) {
+          if (cell < 0 || cell > 3) continue;
+          const double edge = cell == k ? layout_.cell_start(cell) + 0.15 * layout_.cell_size()
+                                        : layout_.cell_start(cell) + 0.85 * layout_.cell_size();
+          const int line = std::clamp(static_cast<int>(edge * kSide), 0, kSide - 1);
+          const cv::Vec3f band = segment_median(horizontal, line, a, b);
+          if (band[0] >= 0.f && colour_distance(band, gap) <= distinct) differs = false;
+        }
+        if (differs) ++v.distinct_segments;
+      }
+    }
+  }
+  if (v.distinct_segments < kMinDistinctSegments * valid) {
+    v.reason = "gaps do not differ from the cells beside them";
     return v;
   }
   v.is_board = true;

@@ -1,7 +1,12 @@
-// Decides whether a quadrilateral is the 2048 board: seen head-on (after rectification) the gaps
-// between cells must have the board's colour (#bbada0, a low-saturation warm grey; compared as
-// chromaticity so that brightness and exposure do not matter) and be uniform, and the cells must
-// stand out from the gaps (even an empty cell is lighter than the board).
+// Decides whether a quadrilateral is the 2048 board from its structure alone, not its colour (which a
+// change of light, white balance or channel order changes): seen head-on (after rectification) the
+// gaps between the cells must be uniform -- most of the 40 gap segments (between two cells, or a cell
+// and the border) with the gaps' median brightness -- and the cells must stand out from the gaps
+// (even an empty cell is lighter than the board), and each gap must differ from the cells on both
+// sides of it along its length (one tile or a picture has "gaps" of the same stuff). Brightness is the mean of the three channels and
+// contrasts are colour distances, so the channel order does not matter; tolerances are relative to
+// the gaps' brightness, so exposure does not either. Clipped (white) pixels -- a glare patch -- carry
+// no information and are left out; enough of the board must remain.
 #pragma once
 #include <string>
 #include <vector>
@@ -9,28 +14,32 @@
 #include <opencv2/core.hpp>
 
 #include "vision/board_layout.h"
-#include "vision/extractor_options.h"
 #include "vision/quad.h"
 
 namespace baxter::vision {
 
 struct Verdict {
   bool is_board = false;
-  std::string reason;       // why not, when is_board is false
-  double colour_distance = 0.0;  // chromaticity distance of the gaps from the board colour
-  int contrasting_cells = 0;     // cells whose mean differs clearly from the gaps
-  double uniform_fraction = 0.0; // gap pixels close to the gaps' median brightness
-  int uniform_segments = 0;      // of the 40 gap segments, those whose median is close to it
+  std::string reason;            // why not, when is_board is false
+  int contrasting_cells = 0;     // cells whose mean colour differs clearly from the gaps
+  double uniform_fraction = 0.0; // unclipped gap pixels close to the gaps' median brightness
+  int valid_segments = 0;        // of the 40 gap segments, those mostly unclipped
+  int uniform_segments = 0;      // of those, the ones whose median is close to the gaps' median
+  int distinct_segments = 0;     // of those, the ones whose colour differs from the cells beside them
 };
 
 class BoardVerifier {
  public:
-  BoardVerifier(const ExtractorOptions& options, const BoardLayout& layout);
+  explicit BoardVerifier(const BoardLayout& layout);
 
-  Verdict verify(const cv::Mat& bgr, const Quad& quad);
+  // image: 8-bit, 3 channels in any order.
+  Verdict verify(const cv::Mat& image, const Quad& quad);
 
  private:
-  ExtractorOptions options_;
+  // Per-channel median of the rectified board along row (horizontal) or column `line`, from a to b;
+  // (-1, -1, -1) when most of it is clipped.
+  cv::Vec3f segment_median(bool horizontal, int line, int a, int b);
+
   BoardLayout layout_;
   cv::Mat warped_;  // small rectified colour board, reused
   std::vector<cv::Vec3f> gap_pixels_;

@@ -2,17 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
 
 namespace baxter::vision {
 namespace {
 
-// Bilinear grey value at (x, y) of an 8-bit grey or BGR image (BGR is weighted as cvtColor does:
-// sampling the colour image directly spares converting the whole frame); the caller keeps (x, y) at
-// least 1 px inside the image.
+// Bilinear brightness at (x, y) of an 8-bit grey or 3-channel image; the caller keeps (x, y) at least
+// 1 px inside the image. Colour is weighed like luminance but with red and blue alike (their mean
+// weight), so that BGR and RGB give the same edges; sampling the colour image directly spares
+// converting the whole frame.
 float sample(const cv::Mat& image, float x, float y) {
   const int x0 = static_cast<int>(std::floor(x));
   const int y0 = static_cast<int>(std::floor(y));
@@ -24,7 +23,7 @@ float sample(const cv::Mat& image, float x, float y) {
     const float bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
     return top + fy * (bottom - top);
   }
-  auto grey = [](const uchar* p) { return 0.114f * p[0] + 0.587f * p[1] + 0.299f * p[2]; };
+  auto grey = [](const uchar* p) { return 0.2065f * (p[0] + p[2]) + 0.587f * p[1]; };
   const int c0 = 3 * x0, c1 = 3 * (x0 + 1);
   const float top = grey(r0 + c0) + fx * (grey(r0 + c1) - grey(r0 + c0));
   const float bottom = grey(r1 + c0) + fx * (grey(r1 + c1) - grey(r1 + c0));
@@ -32,7 +31,7 @@ float sample(const cv::Mat& image, float x, float y) {
 }
 
 constexpr float kStep = 0.5f;          // profile spacing, px
-constexpr float kMinStep = 6.0f;       // grey levels per px: weaker steps are not the board's edge
+constexpr float kMinStep = 3.0f;       // grey levels per px: weaker steps are not the board's edge
 constexpr int kMinPointsPerSide = 6;
 
 }  // namespace
@@ -108,11 +107,7 @@ bool EdgeRefiner::refine(const cv::Mat& image, double search_radius_px, Quad& qu
   if (!refine_pass(image, std::min(search_radius_px, 3.0), q)) return false;
   for (int i = 0; i < 4; ++i) {
     // A corner that moved further than the search allows belongs to a different edge.
-    if (cv::norm(q[i] - quad[i]) > 0.05 * shortest + 4.0 * search_radius_px) {
-      if (std::getenv("BAXTER_VISION_DEBUG"))
-        std::fprintf(stderr, "  refine: corner %d moved %.1f px\n", i, cv::norm(q[i] - quad[i]));
-      return false;
-    }
+    if (cv::norm(q[i] - quad[i]) > 0.05 * shortest + 4.0 * search_radius_px) return false;
   }
   quad = q;
   return true;
@@ -139,11 +134,7 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
       cv::Point2f e;
       if (edge_point(grey, a + t * d, n, search_radius_px, e)) points_.push_back(e);
     }
-    if (static_cast<int>(points_.size()) < kMinPointsPerSide) {
-      if (std::getenv("BAXTER_VISION_DEBUG"))
-        std::fprintf(stderr, "  refine: side %d has %zu edge points\n", side, points_.size());
-      return false;
-    }
+    if (static_cast<int>(points_.size()) < kMinPointsPerSide) return false;
     cv::fitLine(points_, lines[side], cv::DIST_HUBER, 0, 0.01, 0.01);
   }
   Quad refined;

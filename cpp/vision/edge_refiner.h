@@ -18,7 +18,7 @@ class EdgeRefiner {
   // samples_per_side: points along each side; search_radius_px: how far across the side to look.
   explicit EdgeRefiner(int samples_per_side = 24);
 
-  // Refines `quad` in place on the 8-bit grey (CV_8UC1) or BGR (CV_8UC3) image. Returns false (quad unchanged) when a side has
+  // Refines `quad` in place on the 8-bit grey (CV_8UC1) or colour (CV_8UC3, any channel order) image. Returns false (quad unchanged) when a side has
   // too few clear edge points or neighbouring lines are (nearly) parallel.
   bool refine(const cv::Mat& image, double search_radius_px, Quad& quad);
 

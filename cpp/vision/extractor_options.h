@@ -8,14 +8,13 @@ struct ExtractorOptions {
   int canonical_size = 256;        // side of the rectified board image the cells are cut from
   double cell_margin = 0.04;       // fraction of a cell's side cropped away on each side
   int detect_max_side = 640;       // the image is downscaled to this longer side to find edges
-  double canny_low = 20.0;         // Canny hysteresis thresholds on the blurred grey image
+  double canny_low = 20.0;         // Canny hysteresis thresholds on the blurred image (per channel)
   double canny_high = 60.0;
+  double low_contrast_factor = 3.0;  // a second detection pass divides both thresholds by this
   double min_area_fraction = 0.02; // the board covers at least this much of the image
   double max_area_fraction = 0.98;
   double min_side_ratio = 0.55;    // shortest / longest side of the quadrilateral (perspective)
   double border_margin_px = 2.0;   // a corner closer than this to the image edge: board cut off
-  double colour_tolerance = 0.08;  // allowed distance of the gaps' chromaticity from the board's (white
-                                   // balance; the gap structure tells the board from the page)
   int max_candidates = 12;         // quadrilaterals verified per image, largest first
   double normalise_sigma = 6.0;    // Gaussian sigma (tile pixels) of the local-mean subtraction
   double normalise_floor = 6.0;    // grey levels: contrast floor, so a flat (empty) cell stays flat

@@ -57,14 +57,15 @@ void QuadFinder::fit_sides(const std::vector<cv::Point>& contour, Quad& q) {
   q = fitted;
 }
 
-int QuadFinder::find(const cv::Mat& grey, std::vector<Quad>& candidates) {
+int QuadFinder::find(const cv::Mat& image, std::vector<Quad>& candidates, bool low_contrast) {
   candidates.clear();
   scored_.clear();
-  cv::GaussianBlur(grey, blurred_, cv::Size(5, 5), 0.0);
-  cv::Canny(blurred_, edges_, options_.canny_low, options_.canny_high, 3, false);
+  const double f = low_contrast ? options_.low_contrast_factor : 1.0;
+  cv::GaussianBlur(image, blurred_, cv::Size(5, 5), 0.0);
+  cv::Canny(blurred_, edges_, options_.canny_low / f, options_.canny_high / f, 3, false);
   cv::dilate(edges_, dilated_, kernel_);
   cv::findContours(dilated_, contours_, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
-  const double image_area = static_cast<double>(grey.rows) * grey.cols;
+  const double image_area = static_cast<double>(image.rows) * image.cols;
   const double min_area = options_.min_area_fraction * image_area;
   const double max_area = options_.max_area_fraction * image_area;
   for (const auto& contour : contours_) {

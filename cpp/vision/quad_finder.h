@@ -1,6 +1,12 @@
-// Candidate quadrilaterals from edges: grey -> Gaussian blur -> Canny -> dilate (closes gaps the
-// tiles' glow leaves in the board's outline) -> contours -> convex hull -> polygon approximation
-// with 4 vertices, convex, not too skewed, of plausible area. Largest first.
+// Candidate quadrilaterals from edges: colour image -> Gaussian blur -> Canny on the three channels
+// (OpenCV keeps, per pixel, the channel with the strongest gradient: the same edges whatever the
+// channel order, and an edge between two colours of equal brightness still counts) -> dilate
+// (closes gaps the tiles' glow leaves in the board's outline) -> contours -> convex hull -> polygon
+// approximation with 4 vertices, convex, not too skewed, of plausible area. Largest first.
+//
+// A first pass uses the Canny thresholds of the options; when it gives no candidate (a washed-out
+// frame: the board's outline against the page can be a step of a dozen grey levels when the light
+// saturates the page), a second pass uses thresholds `low_contrast_factor` times lower.
 #pragma once
 #include <vector>
 
@@ -15,9 +21,10 @@ class QuadFinder {
  public:
   explicit QuadFinder(const ExtractorOptions& options);
 
-  // grey: the (possibly downscaled) 8-bit grey image. Candidates are in grey's pixel coordinates.
-  // Returns the number of candidates written into `candidates` (cleared first).
-  int find(const cv::Mat& grey, std::vector<Quad>& candidates);
+  // image: the (possibly downscaled) 8-bit image, 3 channels in any order (or 1). Candidates are in
+  // its pixel coordinates. `low_contrast`: use the second pass's thresholds. Returns the number of
+  // candidates written into `candidates` (cleared first).
+  int find(const cv::Mat& image, std::vector<Quad>& candidates, bool low_contrast = false);
 
  private:
   // Replaces q's corners by intersections of lines fitted to the contour along each side.
