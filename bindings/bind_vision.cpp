@@ -8,7 +8,9 @@
 
 #include "common.h"
 #include "vision/board_extractor.h"
+#include "vision/camera_optics.h"
 #include "vision/image_ops.h"
+#include "vision/screen_localizer.h"
 
 namespace {
 
@@ -87,12 +89,194 @@ PyExtraction to_python(const baxter::vision::Extraction& e, int tile_size) {
   return p;
 }
 
+cv::Matx33d as_matx33(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* what) {
+  if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+    throw std::invalid_argument(std::string(what) + ": expected a 3x3 matrix");
+  cv::Matx33d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      m(i, j) = a.at(i, j);
+      if (!std::isfinite(m(i, j))) throw std::invalid_argument(std::string(what) + ": entries must be finite");
+    }
+  return m;
+}
+
+template <int R, int C>
+py::array_t<double> matx_to_numpy(const cv::Matx<double, R, C>& m) {
+  py::array_t<double> out({R, C});
+  auto o = out.mutable_unchecked<2>();
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) o(i, j) = m(i, j);
+  return out;
+}
+
+py::array_t<float> quad_to_numpy(const Quad& q) {
+  py::array_t<float> out({4, 2});
+  auto o = out.mutable_unchecked<2>();
+  for (int i = 0; i < 4; ++i) o(i, 0) = q[i].x, o(i, 1) = q[i].y;
+  return out;
+}
+
+struct PyLocalization {
+  bool found;
+  std::string reason;
+  py::array_t<double> board_in_camera;  // 4x4
+  double rms_px, max_px;
+  py::array_t<float> corners;  // 4x2
+};
+
+PyLocalization to_python(const baxter::vision::Localization& l) {
+  return {l.found, l.reason, matx_to_numpy(l.board_in_camera), l.rms_px, l.max_px, quad_to_numpy(l.corners)};
+}
+
+struct PyCameraOptics {
+  PyCameraOptics(const cv::Matx33d& k, cv::Size size) : optics(k, size) {}
+  baxter::vision::CameraOptics optics;
+  std::mutex lock;
+};
+
+struct PyScreenLocalizer {
+  PyScreenLocalizer(double side, const cv::Matx33d& k, const std::vector<double>& d, double max_rms,
+                    const ExtractorOptions& o)
+      : localizer(side, k, d, max_rms, o) {}
+  baxter::vision::ScreenLocalizer localizer;
+  std::mutex lock;
+};
+
 // The extractor behind a lock: calls release the GIL, and one extractor's buffers are not shared.
 struct PyBoardExtractor {
   explicit PyBoardExtractor(const ExtractorOptions& o) : extractor(o) {}
   BoardExtractor extractor;
   std::mutex lock;
 };
+
+
+void bind_optics(py::module_& m) {
+  using baxter::vision::OpticsSettings;
+  py::class_<OpticsSettings>(m, "OpticsSettings",
+                             "What the true camera and the light do to a pinhole render (all ideal by default)")
+      .def(py::init<>())
+      .def_readwrite("focal_scale", &OpticsSettings::focal_scale)
+      .def_readwrite("cx_offset_px", &OpticsSettings::cx_offset_px)
+      .def_readwrite("cy_offset_px", &OpticsSettings::cy_offset_px)
+      .def_readwrite("k1", &OpticsSettings::k1)
+      .def_readwrite("k2", &OpticsSettings::k2)
+      .def_readwrite("intensity", &OpticsSettings::intensity)
+      .def_readwrite("colour_temp_k", &OpticsSettings::colour_temp_k)
+      .def_readwrite("glare", &OpticsSettings::glare)
+      .def_readwrite("glare_x_px", &OpticsSettings::glare_x_px)
+      .def_readwrite("glare_y_px", &OpticsSettings::glare_y_px)
+      .def_readwrite("glare_sigma_px", &OpticsSettings::glare_sigma_px)
+      .def_readwrite("blur_dx_px", &OpticsSettings::blur_dx_px)
+      .def_readwrite("blur_dy_px", &OpticsSettings::blur_dy_px)
+      .def_readwrite("auto_exposure", &OpticsSettings::auto_exposure)
+      .def_readwrite("ae_target", &OpticsSettings::ae_target)
+      .def_readwrite("ae_bias_ev", &OpticsSettings::ae_bias_ev)
+      .def_readwrite("shot_noise", &OpticsSettings::shot_noise)
+      .def_readwrite("read_noise", &OpticsSettings::read_noise)
+      .def_readwrite("seed", &OpticsSettings::seed);
+  m.def(
+      "planckian_tint",
+      [](double kelvin) {
+        const cv::Vec3d t = baxter::vision::planckian_tint(kelvin);
+        return py::make_tuple(t[0], t[1], t[2]);
+      },
+      py::arg("kelvin"), "(r, g, b) linear gains of a light at `kelvin` for a camera balanced for 6500 K");
+  py::class_<PyCameraOptics>(m, "CameraOptics",
+                             "The camera's image of the world's pinhole render (vision/camera_optics.h)")
+      .def(py::init([](const py::array_t<double, py::array::c_style | py::array::forcecast>& k, int width,
+                       int height) {
+             return std::make_unique<PyCameraOptics>(as_matx33(k, "CameraOptics k_render"), cv::Size(width, height));
+           }),
+           py::arg("k_render"), py::arg("width"), py::arg("height"))
+      .def(
+          "apply",
+          [](PyCameraOptics& self, const py::array& image, const baxter::vision::OpticsSettings& settings,
+             const std::string& channels) {
+            const cv::Mat mat = as_mat(image, "CameraOptics.apply", true);
+            const Channels order = baxter::vision::parse_channels(channels);
+            py::array_t<uint8_t> out({mat.rows, mat.cols, 3});
+            {
+              py::gil_scoped_release release;
+              std::lock_guard<std::mutex> guard(self.lock);
+              const cv::Mat& r = self.optics.apply(mat, settings, order);
+              std::memcpy(out.mutable_data(), r.data, r.total() * r.elemSize());
+            }
+            return out;
+          },
+          py::arg("image"), py::arg("settings"), py::arg("channels") = "rgb",
+          "HxWx3 uint8 render (channel order `channels`; the world renders RGB) -> the camera's image")
+      .def(
+          "project",
+          [](PyCameraOptics& self, const py::array_t<double, py::array::c_style | py::array::forcecast>& points,
+             const baxter::vision::OpticsSettings& settings) {
+            if (points.ndim() != 2 || points.shape(1) != 2)
+              throw std::invalid_argument("CameraOptics.project: points must be N x 2");
+            py::array_t<double> out({points.shape(0), py::ssize_t(2)});
+            auto o = out.mutable_unchecked<2>();
+            for (py::ssize_t i = 0; i < points.shape(0); ++i) {
+              const cv::Point2d p = self.optics.project({points.at(i, 0), points.at(i, 1)}, settings);
+              o(i, 0) = p.x, o(i, 1) = p.y;
+            }
+            return out;
+          },
+          py::arg("points"), py::arg("settings"), "N x 2 render pixels -> where the true camera sees them")
+      .def(
+          "true_intrinsics",
+          [](PyCameraOptics& self, const baxter::vision::OpticsSettings& s) {
+            return matx_to_numpy(self.optics.true_intrinsics(s));
+          },
+          py::arg("settings"))
+      .def_property_readonly("last_gain", [](PyCameraOptics& self) { return self.optics.last_gain(); },
+                             "The auto-exposure gain of the last apply");
+}
+
+void bind_localizer(py::module_& m) {
+  py::class_<PyLocalization>(m, "Localization", "Result of ScreenLocalizer.locate (copies)")
+      .def_readonly("found", &PyLocalization::found)
+      .def_readonly("reason", &PyLocalization::reason)
+      .def_readonly("board_in_camera", &PyLocalization::board_in_camera,
+                    "4x4 T_camera_board (OpenCV camera frame: x right, y down, z forward; board frame: "
+                    "origin at its centre on the glass, x right, y up the screen, z out of the glass)")
+      .def_readonly("rms_px", &PyLocalization::rms_px)
+      .def_readonly("max_px", &PyLocalization::max_px)
+      .def_readonly("corners", &PyLocalization::corners)
+      .def("__repr__", [](const PyLocalization& l) {
+        return l.found ? "<Localization found, rms " + std::to_string(l.rms_px) + " px>"
+                       : "<Localization not found: " + l.reason + ">";
+      });
+  py::class_<PyScreenLocalizer>(m, "ScreenLocalizer",
+                                "The board's pose in the camera frame by PnP (vision/screen_localizer.h)")
+      .def(py::init([](double side, const py::array_t<double, py::array::c_style | py::array::forcecast>& k,
+                       const std::vector<double>& distortion, double max_rms_px, const ExtractorOptions& options) {
+             return std::make_unique<PyScreenLocalizer>(side, as_matx33(k, "ScreenLocalizer k"), distortion,
+                                                        max_rms_px, options);
+           }),
+           py::arg("board_side_m"), py::arg("k"), py::arg("distortion") = std::vector<double>{},
+           py::arg("max_rms_px") = 1.5, py::arg("options") = ExtractorOptions{})
+      .def(
+          "locate",
+          [](PyScreenLocalizer& self, const py::array& image, const std::string& channels) {
+            const cv::Mat mat = as_mat(image, "ScreenLocalizer.locate", true);
+            const Channels order = baxter::vision::parse_channels(channels);
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> guard(self.lock);
+            const auto& l = self.localizer.locate(mat, order);
+            py::gil_scoped_acquire acquire;
+            return to_python(l);
+          },
+          py::arg("image"), py::arg("channels") = "bgr", "Find the board in an HxWx3 uint8 image and locate it")
+      .def(
+          "locate_corners",
+          [](PyScreenLocalizer& self, const py::array& corners) {
+            const Quad q = as_quad(corners, "ScreenLocalizer.locate_corners corners");
+            std::lock_guard<std::mutex> guard(self.lock);
+            return to_python(self.localizer.locate_corners(q));
+          },
+          py::arg("corners"), "Locate a board whose image corners (4x2: TL, TR, BR, BL) are known")
+      .def_property_readonly("intrinsics",
+                             [](PyScreenLocalizer& self) { return matx_to_numpy(self.localizer.intrinsics()); });
+}
 
 }  // namespace
 
@@ -166,6 +350,9 @@ void bind_vision(py::module_& m) {
           },
           py::arg("image"), py::arg("corners"), py::arg("channels") = "bgr",
           "Tiles of a board with known corners (4x2: TL, TR, BR, BL), no detection");
+
+  bind_optics(m);
+  bind_localizer(m);
 
   m.def(
       "perspective_transform",
