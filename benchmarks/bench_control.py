@@ -71,16 +71,16 @@ def format_result(res: dict) -> str:
         lines.append(f"250-knot rollout: {c['rollout_250_ms_gated']:.1f} ms with the contact gate, "
                      f"{c['rollout_250_ms_ungated']:.1f} ms without ({c['rollout_speedup_gated']:.2f}x; "
                      f"{100 * c['rollout_gated_step_fraction']:.0f} % of steps skip collision detection)")
-        for name, what in (("all4", "today"), ("all4_session2", "session 2"), ("all4_baseline", "session 1")):
+        for name, what in (("all4", "planner"), ("all4_no_gate_no_skip", "no gate/skip"), ("all4_plain", "plain iLQR")):
             lines.append(
-                f"four swipes, {what:<9}: {c[name + '_ms_per_iteration']:5.1f} ms/iteration (linearize "
+                f"four swipes, {what:<12}: {c[name + '_ms_per_iteration']:5.1f} ms/iteration (linearize "
                 f"{c[name + '_ms_per_iteration_linearize']:.1f}, "
                 f"backward {c[name + '_ms_per_iteration_backward']:.1f}, "
                 f"line search {c[name + '_ms_per_iteration_forward']:.1f}), {c[name + '_iterations_mean']:.1f} "
                 f"iterations, solve mean {c[name + '_mean_s']:.3f} s max {c[name + '_max_s']:.3f} s, "
                 f"{c[name + '_intended']:.0f}/4 registered")
-        lines.append(f"ms/iteration vs session 2: {c['all4_iteration_speedup_vs_session2']:.2f}x; "
-                     f"solve time vs session 1: {c['all4_speedup_vs_baseline']:.2f}x")
+        lines.append(f"ms/iteration vs no gate/skip: {c['all4_iteration_speedup_vs_no_gate_no_skip']:.2f}x; "
+                     f"solve time vs the plain iLQR: {c['all4_speedup_vs_plain']:.2f}x")
         for name, what in (("warm_same_state", "same state"), ("warm_perturbed_state", "arm moved 0.005 rad")):
             lines.append(f"warm re-solve, {what}: {c[name + '_s']:.2f} s ({c[name + '_iterations']:.0f} it) "
                          f"(target {TARGETS['warm_resolve_s']} s)")

@@ -14,7 +14,7 @@ import time
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
-TARGET_RENDER_FPS = 25.0  # the target at 320 x 240
+TARGET_RENDER_FPS = 25.0  # frames/s at 320 x 240: a video camera's rate, so that rendering never paces the loop
 
 
 def _per_s(fn, count: int, seconds: float, clock=time.process_time) -> float:

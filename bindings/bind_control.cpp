@@ -1,20 +1,26 @@
-// Bindings of cpp/control/: the swipe planner (iLQR over the MuJoCo world) and its execution with
-// feedback. numpy in and out; planning and execution release the GIL.
+// Bindings of cpp/control/: the settings (plain structs, every field read-write), the swipe planner
+// (iLQR over the MuJoCo world), its plans, their execution with feedback and what it measured, and the
+// arm's IK. numpy in and out; planning and execution release the GIL.
 #include <pybind11/eigen.h>
 
-#include <cstring>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "common.h"
+#include "control/mujoco/arm_ik.h"
 #include "control/swipe/execution.h"
 #include "control/swipe/planner.h"
 #include "sim/world.h"
 
 using namespace baxter::control;
+using baxter::sim::World;
 
 namespace {
+
+// A struct's field, read-write, under its C++ name.
+#define FIELD(type, name) def_readwrite(#name, &type::name)
 
 py::array_t<double> stack(const std::vector<Eigen::VectorXd>& rows) {
   const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
@@ -44,28 +50,149 @@ py::array_t<double> gains(const std::vector<Eigen::MatrixXd>& K) {
   return out;
 }
 
-// The planner bound to one World (kept alive by the Python object).
+// The planner bound to one World (kept alive by the Python object). `screen`: where the planner
+// believes the screen is; unset, the world's true frame at each plan.
 struct BoundPlanner {
-  baxter::sim::World* world;
+  World* world;
   std::unique_ptr<SwipePlanner> planner;
+  std::optional<baxter::sim::ScreenFrame> screen;
 };
 
-BoardRect board_of(const baxter::sim::World& w) {
+// The IK bound to one World's model, with its own scratch data (the world's state is untouched).
+struct BoundIk {
+  std::unique_ptr<ArmIk> ik;
+  mjData* scratch = nullptr;
+  BoundIk() = default;
+  BoundIk(const BoundIk&) = delete;
+  ~BoundIk() { mj_deleteData(scratch); }
+};
+
+Eigen::VectorXd seed_of(const BoundIk& b, const py::handle& seed) {
+  if (seed.is_none()) return 0.5 * (b.ik->lower() + b.ik->upper());
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(seed);
+  if (!a || a.ndim() != 1 || a.shape(0) != b.ik->model()->nq) {
+    throw std::invalid_argument("seed must be " + std::to_string(b.ik->model()->nq) + " joint angles");
+  }
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
+}
+
+BoardRect board_of(const World& w) {
   const auto& c = w.touchscreen().config();
   return BoardRect{c.board_x0, c.board_y0, c.board_x1, c.board_y1};
 }
 
-}  // namespace
+void bind_settings(py::module_& m) {
+  py::enum_<FiniteDifferenceMode>(m, "FiniteDifferenceMode")
+      .value("FORWARD", FiniteDifferenceMode::kForward)
+      .value("CENTRAL", FiniteDifferenceMode::kCentral);
+  py::enum_<RegularizationType>(m, "RegularizationType")
+      .value("CONTROL", RegularizationType::kControl)
+      .value("STATE", RegularizationType::kState);
+  py::class_<FiniteDifferenceSettings>(m, "FiniteDifferenceSettings", "cpp/control/ilqr/settings.h")
+      .def(py::init<>())
+      .FIELD(FiniteDifferenceSettings, epsilon)
+      .FIELD(FiniteDifferenceSettings, mode);
+  py::class_<IlqrSettings>(m, "IlqrSettings", "The iLQR's settings (cpp/control/ilqr/settings.h, defaults explained there).")
+      .def(py::init<>())
+      .FIELD(IlqrSettings, max_iterations)
+      .FIELD(IlqrSettings, cost_tolerance)
+      .FIELD(IlqrSettings, gradient_tolerance)
+      .FIELD(IlqrSettings, max_rejected_line_searches)
+      .FIELD(IlqrSettings, regularization)
+      .FIELD(IlqrSettings, mu_initial)
+      .FIELD(IlqrSettings, mu_min)
+      .FIELD(IlqrSettings, mu_max)
+      .FIELD(IlqrSettings, mu_factor)
+      .FIELD(IlqrSettings, line_search_steps)
+      .FIELD(IlqrSettings, line_search_batch)
+      .FIELD(IlqrSettings, min_improvement_ratio)
+      .FIELD(IlqrSettings, max_state_norm)
+      .FIELD(IlqrSettings, finite_difference)
+      .FIELD(IlqrSettings, derivative_skip)
+      .FIELD(IlqrSettings, derivative_interpolation_tolerance)
+      .FIELD(IlqrSettings, threads)
+      .FIELD(IlqrSettings, keep_iterates);
+  py::class_<MujocoDynamicsSettings>(m, "MujocoDynamicsSettings", "cpp/control/mujoco/mujoco_dynamics.h")
+      .def(py::init<>())
+      .FIELD(MujocoDynamicsSettings, substeps)
+      .FIELD(MujocoDynamicsSettings, use_transition_fd)
+      .FIELD(MujocoDynamicsSettings, linearized_substeps)
+      .FIELD(MujocoDynamicsSettings, ramp_ctrl)
+      .FIELD(MujocoDynamicsSettings, gate_contacts);
+  py::class_<ArmIkSettings>(m, "ArmIkSettings", "cpp/control/mujoco/arm_ik.h")
+      .def(py::init<>())
+      .FIELD(ArmIkSettings, max_iterations)
+      .FIELD(ArmIkSettings, position_tolerance)
+      .FIELD(ArmIkSettings, axis_tolerance)
+      .FIELD(ArmIkSettings, axis_weight)
+      .FIELD(ArmIkSettings, posture_weight)
+      .FIELD(ArmIkSettings, damping)
+      .FIELD(ArmIkSettings, limit_margin);
+  py::class_<SwipeTaskSettings>(m, "SwipeTaskSettings", "cpp/control/swipe/reference.h")
+      .def(py::init<>())
+      .FIELD(SwipeTaskSettings, horizon)
+      .FIELD(SwipeTaskSettings, knot_hover)
+      .FIELD(SwipeTaskSettings, knot_touch_start)
+      .FIELD(SwipeTaskSettings, knot_touch_end)
+      .FIELD(SwipeTaskSettings, knot_lift)
+      .FIELD(SwipeTaskSettings, swipe_length)
+      .FIELD(SwipeTaskSettings, max_board_fraction)
+      .FIELD(SwipeTaskSettings, hover_height)
+      .FIELD(SwipeTaskSettings, max_approach_distance)
+      .FIELD(SwipeTaskSettings, press_depth)
+      .FIELD(SwipeTaskSettings, target_depth);
+  py::class_<SwipeCostWeights>(m, "SwipeCostWeights", "cpp/control/swipe/cost.h")
+      .def(py::init<>())
+      .FIELD(SwipeCostWeights, approach)
+      .FIELD(SwipeCostWeights, track)
+      .FIELD(SwipeCostWeights, contact_plane)
+      .FIELD(SwipeCostWeights, contact_normal)
+      .FIELD(SwipeCostWeights, terminal)
+      .FIELD(SwipeCostWeights, terminal_velocity)
+      .FIELD(SwipeCostWeights, axis)
+      .FIELD(SwipeCostWeights, velocity)
+      .FIELD(SwipeCostWeights, contact_normal_velocity)
+      .FIELD(SwipeCostWeights, effort)
+      .FIELD(SwipeCostWeights, posture)
+      .FIELD(SwipeCostWeights, force_band)
+      .FIELD(SwipeCostWeights, clearance)
+      .FIELD(SwipeCostWeights, penetration)
+      .FIELD(SwipeCostWeights, joint_limit)
+      .FIELD(SwipeCostWeights, joint_velocity);
+  py::class_<SwipeCostSettings>(m, "SwipeCostSettings", "cpp/control/swipe/cost.h")
+      .def(py::init<>())
+      .FIELD(SwipeCostSettings, weights)
+      .FIELD(SwipeCostSettings, force_min)
+      .FIELD(SwipeCostSettings, force_max)
+      .FIELD(SwipeCostSettings, clearance_height)
+      .FIELD(SwipeCostSettings, min_penetration)
+      .FIELD(SwipeCostSettings, limit_margin)
+      .FIELD(SwipeCostSettings, max_joint_velocity)
+      .FIELD(SwipeCostSettings, tip_body)
+      .FIELD(SwipeCostSettings, tip_geom)
+      .FIELD(SwipeCostSettings, screen_geom);
+  py::class_<SwipePlannerSettings>(m, "SwipePlannerSettings",
+                                   "Everything the swipe planner is set by (cpp/control/swipe/planner.h); the "
+                                   "defaults are the planner's own, e.g. its iLQR settings are not IlqrSettings().")
+      .def(py::init<>())
+      .FIELD(SwipePlannerSettings, task)
+      .FIELD(SwipePlannerSettings, cost)
+      .FIELD(SwipePlannerSettings, dynamics)
+      .FIELD(SwipePlannerSettings, ik)
+      .FIELD(SwipePlannerSettings, ilqr)
+      .FIELD(SwipePlannerSettings, collision_bodies)
+      .FIELD(SwipePlannerSettings, reach_tolerance)
+      .FIELD(SwipePlannerSettings, servo_lead_knots)
+      .FIELD(SwipePlannerSettings, touchscreen)
+      .FIELD(SwipePlannerSettings, validate)
+      .FIELD(SwipePlannerSettings, retry_depth_factor)
+      .FIELD(SwipePlannerSettings, retry_force_min)
+      .FIELD(SwipePlannerSettings, retry_tracking_rms);
+}
 
-void bind_control(py::module_& m) {
-  m.attr("available") = true;
-  py::register_exception<UnreachableWaypoint>(m, "UnreachableWaypoint", PyExc_ValueError);
-
-  m.def("parse_direction", [](const std::string& s) { return static_cast<int>(parse_swipe_direction(s)); },
-        py::arg("direction"), "up/right/down/left (or 0-3) -> 0..3; ValueError otherwise.");
-
+void bind_plan(py::module_& m) {
   py::class_<SwipePlan>(m, "SwipePlan", "A planned swipe: nominal trajectory, feedback gains, diagnostics.")
-      .def_property_readonly("direction", [](const SwipePlan& p) { return static_cast<int>(p.reference.direction); })
+      .def_property_readonly("direction", [](const SwipePlan& p) { return p.reference.direction; })
       .def_property_readonly("x", [](const SwipePlan& p) { return stack(p.ilqr.x); },
                              "(N+1) x 21: q, qdot, q_target of the nominal trajectory")
       .def_property_readonly("u", [](const SwipePlan& p) { return stack(p.ilqr.u); }, "N x 7 target increments")
@@ -93,7 +220,7 @@ void bind_control(py::module_& m) {
         t["step_size"] = d.step_size;
         t["expected_decrease"] = d.expected_decrease;
         return t;
-      })
+      }, "the solve's time split and counts, for reports")
       .def_property_readonly("solve_s", [](const SwipePlan& p) { return p.solve_s; })
       .def_property_readonly("warnings", [](const SwipePlan& p) { return p.warnings; })
       .def_property_readonly("cost_terms", [](const SwipePlan& p) {
@@ -115,67 +242,58 @@ void bind_control(py::module_& m) {
         for (const auto& w : p.reference.waypoints) l.append(py::make_tuple(w.name, w.position, w.knot));
         return l;
       })
-      .def_property_readonly("screen", [](const SwipePlan& p) {
-        const auto& s = p.reference.screen;
-        py::dict d;
-        d["center"] = s.center;
-        d["right"] = s.right;
-        d["up"] = s.up;
-        d["normal"] = s.normal;
-        d["half_size"] = py::make_tuple(s.half_width, s.half_height);
-        d["size_px"] = py::make_tuple(s.width_px, s.height_px);
-        return d;
-      })
+      .def_property_readonly("screen", [](const SwipePlan& p) { return p.reference.screen; },
+                             "the ScreenFrame the swipe was planned on")
       .def_property_readonly("start_px", [](const SwipePlan& p) { return p.reference.start_px; })
       .def_property_readonly("end_px", [](const SwipePlan& p) { return p.reference.end_px; })
       .def_property_readonly("predicted_tip", [](const SwipePlan& p) { return stack3(p.predicted_tip); })
       .def_property_readonly("predicted_force", [](const SwipePlan& p) { return p.predicted_force; })
       .def_property_readonly("knot_duration", [](const SwipePlan& p) { return p.substeps * 0.002; });
 
-  py::class_<BoundPlanner>(m, "SwipePlanner", "iLQR swipe planner on a World's model (cpp/control).")
-      .def(py::init([](baxter::sim::World& world, int threads, int max_iterations, int linearized_substeps,
-                       double swipe_length, bool prune_collisions, const py::dict& ilqr, bool gate_contacts) {
-             if (threads < 1) throw std::invalid_argument("threads must be >= 1");
-             if (max_iterations < 0) throw std::invalid_argument("max_iterations must be >= 0");
-             SwipePlannerSettings s;
-             s.ilqr.threads = threads;
-             s.ilqr.max_iterations = max_iterations;
-             s.dynamics.gate_contacts = gate_contacts;
-             s.dynamics.linearized_substeps = linearized_substeps;
-             s.task.swipe_length = swipe_length;
-             if (!prune_collisions) s.collision_bodies.clear();
-             // IlqrSettings fields by name (the C++ struct's), for experiments from Python.
-             for (const auto& item : ilqr) {
-               const std::string key = py::str(item.first);
-               const py::handle v = item.second;
-               if (key == "mu_min") s.ilqr.mu_min = v.cast<double>();
-               else if (key == "mu_max") s.ilqr.mu_max = v.cast<double>();
-               else if (key == "mu_factor") s.ilqr.mu_factor = v.cast<double>();
-               else if (key == "cost_tolerance") s.ilqr.cost_tolerance = v.cast<double>();
-               else if (key == "min_improvement_ratio") s.ilqr.min_improvement_ratio = v.cast<double>();
-               else if (key == "max_rejected_line_searches") s.ilqr.max_rejected_line_searches = v.cast<int>();
-               else if (key == "line_search_batch") s.ilqr.line_search_batch = v.cast<int>();
-               else if (key == "derivative_skip") s.ilqr.derivative_skip = v.cast<int>();
-               else if (key == "derivative_interpolation_tolerance") {
-                 s.ilqr.derivative_interpolation_tolerance = v.cast<double>();
-               }
-               else if (key == "line_search_steps") s.ilqr.line_search_steps = v.cast<std::vector<double>>();
-               else throw std::invalid_argument("SwipePlanner: unknown iLQR setting '" + key + "'");
-             }
+  py::class_<SwipeExecution>(m, "SwipeExecution", "What executing a plan did (cpp/control/swipe/execution.h; SI units).")
+      .def_readonly("gesture", &SwipeExecution::gesture, "the first registered gesture's Direction number, or -1")
+      .def_readonly("registered_intended", &SwipeExecution::registered_intended)
+      .def_readonly("still_touching", &SwipeExecution::still_touching)
+      .def_readonly("peak_force", &SwipeExecution::peak_force)
+      .def_readonly("unsafe_force", &SwipeExecution::unsafe_force)
+      .def_readonly("other_contact_steps", &SwipeExecution::other_contact_steps)
+      .def_readonly("contact_steps", &SwipeExecution::contact_steps)
+      .def_readonly("tracking_rms_m", &SwipeExecution::tracking_rms_m)
+      .def_readonly("tracking_max_m", &SwipeExecution::tracking_max_m)
+      .def_readonly("tracking_plane_rms_m", &SwipeExecution::tracking_plane_rms_m)
+      .def_readonly("tracking_plane_max_m", &SwipeExecution::tracking_plane_max_m)
+      .def_readonly("error", &SwipeExecution::error)
+      .def_readonly("touches", &SwipeExecution::touches)
+      .def_property_readonly("time", [](const SwipeExecution& e) {
+        return py::array_t<double>(static_cast<py::ssize_t>(e.time.size()), e.time.data());
+      }, "s, world time at each physics step")
+      .def_property_readonly("tip", [](const SwipeExecution& e) { return stack3(e.tip); }, "stylus tip, each physics step")
+      .def_property_readonly("force", [](const SwipeExecution& e) {
+        return py::array_t<double>(static_cast<py::ssize_t>(e.force.size()), e.force.data());
+      }, "N, stylus-screen normal force at each physics step")
+      .def_property_readonly("qpos", [](const SwipeExecution& e) { return stack(e.qpos); },
+                             "the world's qpos at the end of each knot");
+}
+
+void bind_planner(py::module_& m) {
+  py::class_<BoundPlanner>(m, "SwipePlanner", "iLQR swipe planner on a World's model (cpp/control/swipe).")
+      .def(py::init([](World& world, const SwipePlannerSettings& settings) {
              auto b = std::make_unique<BoundPlanner>();
              b->world = &world;
-             b->planner = std::make_unique<SwipePlanner>(world.model(), s);
+             b->planner = std::make_unique<SwipePlanner>(world.model(), settings);
              return b;
            }),
-           py::arg("world"), py::arg("threads") = 2, py::arg("max_iterations") = 15,
-           py::arg("linearized_substeps") = 1, py::arg("swipe_length") = 0.024, py::arg("prune_collisions") = true,
-           py::arg("ilqr") = py::dict(), py::arg("gate_contacts") = true, py::keep_alive<1, 2>())
-      .def("plan", [](BoundPlanner& b, const std::string& direction) {
-        const SwipeDirection d = parse_swipe_direction(direction);
+           py::arg("world"), py::arg("settings") = SwipePlannerSettings{}, py::keep_alive<1, 2>())
+      .def_property_readonly("settings", [](const BoundPlanner& b) { return b.planner->settings(); })
+      .def_property("screen", [](const BoundPlanner& b) { return b.screen; },
+                    [](BoundPlanner& b, std::optional<baxter::sim::ScreenFrame> s) { b.screen = std::move(s); },
+                    "The ScreenFrame plans are made on; None: the world's true frame at each plan.")
+      .def("plan", [](BoundPlanner& b, const py::handle& direction) {
+        const baxter::game::Direction d = direction_from(direction);
         const BoardRect board = board_of(*b.world);
-        const int w = b.world->screen_width_px(), h = b.world->screen_height_px();
+        const baxter::sim::ScreenFrame screen = b.screen ? *b.screen : b.world->screen_frame();
         py::gil_scoped_release release;
-        return b.planner->plan(b.world->data(), d, board, w, h);
+        return b.planner->plan(b.world->data(), d, board, screen);
       }, py::arg("direction"), "Plans a swipe from the world's current state (UnreachableWaypoint if out of reach).")
       .def("replan", [](BoundPlanner& b, const SwipePlan& previous, int knots_elapsed, int max_iterations) {
         if (knots_elapsed < 0 || knots_elapsed >= static_cast<int>(previous.ilqr.u.size())) {
@@ -186,40 +304,58 @@ void bind_control(py::module_& m) {
       }, py::arg("previous"), py::arg("knots_elapsed") = 0, py::arg("max_iterations") = 3,
          "Warm re-solve from the world's current state, seeded by `previous` shifted by knots_elapsed.");
 
-  m.def("execute", [](baxter::sim::World& world, const SwipePlan& plan, bool feedback) {
-    SwipeExecution e;
-    {
-      py::gil_scoped_release release;
-      e = execute_swipe(world, plan, feedback);
-    }
-    py::dict d;
-    d["time"] = e.time;
-    d["tip"] = stack3(e.tip);
-    d["force"] = e.force;
-    {
-      py::array_t<double> q({static_cast<py::ssize_t>(e.qpos.size()),
-                             static_cast<py::ssize_t>(e.qpos.empty() ? 0 : e.qpos[0].size())});
-      double* qp = q.mutable_data();
-      for (const auto& v : e.qpos)
-        for (Eigen::Index i = 0; i < v.size(); ++i) *qp++ = v[i];
-      d["qpos"] = q;
-    }
-    py::list touches;
-    for (const auto& t : e.touches) touches.append(touch_dict(t));
-    d["touches"] = touches;
-    d["gesture"] = e.gesture;
-    d["registered_intended"] = e.registered_intended;
-    d["still_touching"] = e.still_touching;
-    d["peak_force"] = e.peak_force;
-    d["unsafe_force"] = e.unsafe_force;
-    d["other_contact_steps"] = e.other_contact_steps;
-    d["contact_steps"] = e.contact_steps;
-    d["tracking_rms_m"] = e.tracking_rms_m;
-    d["tracking_max_m"] = e.tracking_max_m;
-    d["tracking_plane_rms_m"] = e.tracking_plane_rms_m;
-    d["tracking_plane_max_m"] = e.tracking_plane_max_m;
-    d["error"] = e.error;
-    return d;
+  m.def("execute", [](World& world, const SwipePlan& plan, bool feedback) {
+    py::gil_scoped_release release;
+    return execute_swipe(world, plan, feedback);
   }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true,
-     "Executes a plan in the world with u = u_bar + K (x - x_bar); returns what happened.");
+     "Executes a plan in the world with u = u_bar + K (x - x_bar); returns the SwipeExecution.");
+}
+
+void bind_ik(py::module_& m) {
+  py::class_<ArmIkResult>(m, "ArmIkResult", "cpp/control/mujoco/arm_ik.h")
+      .def_readonly("q", &ArmIkResult::q)
+      .def_readonly("position_error", &ArmIkResult::position_error, "m")
+      .def_readonly("axis_error", &ArmIkResult::axis_error)
+      .def_readonly("iterations", &ArmIkResult::iterations)
+      .def_readonly("converged", &ArmIkResult::converged)
+      .def("__repr__", [](const ArmIkResult& r) {
+        return "ArmIkResult(converged=" + std::string(r.converged ? "True" : "False") + ", position_error=" +
+               std::to_string(r.position_error) + ", axis_error=" + std::to_string(r.axis_error) + ")";
+      });
+  py::class_<BoundIk>(m, "ArmIk",
+                      "IK of a body (e.g. the stylus tip) or a camera (e.g. the hand camera: it looks along its -z) "
+                      "on a World's model, with its own scratch state (cpp/control/mujoco/arm_ik.h).")
+      .def(py::init([](const World& world, const std::string& frame, bool camera, const ArmIkSettings& settings) {
+             auto b = std::make_unique<BoundIk>();
+             b->ik = std::make_unique<ArmIk>(world.model(), frame, camera ? ArmIk::Frame::kCamera : ArmIk::Frame::kBody,
+                                             settings);
+             b->scratch = mj_makeData(world.model());
+             if (!b->scratch) throw std::runtime_error("ArmIk: mj_makeData failed");
+             return b;
+           }),
+           py::arg("world"), py::arg("frame") = "stylus_tip", py::arg("camera") = false,
+           py::arg("settings") = ArmIkSettings{}, py::keep_alive<1, 2>())
+      .def_property_readonly("lower", [](const BoundIk& b) { return b.ik->lower(); }, "joint limits less the margin")
+      .def_property_readonly("upper", [](const BoundIk& b) { return b.ik->upper(); })
+      .def("solve", [](BoundIk& b, const Eigen::Vector3d& position, const Eigen::Vector3d& axis, const py::handle& seed) {
+        return b.ik->solve(b.scratch, position, axis, seed_of(b, seed));
+      }, py::arg("position"), py::arg("axis") = Eigen::Vector3d(0, 0, -1), py::arg("seed") = py::none(),
+         "Joints putting the frame at `position` with its tool axis (+z) along `axis`, near `seed` (default: mid-range).")
+      .def("solve_pose", [](BoundIk& b, const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
+                            const py::handle& seed) {
+        return b.ik->solve_pose(b.scratch, position, rotation, seed_of(b, seed));
+      }, py::arg("position"), py::arg("rotation"), py::arg("seed") = py::none(),
+         "Joints putting the frame at `position` with its axes along the columns of `rotation` (3x3).")
+      .def("pose", [](BoundIk& b, const py::handle& q) { return b.ik->pose(b.scratch, seed_of(b, q)); }, py::arg("q"),
+           "The frame's 4x4 pose at joints q.");
+}
+
+}  // namespace
+
+void bind_control(py::module_& m) {
+  py::register_exception<UnreachableWaypoint>(m, "UnreachableWaypoint", PyExc_ValueError);
+  bind_settings(m);
+  bind_plan(m);
+  bind_planner(m);
+  bind_ik(m);
 }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "common.h"
+#include "game/direction.h"
 #include "game/expectimax.h"
 #include "game/game.h"
 #include "game/heuristics.h"
@@ -36,12 +37,6 @@ py::array_t<int64_t> array_from(const Values& v) {
   return out;
 }
 
-int check_action(int a) {
-  if (a < 0 || a >= kNumActions)
-    throw std::invalid_argument("action " + std::to_string(a) + " is out of range (0 up, 1 right, 2 down, 3 left)");
-  return a;
-}
-
 py::dict record_dict(const GameRecord& r) {
   py::dict d;
   d["seed"] = r.seed;
@@ -60,18 +55,42 @@ using BitsIn = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>;
 
 }  // namespace
 
+Direction direction_from(const py::handle& h) {
+  if (py::isinstance<py::str>(h)) return parse_direction(h.cast<std::string>());
+  static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();
+  if (!PyBool_Check(h.ptr()) && !py::isinstance(h, numpy_bool) && PyIndex_Check(h.ptr())) {
+    const py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(h.ptr()));
+    if (!i) throw py::error_already_set();
+    if (i < py::int_(0) || i >= py::int_(kNumDirections)) {
+      throw std::invalid_argument("direction " + py::str(i).cast<std::string>() +
+                                  " is out of range (0 up, 1 right, 2 down, 3 left)");
+    }
+    return static_cast<Direction>(i.cast<int>());
+  }
+  throw std::invalid_argument("a direction is 0..3 or one of up, right, down, left; got " +
+                              py::repr(h).cast<std::string>());
+}
+
 void bind_game(py::module_& m) {
   m.attr("MAX_BITBOARD_TILE") = int64_t{1} << kMaxExponent;
 
   m.def("slide", [](const py::array& board, int action) {
     Values out{};
-    const int64_t gain = slide_values(values_from(board), check_action(action), &out);
+    const int64_t gain = slide_values(values_from(board), to_direction(action), &out);
     return py::make_tuple(array_from(out), gain);
   }, py::arg("board"), py::arg("action"), "Board after sliding (before a tile is added) and the score gained.");
   m.def("to_bits", [](const py::array& board) { return to_board(values_from(board)); }, py::arg("board"));
   m.def("from_bits", [](Board b) { return array_from(to_values(b)); }, py::arg("bits"));
-  m.def("parse_action", &parse_action, py::arg("name"));
-  m.def("action_name", [](int a) { return std::string(action_name(a)); }, py::arg("action"));
+  py::enum_<Direction>(m, "Direction", "The four directions in the original game's order: the game's actions, "
+                                       "the touchscreen's gestures, the swipes (int(d) is the action number).")
+      .value("UP", kUp)
+      .value("RIGHT", kRight)
+      .value("DOWN", kDown)
+      .value("LEFT", kLeft);
+  m.def("parse_direction", &direction_from, py::arg("direction"),
+        "A Direction from a Direction, 0..3 or up/right/down/left (any case); ValueError otherwise.");
+  m.def("direction_name", [](const py::handle& d) { return std::string(direction_name(direction_from(d))); },
+        py::arg("direction"), "'up', 'right', 'down' or 'left' for anything parse_direction accepts.");
 
   // Heuristics on bitboards (the Python wrapper converts boards).
   m.def("monotonicity", &monotonicity, py::arg("bits"));
@@ -93,7 +112,7 @@ void bind_game(py::module_& m) {
     py::array_t<int64_t> gain(n);
     const uint64_t* b = bits.data();
     const int64_t* a = actions.data();
-    for (py::ssize_t i = 0; i < n; ++i) check_action(static_cast<int>(a[i]));
+    for (py::ssize_t i = 0; i < n; ++i) to_direction(static_cast<int>(a[i]));
     uint64_t* o = out.mutable_data();
     int64_t* g = gain.mutable_data();
     for (py::ssize_t i = 0; i < n; ++i) {
@@ -142,7 +161,7 @@ void bind_game(py::module_& m) {
       .def_static("from_bits", &Game::from_board, py::arg("bits"), py::arg("seed") = 0)
       .def("step", [](Game& g, int action) {
         uint32_t gain = 0;
-        const bool moved = g.step(check_action(action), &gain);
+        const bool moved = g.step(to_direction(action), &gain);
         return py::make_tuple(moved, gain);
       }, py::arg("action"))
       .def("spawn", &Game::spawn)

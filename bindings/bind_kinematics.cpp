@@ -67,7 +67,6 @@ py::array_t<double> to_numpy(const Eigen::VectorXd& v) {
 }  // namespace
 
 void bind_kinematics(py::module_& m) {
-  m.attr("available") = true;
 
   py::class_<IkResult>(m, "IkResult", "Outcome of Arm.solve_ik")
       .def_property_readonly("q", [](const IkResult& r) { return to_numpy(r.q); })

@@ -1,6 +1,8 @@
-// Bindings of cpp/sim/: the MuJoCo world, its rendering and its touchscreen. Arrays are numpy
-// (float64 vectors and 4x4 poses, uint8 H x W x 3 images); long calls release the GIL.
+// Bindings of cpp/sim/: the MuJoCo world, its rendering, its touchscreen and the screen's frame.
+// Arrays are numpy (float64 vectors and 4x4 poses, uint8 H x W x 3 images); settings and touches are
+// the C++ structs themselves; long calls release the GIL.
 #include <pybind11/eigen.h>
+#include <pybind11/operators.h>
 
 #include <cstring>
 #include <stdexcept>
@@ -8,6 +10,7 @@
 
 #include "common.h"
 #include "sim/offscreen_context.h"
+#include "sim/screen_frame.h"
 #include "sim/world.h"
 
 using namespace baxter::sim;
@@ -20,65 +23,106 @@ Eigen::VectorXd vector_from(const py::handle& h, const char* what) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
-py::dict config_dict(const TouchscreenConfig& c) {
-  py::dict d;
-  d["down_force"] = c.down_force;
-  d["up_force"] = c.up_force;
-  d["unsafe_force"] = c.unsafe_force;
-  d["pixels_per_css_pixel"] = c.pixels_per_css_pixel;
-  d["swipe_threshold_css"] = c.swipe_threshold_css;
-  d["board"] = py::make_tuple(c.board_x0, c.board_y0, c.board_x1, c.board_y1);
-  return d;
-}
-
-void configure(World& w, const py::dict& d) {
-  TouchscreenConfig c = w.touchscreen().config();
-  for (auto item : d) {
-    std::string k = py::str(item.first);
-    if (k == "down_force") c.down_force = item.second.cast<double>();
-    else if (k == "up_force") c.up_force = item.second.cast<double>();
-    else if (k == "unsafe_force") c.unsafe_force = item.second.cast<double>();
-    else if (k == "pixels_per_css_pixel") c.pixels_per_css_pixel = item.second.cast<double>();
-    else if (k == "swipe_threshold_css") c.swipe_threshold_css = item.second.cast<double>();
-    else if (k == "board") {
-      auto b = item.second.cast<std::vector<double>>();
-      if (b.size() != 4) throw std::invalid_argument("board must be (x0, y0, x1, y1) in screen pixels");
-      c.board_x0 = b[0], c.board_y0 = b[1], c.board_x1 = b[2], c.board_y1 = b[3];
-    } else {
-      throw std::invalid_argument("unknown touchscreen setting '" + k +
-                                  "' (known: down_force, up_force, unsafe_force, pixels_per_css_pixel, "
-                                  "swipe_threshold_css, board)");
-    }
+// Applies f to every `in`-vector along the last axis of `points` (shape (..., in)), giving (..., out).
+template <int In, int Out, typename F>
+py::array_t<double> map_points(const py::handle& points, const char* what, F f) {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
+  if (!a || a.ndim() < 1 || a.shape(a.ndim() - 1) != In) {
+    throw std::invalid_argument(std::string(what) + " must be an array of shape (" + std::to_string(In) + ",) or (N, " +
+                                std::to_string(In) + ")");
   }
-  w.touchscreen().set_config(c);
+  std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim());
+  shape.back() = Out;
+  py::array_t<double> out(shape);
+  const py::ssize_t n = a.size() / In;
+  const double* p = a.data();
+  double* q = out.mutable_data();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Eigen::Matrix<double, Out, 1> r = f(Eigen::Map<const Eigen::Matrix<double, In, 1>>(p + In * i));
+    std::copy(r.data(), r.data() + Out, q + Out * i);
+  }
+  return out;
 }
 
 }  // namespace
 
-py::dict touch_dict(const baxter::sim::Touch& t) {
-  py::dict d;
-  d["time_down"] = t.time_down;
-  d["time_up"] = t.time_up;
-  d["x_down"] = t.x_down;
-  d["y_down"] = t.y_down;
-  d["x_up"] = t.x_up;
-  d["y_up"] = t.y_up;
-  d["peak_force"] = t.peak_force;
-  d["samples"] = t.samples;
-  d["started_on_board"] = t.started_on_board;
-  d["ended_at_edge"] = t.ended_at_edge;
-  d["unsafe"] = t.unsafe;
-  d["gesture"] = t.gesture;
-  return d;
-}
-
 void bind_sim(py::module_& m) {
-  m.attr("available") = true;
   m.attr("egl_available") = OffscreenContext::egl_available();
   py::register_exception<MujocoError>(m, "MujocoError", PyExc_RuntimeError);
   m.def("viewing_qpos", &viewing_qpos, "The scene's viewing pose of the 7 arm joints (sim.VIEWING_Q).");
   m.def("gesture_of", &Touchscreen::gesture_of, py::arg("dx_css"), py::arg("dy_css"), py::arg("threshold_css") = 10.0,
-        "The original game's swipe rule: 0 up, 1 right, 2 down, 3 left, or -1 for none.");
+        "The original game's swipe rule: a Direction's number (0 up, 1 right, 2 down, 3 left), or -1 for none.");
+
+  py::class_<ScreenFrame>(m, "ScreenFrame",
+                          "The glass in world coordinates (cpp/sim/screen_frame.h): its pose, size and pixel grid, "
+                          "pixels (x right, y down) <-> world points both ways.")
+      .def(py::init<>())
+      .def_readwrite("center", &ScreenFrame::center, "centre of the glass' outer surface (m)")
+      .def_readwrite("right", &ScreenFrame::right)
+      .def_readwrite("up", &ScreenFrame::up)
+      .def_readwrite("normal", &ScreenFrame::normal, "out of the glass")
+      .def_readwrite("half_width", &ScreenFrame::half_width)
+      .def_readwrite("half_height", &ScreenFrame::half_height)
+      .def_readwrite("width_px", &ScreenFrame::width_px)
+      .def_readwrite("height_px", &ScreenFrame::height_px)
+      .def("pixel_to_world", [](const ScreenFrame& s, const py::handle& px, double height_above) {
+        return map_points<2, 3>(px, "pixels", [&](const Eigen::Vector2d& p) {
+          return s.pixel_to_world(p.x(), p.y(), height_above);
+        });
+      }, py::arg("pixels"), py::arg("height_above") = 0.0,
+         "(x, y) or N x 2 screen pixels -> 3 or N x 3 world points `height_above` m above the glass.")
+      .def("world_to_pixel", [](const ScreenFrame& s, const py::handle& points) {
+        return map_points<3, 2>(points, "points", [&](const Eigen::Vector3d& p) { return s.world_to_pixel(p); });
+      }, py::arg("points"), "3 or N x 3 world points -> (x, y) or N x 2 screen pixels (projected, not clipped).")
+      .def("__repr__", [](const ScreenFrame& s) {
+        return "ScreenFrame(center=(" + std::to_string(s.center.x()) + ", " + std::to_string(s.center.y()) + ", " +
+               std::to_string(s.center.z()) + "), " + std::to_string(s.width_px) + " x " +
+               std::to_string(s.height_px) + " px)";
+      });
+
+  py::class_<TouchscreenConfig>(m, "TouchscreenConfig", "The touchscreen's thresholds and board (cpp/sim/touchscreen.h).")
+      .def(py::init<>())
+      .def_readwrite("down_force", &TouchscreenConfig::down_force, "N: a touch starts at this normal force ...")
+      .def_readwrite("up_force", &TouchscreenConfig::up_force, "N: ... and ends below this")
+      .def_readwrite("unsafe_force", &TouchscreenConfig::unsafe_force, "N: a touch above this is flagged unsafe")
+      .def_readwrite("pixels_per_css_pixel", &TouchscreenConfig::pixels_per_css_pixel)
+      .def_readwrite("swipe_threshold_css", &TouchscreenConfig::swipe_threshold_css)
+      .def_readwrite("board_x0", &TouchscreenConfig::board_x0)
+      .def_readwrite("board_y0", &TouchscreenConfig::board_y0)
+      .def_readwrite("board_x1", &TouchscreenConfig::board_x1, "negative: the screen's width")
+      .def_readwrite("board_y1", &TouchscreenConfig::board_y1, "negative: the screen's height")
+      .def_property("board", [](const TouchscreenConfig& c) {
+        return py::make_tuple(c.board_x0, c.board_y0, c.board_x1, c.board_y1);
+      }, [](TouchscreenConfig& c, const std::vector<double>& b) {
+        if (b.size() != 4) throw std::invalid_argument("board must be (x0, y0, x1, y1) in screen pixels");
+        c.board_x0 = b[0], c.board_y0 = b[1], c.board_x1 = b[2], c.board_y1 = b[3];
+      }, "(x0, y0, x1, y1): the board's rectangle in screen pixels, where a touch must start");
+
+  py::class_<Touch>(m, "Touch", "One touch of the stylus on the screen, from touch-down to touch-up (screen px, s, N).")
+      .def(py::init<>())
+      .def_readwrite("index", &Touch::index, "its place in the world's touch log")
+      .def_readwrite("time_down", &Touch::time_down)
+      .def_readwrite("time_up", &Touch::time_up)
+      .def_readwrite("x_down", &Touch::x_down)
+      .def_readwrite("y_down", &Touch::y_down)
+      .def_readwrite("x_up", &Touch::x_up)
+      .def_readwrite("y_up", &Touch::y_up)
+      .def_readwrite("peak_force", &Touch::peak_force)
+      .def_readwrite("samples", &Touch::samples)
+      .def_readwrite("started_on_board", &Touch::started_on_board)
+      .def_readwrite("ended_at_edge", &Touch::ended_at_edge)
+      .def_readwrite("unsafe", &Touch::unsafe)
+      .def_readwrite("gesture", &Touch::gesture, "a Direction's number, or -1 for none")
+      .def_property_readonly("direction", [](const Touch& t) -> py::object {
+        if (t.gesture == kNoGesture) return py::none();
+        return py::str(baxter::game::direction_name(t.gesture));
+      }, "'up', 'right', 'down', 'left', or None")
+      .def(py::self == py::self)
+      .def("__repr__", [](const Touch& t) {
+        return "Touch(index=" + std::to_string(t.index) + ", gesture=" + std::to_string(t.gesture) + ", from (" +
+               std::to_string(t.x_down) + ", " + std::to_string(t.y_down) + ") to (" + std::to_string(t.x_up) + ", " +
+               std::to_string(t.y_up) + ") px, peak " + std::to_string(t.peak_force) + " N)";
+      });
 
   py::class_<World>(m, "World", "The MuJoCo world (see cpp/sim/world.h).")
       .def(py::init<const std::string&>(), py::arg("scene_path"))
@@ -98,6 +142,7 @@ void bind_sim(py::module_& m) {
         const double* s = w.model()->geom_size + 3 * w.touchscreen().screen_geom();
         return py::make_tuple(s[0], s[1], s[2]);
       }, "Half sizes (m) of the glass box: x = screen right, y = screen up, z = out of the glass.")
+      .def_property_readonly("screen_frame", &World::screen_frame, "The screen's true frame now (a ScreenFrame).")
       .def_property_readonly("servo_gains", [](const World& w) {
         const mjModel* m = w.model();
         Eigen::MatrixX2d g(m->nu, 2);
@@ -148,8 +193,9 @@ void bind_sim(py::module_& m) {
         }
         w.set_screen_texture(a.data(), int(a.shape(1)), int(a.shape(0)));
       }, py::arg("rgb"))
-      .def("touch_config", [](const World& w) { return config_dict(w.touchscreen().config()); })
-      .def("configure_touchscreen", &configure, py::arg("settings"))
+      .def_property("touch_config", [](const World& w) { return w.touchscreen().config(); },
+                    [](World& w, const TouchscreenConfig& c) { w.touchscreen().set_config(c); },
+                    "The touchscreen's TouchscreenConfig (a copy; assign one to change it: ValueError if inconsistent).")
       .def("touch_samples", [](const World& w) {
         const auto& s = w.touchscreen().samples();
         py::array_t<double> out({py::ssize_t(s.size()), py::ssize_t(4)});
@@ -158,16 +204,10 @@ void bind_sim(py::module_& m) {
         return out;
       }, "N x 4 float64: time (s), x, y (screen px), normal force (N) of every step in contact.")
       .def("touches", [](const World& w, std::size_t start) {
-        py::list out;
         const auto& t = w.touchscreen().touches();
-        for (std::size_t i = start; i < t.size(); ++i) out.append(touch_dict(t[i]));
-        return out;
-      }, py::arg("start") = 0, "Completed touches from index `start` on, as dicts.")
+        return std::vector<Touch>(t.begin() + static_cast<long>(std::min(start, t.size())), t.end());
+      }, py::arg("start") = 0, "Completed touches from index `start` on.")
       .def_property_readonly("touch_count", [](const World& w) { return w.touchscreen().touches().size(); })
       .def_property_readonly("touching", [](const World& w) { return w.touchscreen().touching(); })
-      .def("clear_touch_log", [](World& w) { w.touchscreen().clear(); })
-      .def("world_to_pixel", [](const World& w, const Eigen::Vector3d& p) {
-        auto px = w.touchscreen().world_to_pixel(w.data(), p.data());
-        return py::make_tuple(px[0], px[1]);
-      }, py::arg("point"), "A world point projected onto the screen plane, in screen pixels.");
+      .def("clear_touch_log", [](World& w) { w.touchscreen().clear(); });
 }

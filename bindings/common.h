@@ -4,13 +4,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "game/direction.h"
+
 namespace py = pybind11;
 
-namespace baxter::sim {
-struct Touch;
-}
-// A touchscreen touch as the dict Python sees (defined in bind_sim.cpp; bind_control.cpp uses it too).
-py::dict touch_dict(const baxter::sim::Touch& t);
+// A game::Direction from a bound Direction, an integer 0..3 (not a bool) or a word (bind_game.cpp):
+// every binding that takes a direction takes it through this.
+baxter::game::Direction direction_from(const py::handle& direction);
 
 // One function per folder of cpp/, each filling its own submodule of baxter2048._core.
 void bind_game(py::module_& m);

@@ -16,10 +16,11 @@
 //   rollout_250_ms_{gated,ungated} one 250-knot rollout of the swipe with and without the contact
 //                                  gate (thread CPU time; both reproduce the nominal bit for bit)
 //   all4_*                         cold solves of the four directions (2 threads): mean / max wall s,
-//                                  ms an iteration (and its split), iterations; all4_session2_*: the
-//                                  same without the contact gate and derivative skip; all4_baseline_*:
-//                                  with the session-1 planner settings (world model, six line-search
-//                                  steps, no stall limit), the baseline the ratios compare against
+//                                  ms an iteration (and its split), iterations, with the planner's settings;
+//                                  all4_no_gate_no_skip_*: the same without the contact gate and with
+//                                  every knot differentiated; all4_plain_*: also on the world's model
+//                                  (every contact), six line-search steps and no stall limit -- the
+//                                  plain iLQR the ratios compare against
 // Usage: bench_control [repeats=1]
 #include <time.h>
 
@@ -37,6 +38,7 @@
 #include "sim/world.h"
 
 using namespace baxter::control;
+namespace game = baxter::game;
 
 namespace {
 
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
   SwipePlan nominal;
   {
     SwipePlanner planner(world.model(), base);
-    nominal = planner.plan(world.data(), SwipeDirection::kLeft, kBoard, 640, 1380);
+    nominal = planner.plan(world.data(), game::kLeft, kBoard, world.screen_frame());
   }
   const int N = static_cast<int>(nominal.ilqr.u.size());
 
@@ -141,7 +143,7 @@ int main(int argc, char** argv) {
     s.ilqr.threads = threads;
     SwipePlanner planner(world.model(), s);
     world.set_qpos(baxter::sim::viewing_qpos());
-    const SwipePlan cold = planner.plan(world.data(), SwipeDirection::kLeft, kBoard, 640, 1380);
+    const SwipePlan cold = planner.plan(world.data(), game::kLeft, kBoard, world.screen_frame());
     solve_figures(out, "cold_" + std::to_string(threads) + "t", cold);
     if (threads == 2) {
       const SwipePlan same = planner.replan(world.data(), cold, 0);
@@ -182,21 +184,21 @@ int main(int argc, char** argv) {
     put(out, "rollout_speedup_gated", out["rollout_250_ms_ungated"] / out["rollout_250_ms_gated"]);
   }
 
-  // The four directions, with today's settings, with session 2's (no contact gate, every knot
-  // differentiated) and with session 1's (world model, six line-search steps, no stall limit).
+  // The four directions with the planner's settings, without the contact gate and the derivative skip,
+  // and with the plain iLQR (also the world's model, six line-search steps, no stall limit).
   // Each direction's solve is repeated `repeats` times; the fastest counts (the iterations are the
   // same every time).
-  SwipePlannerSettings session2 = base;
-  session2.dynamics.gate_contacts = false;
-  session2.ilqr.derivative_skip = 1;
-  SwipePlannerSettings baseline = session2;
-  baseline.collision_bodies.clear();
-  baseline.ilqr.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
-  baseline.ilqr.max_rejected_line_searches = 0;
+  SwipePlannerSettings no_gate_no_skip = base;
+  no_gate_no_skip.dynamics.gate_contacts = false;
+  no_gate_no_skip.ilqr.derivative_skip = 1;
+  SwipePlannerSettings plain = no_gate_no_skip;
+  plain.collision_bodies.clear();
+  plain.ilqr.line_search_steps = {1.0, 0.5, 0.25, 0.1, 0.03, 0.01};
+  plain.ilqr.max_rejected_line_searches = 0;
   for (const auto& [name, settings] :
        {std::pair<std::string, SwipePlannerSettings>{"all4", base},
-        std::pair<std::string, SwipePlannerSettings>{"all4_session2", session2},
-        std::pair<std::string, SwipePlannerSettings>{"all4_baseline", baseline}}) {
+        std::pair<std::string, SwipePlannerSettings>{"all4_no_gate_no_skip", no_gate_no_skip},
+        std::pair<std::string, SwipePlannerSettings>{"all4_plain", plain}}) {
     SwipePlanner planner(world.model(), settings);
     double sum = 0, worst = 0, iters = 0, ilqr_s = 0, lin = 0, cost = 0, bwd = 0, fwd = 0;
     int intended = 0;
@@ -204,7 +206,7 @@ int main(int argc, char** argv) {
       SwipePlan best;
       for (int r = 0; r < repeats; ++r) {
         world.set_qpos(baxter::sim::viewing_qpos());
-        SwipePlan p = planner.plan(world.data(), static_cast<SwipeDirection>(d), kBoard, 640, 1380);
+        SwipePlan p = planner.plan(world.data(), static_cast<game::Direction>(d), kBoard, world.screen_frame());
         if (r == 0 || p.ilqr.diagnostics.time_total_s < best.ilqr.diagnostics.time_total_s) best = std::move(p);
       }
       const auto& dg = best.ilqr.diagnostics;
@@ -228,8 +230,9 @@ int main(int argc, char** argv) {
     put(out, name + "_ms_per_iteration_forward", 1e3 * fwd / iters);
     put(out, name + "_intended", intended);
   }
-  put(out, "all4_speedup_vs_baseline", out["all4_baseline_mean_s"] / out["all4_mean_s"]);
-  put(out, "all4_iteration_speedup_vs_session2", out["all4_session2_ms_per_iteration"] / out["all4_ms_per_iteration"]);
+  put(out, "all4_speedup_vs_plain", out["all4_plain_mean_s"] / out["all4_mean_s"]);
+  put(out, "all4_iteration_speedup_vs_no_gate_no_skip",
+      out["all4_no_gate_no_skip_ms_per_iteration"] / out["all4_ms_per_iteration"]);
   put(out, "cold_speedup_2t_vs_1t", out["cold_1t_s"] / out["cold_2t_s"]);
   put(out, "iteration_speedup_2t_vs_1t", out["cold_1t_ms_per_iteration"] / out["cold_2t_ms_per_iteration"]);
 

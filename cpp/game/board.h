@@ -4,14 +4,15 @@
 #pragma once
 #include <cstdint>
 
+#include "game/direction.h"
+
 namespace baxter::game {
 
 using Board = uint64_t;
 using Row = uint16_t;
 
-// Actions, in the original web game's order.
-enum Action : int { kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
-constexpr int kNumActions = 4;
+// An action is a Direction (kUp .. kLeft), passed as its int.
+constexpr int kNumActions = kNumDirections;
 constexpr int kMaxExponent = 15;  // 32768: the largest tile a nibble holds
 
 inline int cell(Board b, int index) { return static_cast<int>((b >> (4 * index)) & 0xF); }

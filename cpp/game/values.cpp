@@ -1,7 +1,6 @@
 #include "game/values.h"
 
 #include <algorithm>
-#include <cctype>
 #include <stdexcept>
 
 namespace baxter::game {
@@ -39,8 +38,7 @@ Values to_values(Board b) {
 }
 
 int64_t slide_values(const Values& in, int action, Values* out) {
-  if (action < 0 || action >= kNumActions)
-    throw std::invalid_argument("action " + std::to_string(action) + " is out of range (0 up, 1 right, 2 down, 3 left)");
+  to_direction(action);  // throws std::invalid_argument outside 0..3
   check_values(in, int64_t{1} << 62);
   // Each line is read from the wall the tiles move toward.
   int64_t gain = 0;
@@ -73,22 +71,6 @@ int64_t slide_values(const Values& in, int action, Values* out) {
     for (int k = 0; k < 4; ++k) (*out)[idx[k]] = res[k];
   }
   return gain;
-}
-
-int parse_action(const std::string& s) {
-  std::string t = s;
-  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char ch) { return std::tolower(ch); });
-  if (t == "up" || t == "0") return kUp;
-  if (t == "right" || t == "1") return kRight;
-  if (t == "down" || t == "2") return kDown;
-  if (t == "left" || t == "3") return kLeft;
-  throw std::invalid_argument("unknown action '" + s + "': expected up, right, down, left or 0..3");
-}
-
-const char* action_name(int action) {
-  static const char* names[] = {"up", "right", "down", "left"};
-  if (action < 0 || action >= kNumActions) throw std::invalid_argument("action out of range: " + std::to_string(action));
-  return names[action];
 }
 
 }  // namespace baxter::game

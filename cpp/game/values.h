@@ -22,8 +22,4 @@ Values to_values(Board b);
 // tiles' new values). Works for any power-of-two tile up to 2^62.
 int64_t slide_values(const Values& in, int action, Values* out);
 
-// Parses "up"/"right"/"down"/"left" (any case) or "0".."3"; throws std::invalid_argument otherwise.
-int parse_action(const std::string& s);
-const char* action_name(int action);
-
 }  // namespace baxter::game

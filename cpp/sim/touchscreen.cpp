@@ -48,24 +48,27 @@ void Touchscreen::set_config(const TouchscreenConfig& c) {
   config_ = n;
 }
 
-std::array<double, 2> Touchscreen::world_to_pixel(const mjData* d, const mjtNum point[3]) const {
-  const mjtNum* c = d->geom_xpos + 3 * screen_geom_;
-  const mjtNum* r = d->geom_xmat + 9 * screen_geom_;  // row-major; columns are the geom's axes
-  mjtNum rel[3] = {point[0] - c[0], point[1] - c[1], point[2] - c[2]};
-  double lx = r[0] * rel[0] + r[3] * rel[1] + r[6] * rel[2];
-  double ly = r[1] * rel[0] + r[4] * rel[1] + r[7] * rel[2];
-  return {(lx + half_x_) / (2 * half_x_) * width_px_, (half_y_ - ly) / (2 * half_y_) * height_px_};
+ScreenFrame Touchscreen::screen_frame(const mjModel* m, const mjData* d) const {
+  return screen_frame_of_geom(m, d, screen_geom_, width_px_, height_px_);
+}
+
+bool operator==(const Touch& a, const Touch& b) {
+  return a.index == b.index && a.time_down == b.time_down && a.time_up == b.time_up && a.x_down == b.x_down &&
+         a.y_down == b.y_down && a.x_up == b.x_up && a.y_up == b.y_up && a.peak_force == b.peak_force &&
+         a.samples == b.samples && a.started_on_board == b.started_on_board && a.ended_at_edge == b.ended_at_edge &&
+         a.unsafe == b.unsafe && a.gesture == b.gesture;
 }
 
 int Touchscreen::gesture_of(double dx, double dy, double threshold) {
   double ax = std::abs(dx), ay = std::abs(dy);
   if (!(std::max(ax, ay) > threshold)) return kNoGesture;
   // As the original: absDx > absDy ? (dx > 0 ? right : left) : (dy > 0 ? down : up).
-  return ax > ay ? (dx > 0 ? kRight : kLeft) : (dy > 0 ? kDown : kUp);
+  return ax > ay ? (dx > 0 ? game::kRight : game::kLeft) : (dy > 0 ? game::kDown : game::kUp);
 }
 
 void Touchscreen::update(const mjModel* m, const mjData* d, double time) {
   double force = 0, wx = 0, wy = 0;
+  const ScreenFrame frame = d->ncon > 0 ? screen_frame(m, d) : ScreenFrame{};
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& con = d->contact[i];
     bool ours = (con.geom1 == tip_geom_ && con.geom2 == screen_geom_) ||
@@ -75,7 +78,7 @@ void Touchscreen::update(const mjModel* m, const mjData* d, double time) {
     mj_contactForce(m, d, i, wrench);  // contact frame: wrench[0] is the normal force
     double fn = std::max<double>(0.0, wrench[0]);
     if (fn <= 0) continue;
-    auto px = world_to_pixel(d, con.pos);
+    const Eigen::Vector2d px = frame.world_to_pixel(Eigen::Map<const Eigen::Vector3d>(con.pos));
     force += fn;
     wx += fn * px[0];
     wy += fn * px[1];
@@ -116,6 +119,7 @@ void Touchscreen::finish_touch() {
     double s = 1.0 / config_.pixels_per_css_pixel;
     t.gesture = gesture_of((t.x_up - t.x_down) * s, (t.y_up - t.y_down) * s, config_.swipe_threshold_css);
   }
+  t.index = static_cast<int>(touches_.size());
   touches_.push_back(t);
 }
 

@@ -7,9 +7,11 @@
 
 #include <mujoco/mujoco.h>
 
-#include <array>
 #include <string>
 #include <vector>
+
+#include "game/direction.h"
+#include "sim/screen_frame.h"
 
 namespace baxter::sim {
 
@@ -30,9 +32,11 @@ struct TouchSample {
   double force;  // N, normal force summed over the tip's contacts with the screen
 };
 
-enum Gesture : int { kNoGesture = -1, kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
+// A touch's gesture: a game::Direction (0..3), or none.
+constexpr int kNoGesture = -1;
 
 struct Touch {
+  int index = -1;  // its place in the touchscreen's log of completed touches (0, 1, ...)
   double time_down = 0, time_up = 0;
   double x_down = 0, y_down = 0, x_up = 0, y_up = 0;  // screen pixels
   double peak_force = 0;                              // N
@@ -40,8 +44,9 @@ struct Touch {
   bool started_on_board = false;
   bool ended_at_edge = false;  // lifted within a tip radius of the screen's edge (dragged off it)
   bool unsafe = false;         // peak_force > unsafe_force
-  int gesture = kNoGesture;    // kUp .. kLeft, or kNoGesture
+  int gesture = kNoGesture;    // a game::Direction, or kNoGesture
 };
+bool operator==(const Touch& a, const Touch& b);  // every field equal
 
 class Touchscreen {
  public:
@@ -60,8 +65,8 @@ class Touchscreen {
   // simulation time at which they were detected. Call once after every mj_step.
   void update(const mjModel* m, const mjData* d, double time);
 
-  // A world point projected onto the screen plane, in screen pixels (not clipped).
-  std::array<double, 2> world_to_pixel(const mjData* d, const mjtNum point[3]) const;
+  // The screen's frame (pose, size, pixels <-> world) from d's current kinematics.
+  ScreenFrame screen_frame(const mjModel* m, const mjData* d) const;
 
   const std::vector<TouchSample>& samples() const { return samples_; }  // every step in contact
   const std::vector<Touch>& touches() const { return touches_; }        // completed touches, in order
@@ -70,7 +75,7 @@ class Touchscreen {
   void clear();                                       // forgets the log and any touch in progress
 
   // The original game's rule: the dominant axis of the displacement (CSS px, y down) gives the
-  // direction if its magnitude exceeds the threshold.
+  // direction (a game::Direction) if its magnitude exceeds the threshold, else kNoGesture.
   static int gesture_of(double dx_css, double dy_css, double threshold_css);
 
  private:

@@ -83,6 +83,9 @@ class World {
   int screen_width_px() const;
   int screen_height_px() const;
 
+  // The screen's true frame now (pose, size, pixels <-> world).
+  ScreenFrame screen_frame() const { return touchscreen_->screen_frame(model_, data_); }
+
   Touchscreen& touchscreen() { return *touchscreen_; }
   const Touchscreen& touchscreen() const { return *touchscreen_; }
 

@@ -9,120 +9,164 @@
     result.registered_intended, result.peak_force_n, result.tracking_rms_mm
 
 or, one-shot: `plan = control.plan_swipe(world, "up")` and `control.execute(world, plan)`.
-A phone out of reach raises `UnreachableWaypoint` (a ValueError) naming the waypoint; a solve that
-does not converge returns its best trajectory with `plan.warnings` set.
+Settings are the C++ structs (SwipePlannerSettings and the IlqrSettings, SwipeCostSettings, ... in
+it), set field by field; `set_fields` sets them by name. The planner plans on the world's true screen
+frame unless it is given another (`SwipeController.screen`). A phone out of reach raises
+`UnreachableWaypoint` (a ValueError) naming the waypoint; a solve that does not converge returns its
+best trajectory with `plan.warnings` set.
 """
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from baxter2048 import _core
+from baxter2048 import _core, game, sim
 
 _control = _core.control
 UnreachableWaypoint = _control.UnreachableWaypoint
 SwipePlan = _control.SwipePlan
-DIRECTIONS = ("up", "right", "down", "left")
+SwipeExecution = _control.SwipeExecution
+SwipePlannerSettings = _control.SwipePlannerSettings
+IlqrSettings = _control.IlqrSettings
+RegularizationType = _control.RegularizationType
+FiniteDifferenceMode = _control.FiniteDifferenceMode
+ArmIk = _control.ArmIk  # ArmIk(world.core, frame="stylus_tip", camera=False, settings=ArmIkSettings())
+ArmIkSettings = _control.ArmIkSettings
+DIRECTIONS = game.ACTIONS
+direction_name = game.direction_name
 PHASES = ("approach", "descend", "contact", "lift", "hold")
 
 
-def _core_world(world):
-    """The C++ World behind a baxter2048.sim.World (or a core World itself)."""
-    core = getattr(world, "_w", world)
-    if not isinstance(core, _core.sim.World):
-        raise TypeError(f"expected a baxter2048.sim.World, got {type(world).__name__}")
-    return core
+def fields(struct) -> list[str]:
+    """The field names of a bound settings struct (its read-write properties)."""
+    return [k for k, v in vars(type(struct)).items() if isinstance(v, property) and v.fset is not None]
 
 
-def direction_name(direction) -> str:
-    """'up'/'right'/'down'/'left' for a name, an action number 0-3 or a numeric string."""
-    if isinstance(direction, (int, np.integer)):
-        if not 0 <= int(direction) <= 3:
-            raise ValueError(f"swipe direction {direction} is not an action 0-3")
-        return DIRECTIONS[int(direction)]
-    return DIRECTIONS[_control.parse_direction(str(direction))]
+def set_fields(struct, values: dict, what: str = "setting") -> None:
+    """Sets fields of a bound struct by name (dotted names reach nested structs: finite_difference.epsilon);
+    ValueError naming the field when there is no such field or the value does not fit it."""
+    for key, value in values.items():
+        *path, name = key.split(".")
+        target = struct
+        for part in path:
+            if part not in fields(target):
+                raise ValueError(f"unknown {what} {key!r} (known: {', '.join(fields(struct))})")
+            target = getattr(target, part)
+        if name not in fields(target):
+            raise ValueError(f"unknown {what} {key!r} (known: {', '.join(fields(target))})")
+        try:
+            setattr(target, name, value)
+        except TypeError as e:
+            raise ValueError(f"{what} {key!r} = {value!r}: {e}") from None
 
 
-@dataclass
+def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
+                     swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None,
+                     gate_contacts: bool = True) -> SwipePlannerSettings:
+    """The planner's settings with the options most worth changing: threads for the per-knot
+    linearization and line search; the iLQR's iteration budget; linearized_substeps: mjd_transitionFD
+    calls per 12 ms knot (1 = reuse for all 6 substeps, 6 = exact chain); swipe_length in m;
+    prune_collisions: plan on a model whose contacts are pruned to the stylus and the phone; ilqr:
+    IlqrSettings fields by name; gate_contacts: skip collision detection on the physics steps where no
+    contact can arise (the same plan, faster)."""
+    if threads < 1:
+        raise ValueError("threads must be >= 1")
+    if max_iterations < 0:
+        raise ValueError("max_iterations must be >= 0")
+    s = SwipePlannerSettings()
+    s.ilqr.threads = int(threads)
+    s.ilqr.max_iterations = int(max_iterations)
+    s.dynamics.linearized_substeps = int(linearized_substeps)
+    s.dynamics.gate_contacts = bool(gate_contacts)
+    s.task.swipe_length = float(swipe_length)
+    if not prune_collisions:
+        s.collision_bodies = []
+    set_fields(s.ilqr, dict(ilqr or {}), "iLQR setting")
+    return s
+
+
 class SwipeResult:
-    """What happened when a plan was executed (forces in N, lengths in mm, times in s)."""
+    """What happened when a plan was executed: a view of the C++ SwipeExecution in the units of the
+    reports (forces in N, lengths in mm, times in s)."""
 
-    direction: str
-    gesture: str | None                 # the first gesture the touchscreen registered, if any
-    registered_intended: bool           # exactly one gesture, the planned one
-    peak_force_n: float
-    unsafe_force: bool                  # a touch above the touchscreen's unsafe force (5 N)
-    tracking_rms_mm: float              # tip to the expected contact segment, while in contact
-    tracking_max_mm: float
-    tracking_plane_rms_mm: float        # the same, in the plane of the glass only
-    tracking_plane_max_mm: float
-    contact_steps: int
-    other_contact_steps: int            # physics steps with contacts other than stylus-screen
-    still_touching: bool
-    touches: list = field(default_factory=list)  # dicts as the touchscreen logged them
-    error: str = ""                     # a MuJoCo error that stopped the swipe
-    time: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    tip: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    force: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    qpos: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # per knot, for videos
+    def __init__(self, plan: SwipePlan, execution: SwipeExecution):
+        self.execution = execution
+        self.direction = direction_name(plan.direction)
+
+    @property
+    def gesture(self) -> str | None:
+        """The first gesture the touchscreen registered, if any."""
+        g = self.execution.gesture
+        return direction_name(g) if g >= 0 else None
+
+    registered_intended = property(lambda self: self.execution.registered_intended,
+                                   doc="exactly one gesture, the planned one")
+    peak_force_n = property(lambda self: self.execution.peak_force)
+    unsafe_force = property(lambda self: self.execution.unsafe_force,
+                            doc="a touch above the touchscreen's unsafe force (5 N)")
+    tracking_rms_mm = property(lambda self: 1e3 * self.execution.tracking_rms_m,
+                               doc="tip to the expected contact segment, while in contact")
+    tracking_max_mm = property(lambda self: 1e3 * self.execution.tracking_max_m)
+    tracking_plane_rms_mm = property(lambda self: 1e3 * self.execution.tracking_plane_rms_m,
+                                     doc="the same, in the plane of the glass only")
+    tracking_plane_max_mm = property(lambda self: 1e3 * self.execution.tracking_plane_max_m)
+    contact_steps = property(lambda self: self.execution.contact_steps)
+    other_contact_steps = property(lambda self: self.execution.other_contact_steps,
+                                   doc="physics steps with contacts other than stylus-screen")
+    still_touching = property(lambda self: self.execution.still_touching)
+    touches = property(lambda self: self.execution.touches, doc="the sim.Touch(es) the swipe made")
+    error = property(lambda self: self.execution.error, doc="a MuJoCo error that stopped the swipe")
+    time = property(lambda self: self.execution.time)
+    tip = property(lambda self: self.execution.tip)
+    force = property(lambda self: self.execution.force)
+    qpos = property(lambda self: self.execution.qpos, doc="per knot, for videos")
 
     def touch_points(self) -> np.ndarray:
         """M x 3 tip positions at the physics steps where the stylus pressed on the glass."""
         return self.tip[self.force > 0]
 
 
-def _result(plan, d: dict) -> SwipeResult:
-    g = int(d["gesture"])
-    return SwipeResult(
-        direction=DIRECTIONS[plan.direction],
-        gesture=DIRECTIONS[g] if g >= 0 else None,
-        registered_intended=bool(d["registered_intended"]),
-        peak_force_n=float(d["peak_force"]),
-        unsafe_force=bool(d["unsafe_force"]),
-        tracking_rms_mm=1e3 * float(d["tracking_rms_m"]),
-        tracking_max_mm=1e3 * float(d["tracking_max_m"]),
-        tracking_plane_rms_mm=1e3 * float(d["tracking_plane_rms_m"]),
-        tracking_plane_max_mm=1e3 * float(d["tracking_plane_max_m"]),
-        contact_steps=int(d["contact_steps"]),
-        other_contact_steps=int(d["other_contact_steps"]),
-        still_touching=bool(d["still_touching"]),
-        touches=list(d["touches"]),
-        error=str(d["error"]),
-        time=np.asarray(d["time"], dtype=np.float64),
-        tip=np.asarray(d["tip"], dtype=np.float64),
-        force=np.asarray(d["force"], dtype=np.float64),
-        qpos=np.asarray(d["qpos"], dtype=np.float64),
-    )
+def _sim_world(world) -> sim.World:
+    if not isinstance(world, sim.World):
+        raise TypeError(f"expected a baxter2048.sim.World, got {type(world).__name__}")
+    return world
 
 
 class SwipeController:
-    """Plans (iLQR) and executes (with its feedback gains) swipes in one world.
+    """Plans (iLQR) and executes (with its feedback gains) swipes in one sim.World.
 
-    threads: worker threads for the per-knot linearization and line search; max_iterations: the
-    iLQR's budget; linearized_substeps: mjd_transitionFD calls per 12 ms knot (1 = reuse for all 6
-    substeps, 6 = exact chain); swipe_length in m; prune_collisions: plan on a model whose contacts are
-    pruned to the stylus and the phone; ilqr: IlqrSettings fields by name (mu_min, mu_max, mu_factor,
-    cost_tolerance, min_improvement_ratio, max_rejected_line_searches, line_search_batch,
-    line_search_steps, derivative_skip, derivative_interpolation_tolerance); gate_contacts: skip
-    collision detection on the physics steps where no contact can arise (the same plan, faster)."""
+    `settings`: a SwipePlannerSettings; without it, planner_settings(**options) (threads,
+    max_iterations, linearized_substeps, swipe_length, prune_collisions, ilqr, gate_contacts). The plans
+    are validated against the world's touchscreen settings."""
 
-    def __init__(self, world, threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
-                 swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None,
-                 gate_contacts: bool = True):
-        self.world = world
-        self._core = _core_world(world)
-        self._planner = _control.SwipePlanner(self._core, threads=int(threads), max_iterations=int(max_iterations),
-                                              linearized_substeps=int(linearized_substeps),
-                                              swipe_length=float(swipe_length),
-                                              prune_collisions=bool(prune_collisions), ilqr=dict(ilqr or {}),
-                                              gate_contacts=bool(gate_contacts))
+    def __init__(self, world, settings: SwipePlannerSettings | None = None, **options):
+        self.world = _sim_world(world)
+        if settings is not None and options:
+            raise ValueError("give either settings or options, not both")
+        if settings is None:
+            settings = planner_settings(**options)
+            settings.touchscreen = self.world.touch_config()
+        self._planner = _control.SwipePlanner(self.world.core, settings)
+
+    @property
+    def settings(self) -> SwipePlannerSettings:
+        return self._planner.settings
+
+    @property
+    def screen(self) -> sim.ScreenFrame | None:
+        """The ScreenFrame the planner plans on (an estimate of where the phone is); None: the world's
+        true frame at each plan."""
+        return self._planner.screen
+
+    @screen.setter
+    def screen(self, frame: sim.ScreenFrame | None) -> None:
+        self._planner.screen = frame
 
     def plan(self, direction) -> SwipePlan:
         """iLQR swipe from the arm's current state. UnreachableWaypoint if the phone is out of reach."""
-        plan = self._planner.plan(direction_name(direction))
+        plan = self._planner.plan(direction)
         for w in plan.warnings:
             warnings.warn(f"swipe {direction_name(direction)}: {w}", RuntimeWarning, stacklevel=2)
         return plan
@@ -133,12 +177,9 @@ class SwipeController:
         return self._planner.replan(plan, int(knots_elapsed), int(max_iterations))
 
     def execute(self, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
-        """Plays the plan in the world (3 s of simulation); gestures it registers reach the game."""
-        result = _result(plan, _control.execute(self._core, plan, bool(feedback)))
-        step = getattr(self.world, "step", None)
-        if step is not None and self.world is not self._core:
-            step(0)  # baxter2048.sim.World: hand the new touches' gestures to the game
-        return result
+        """Plays the plan in the world (3 s of simulation); the touches it registers reach the world's
+        game (sim.World.apply_touches), as after any physics step."""
+        return execute(self.world, plan, feedback)
 
     def swipe(self, direction, feedback: bool = True) -> tuple[SwipePlan, SwipeResult]:
         plan = self.plan(direction)
@@ -152,7 +193,18 @@ def plan_swipe(world, direction, **settings) -> SwipePlan:
 
 def execute(world, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
     """Executes a plan made for this world (see SwipeController.execute)."""
-    result = _result(plan, _control.execute(_core_world(world), plan, bool(feedback)))
-    if getattr(world, "_w", None) is not None:
-        world.step(0)
+    world = _sim_world(world)
+    result = SwipeResult(plan, _control.execute(world.core, plan, bool(feedback)))
+    world.apply_touches()
     return result
+
+
+def stylus_ik(world, settings: ArmIkSettings | None = None) -> ArmIk:
+    """IK of the stylus tip on the world's model: .solve(position, axis=(0, 0, -1), seed) -> ArmIkResult."""
+    return ArmIk(_sim_world(world).core, "stylus_tip", False, settings or ArmIkSettings())
+
+
+def camera_ik(world, settings: ArmIkSettings | None = None) -> ArmIk:
+    """IK of the hand camera (MuJoCo's camera frame: it looks along its -z, image up = +y) on the world's
+    model: .solve_pose(position, rotation, seed) -> ArmIkResult."""
+    return ArmIk(_sim_world(world).core, sim.HAND_CAMERA, True, settings or ArmIkSettings())

@@ -10,8 +10,9 @@ import numpy as np
 
 from baxter2048._core import game as _g
 
-ACTIONS = ("up", "right", "down", "left")
-UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
+Direction = _g.Direction  # UP, RIGHT, DOWN, LEFT; int(d) is the action, as everywhere in the project
+ACTIONS = tuple(_g.direction_name(d) for d in Direction.__members__.values())  # "up", "right", "down", "left"
+UP, RIGHT, DOWN, LEFT = (int(d) for d in Direction.__members__.values())
 MAX_BITBOARD_TILE = _g.MAX_BITBOARD_TILE  # 32768: the largest tile the 4-bit-a-cell engine holds
 
 to_bits = _g.to_bits
@@ -25,15 +26,13 @@ play_random_game = _g.play_random_game
 
 
 def parse_action(action) -> int:
-    """0..3 or a direction word -> 0..3; ValueError for anything else."""
-    if isinstance(action, str):
-        return _g.parse_action(action)
-    if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
-        raise ValueError(f"action must be 0..3 or one of {ACTIONS}, got {action!r}")
-    a = int(action)
-    if not 0 <= a < 4:
-        raise ValueError(f"action {a} is out of range (0 up, 1 right, 2 down, 3 left)")
-    return a
+    """A Direction, 0..3 or a direction word (any case) -> 0..3; ValueError for anything else."""
+    return int(_g.parse_direction(action))
+
+
+def direction_name(action) -> str:
+    """'up', 'right', 'down' or 'left' for anything parse_action accepts."""
+    return _g.direction_name(action)
 
 
 def _board_array(board) -> np.ndarray:

@@ -17,32 +17,57 @@ from pathlib import Path
 
 import numpy as np
 
-DIRECTIONS = ("up", "right", "down", "left")
-
 
 def parse_ilqr(items: list[str]) -> dict:
-    """['mu_min=1', 'line_search_steps=1,0.3'] -> {'mu_min': 1.0, 'line_search_steps': [1.0, 0.3]}."""
+    """['mu_min=1', 'line_search_steps=1,0.3'] -> {'mu_min': 1.0, 'line_search_steps': [1.0, 0.3]}: each
+    value parsed as the type of the IlqrSettings field it sets (found by reflection over the bound
+    struct; dotted names reach nested ones: finite_difference.epsilon=1e-7)."""
+    from baxter2048 import control
+
     out: dict = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise ValueError(f"--ilqr wants KEY=VALUE, got {item!r}")
+        current = control.SwipePlannerSettings().ilqr
+        *path, name = key.split(".")
+        for part in path:
+            current = getattr(current, part, None)
+        if current is None or name not in control.fields(current):
+            known = ", ".join(control.fields(control.IlqrSettings()))
+            raise ValueError(f"--ilqr {item!r}: unknown iLQR setting {key!r} (known: {known})")
+        default = getattr(current, name)
         try:
-            if key == "line_search_steps":
-                out[key] = [float(v) for v in value.split(",")]
-            elif key in ("max_rejected_line_searches", "line_search_batch", "derivative_skip"):
-                out[key] = int(value)
-            else:
-                out[key] = float(value)
-        except ValueError as e:
+            out[key] = _parse_like(default, value)
+        except (ValueError, KeyError) as e:
             raise ValueError(f"--ilqr {item!r}: {e}") from None
     return out
+
+
+def _parse_like(default, text: str):
+    """`text` as a value of the type of `default` (bool, int, float, list of floats, or a bound enum)."""
+    if isinstance(default, bool):
+        if text.lower() not in ("true", "false", "1", "0"):
+            raise ValueError(f"expected true or false, got {text!r}")
+        return text.lower() in ("true", "1")
+    if isinstance(default, int):
+        return int(text)
+    if isinstance(default, float):
+        return float(text)
+    if isinstance(default, list):
+        return [float(v) for v in text.split(",")]
+    members = getattr(type(default), "__members__", None)
+    if members is not None:
+        if text.upper() not in members:
+            raise ValueError(f"expected one of {', '.join(members)}, got {text!r}")
+        return members[text.upper()]
+    raise ValueError(f"a {type(default).__name__} is set by its fields (KEY.FIELD=VALUE)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--direction", default=None, help="one of up/right/down/left (default: all four)")
     parser.add_argument("--trials", type=int, default=20,
-                        help="randomized trials after the nominal swipes (the issue's figure is for 400)")
+                        help="randomized trials after the nominal swipes (benchmarks/RESULTS.md reports 400)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the trials' perturbations")
     parser.add_argument("--plot", default=None, help="write the Fig. 3 plot (PNG/PDF) here")
     parser.add_argument("--json", default=None, help="write the figures as JSON here")
@@ -110,7 +135,7 @@ def _summary(plan, result) -> dict:
 def _classify(result) -> str:
     if result.registered_intended:
         return "correct"
-    if any(t["gesture"] >= 0 for t in result.touches):
+    if any(t.gesture >= 0 for t in result.touches):
         return "wrong"
     return "none"
 
@@ -121,7 +146,7 @@ def run(args) -> int:
     from baxter2048 import control, sim
 
     warnings.simplefilter("ignore", RuntimeWarning)  # non-converged solves are counted, not printed
-    directions = [control.direction_name(args.direction)] if args.direction else list(DIRECTIONS)
+    directions = [control.direction_name(args.direction)] if args.direction else list(control.DIRECTIONS)
     if args.trials < 0:
         print("--trials must be >= 0", file=sys.stderr)
         return 2
@@ -216,8 +241,8 @@ def run(args) -> int:
 # ------------------------------------------------------------------------------------------ Fig. 3
 def _screen_coords(points, screen) -> np.ndarray:
     """World points -> (right, up, height above the glass) in mm, screen centre at the origin."""
-    p = np.asarray(points, dtype=float).reshape(-1, 3) - screen["center"]
-    axes = np.stack([screen["right"], screen["up"], screen["normal"]])
+    p = np.asarray(points, dtype=float).reshape(-1, 3) - screen.center
+    axes = np.stack([screen.right, screen.up, screen.normal])
     return 1e3 * p @ axes.T
 
 

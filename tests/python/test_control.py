@@ -1,6 +1,8 @@
 """The iLQR swipe controller from Python: a planned swipe registers its direction in the world and
 moves the game, the plan's arrays are consistent and finite, bad input and an unreachable phone give
-clear errors, and a warm re-solve starts where the cold one ended."""
+clear errors, a warm re-solve starts where the cold one ended, settings are the C++ structs set by
+name, the planner plans on the screen frame it is given, and the arm's IK poses the stylus and the
+camera."""
 
 from __future__ import annotations
 
@@ -84,12 +86,79 @@ def test_contact_gate_changes_nothing_but_the_time():
         control.SwipeController(world, ilqr={"derivative_skipping": 2})
 
 
+def test_the_result_is_a_view_of_the_execution_in_report_units(left_swipe):
+    _, _, _, result, _ = left_swipe
+    e = result.execution
+    assert isinstance(e, control.SwipeExecution)
+    assert result.peak_force_n == e.peak_force and result.tracking_rms_mm == 1e3 * e.tracking_rms_m
+    assert result.gesture == game.direction_name(e.gesture) and result.direction == "left"
+    assert [t.index for t in result.touches] == list(range(len(result.touches)))
+
+
+def test_settings_are_the_cpp_structs_set_by_name():
+    s = control.planner_settings(threads=1, ilqr={"mu_min": 2.0, "finite_difference.epsilon": 1e-7})
+    assert isinstance(s, control.SwipePlannerSettings)
+    assert s.ilqr.threads == 1 and s.ilqr.mu_min == 2.0 and s.ilqr.finite_difference.epsilon == 1e-7
+    assert s.ilqr.max_iterations == 15, "the planner's own defaults, not IlqrSettings()'s"
+    assert control.IlqrSettings().max_iterations == 100
+    assert {"derivative_skip", "line_search_steps", "threads"} <= set(control.fields(s.ilqr))
+    with pytest.raises(ValueError, match="unknown iLQR setting 'mu'"):
+        control.planner_settings(ilqr={"mu": 1.0})
+    with pytest.raises(ValueError, match="derivative_skip"):
+        control.planner_settings(ilqr={"derivative_skip": 1.5})
+    world = sim.World()
+    ctl = control.SwipeController(world, settings=s)
+    assert ctl.settings.ilqr.mu_min == 2.0
+    assert ctl.settings.touchscreen.down_force == control.SwipePlannerSettings().touchscreen.down_force
+
+
+@pytest.mark.filterwarnings("ignore:swipe up. iLQR stopped:RuntimeWarning")
+def test_the_planner_plans_on_the_screen_frame_it_is_given():
+    world = sim.World()
+    world.set_qpos(sim.VIEWING_Q)
+    ctl = control.SwipeController(world, max_iterations=0)
+    truth = world.screen_frame
+    assert ctl.screen is None
+    on_truth = ctl.plan("up")
+    estimate = world.screen_frame
+    estimate.center = truth.center + 0.003 * truth.right  # the robot believes the phone 3 mm to its right
+    ctl.screen = estimate
+    on_estimate = ctl.plan("up")
+    assert np.array_equal(on_estimate.screen.center, estimate.center) and ctl.screen is not None
+    assert np.allclose(on_estimate.polyline - on_truth.polyline, 0.003 * truth.right, atol=1e-12)
+    ctl.screen = None
+    assert np.array_equal(ctl.plan("up").polyline, on_truth.polyline)
+
+
+def test_the_arm_ik_poses_the_stylus_and_the_camera():
+    world = sim.World()
+    tip = control.stylus_ik(world)
+    target = world.pixel_to_world(320, 680) + 0.01 * world.screen_frame.normal
+    r = tip.solve(target, -world.screen_frame.normal, sim.VIEWING_Q)
+    assert r.converged and r.position_error < 1e-5
+    T = tip.pose(r.q)
+    assert np.allclose(T[:3, 3], target, atol=1e-5) and np.allclose(T[:3, 2], -world.screen_frame.normal, atol=1e-4)
+    world.set_qpos(r.q)
+    assert np.allclose(world.body_pose("stylus_tip"), T, atol=1e-12), "the IK's kinematics are the world's"
+    # The hand camera's whole pose, here the viewing pose's, from a seed 0.1 rad off on every joint.
+    world.set_qpos(sim.VIEWING_Q)
+    view = world.camera_pose(sim.HAND_CAMERA)
+    camera = control.camera_ik(world)
+    r = camera.solve_pose(view[:3, 3], view[:3, :3], sim.VIEWING_Q + 0.1)
+    assert r.converged, r
+    world.set_qpos(r.q)
+    assert np.allclose(world.camera_pose(sim.HAND_CAMERA), view, atol=1e-4)
+    with pytest.raises(ValueError, match="no camera 'eye'"):
+        control.ArmIk(world.core, "eye", True, control.ArmIkSettings())
+
+
 def test_directions_and_errors():
     assert [control.direction_name(d) for d in ("up", 1, "2", "LEFT")] == ["up", "right", "down", "left"]
     with pytest.raises(ValueError, match="sideways"):
         control.direction_name("sideways")
     with pytest.raises(ValueError):
         control.direction_name(7)
+    assert control.DIRECTIONS == game.ACTIONS == ("up", "right", "down", "left")
     with pytest.raises(TypeError):
         control.SwipeController(object())
 

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
-from baxter2048 import agents, game
+from baxter2048 import game
+from baxter2048 import policy as agents
 
 
 def test_same_seed_same_game():
@@ -53,7 +54,20 @@ def test_bad_boards_raise_value_error_naming_the_problem(board, match):
         game.slide(board, 0)
 
 
-@pytest.mark.parametrize("action", [4, -1, "sideways", 1.5, None])
+def test_one_direction_type_names_the_actions():
+    """game.Direction (the C++ enum) is the one direction type: its numbers are the actions, its names
+    the words, and anything that takes an action takes a Direction, an integer (numpy's too) or a word."""
+    assert [int(d) for d in game.Direction.__members__.values()] == [0, 1, 2, 3]
+    assert game.ACTIONS == ("up", "right", "down", "left")
+    assert (game.UP, game.RIGHT, game.DOWN, game.LEFT) == (0, 1, 2, 3)
+    for d, word in zip(game.Direction.__members__.values(), game.ACTIONS):
+        assert game.parse_action(d) == game.parse_action(word) == game.parse_action(np.int64(int(d))) == int(d)
+        assert game.direction_name(d) == game.direction_name(int(d)) == word
+    board = np.array([[2, 2, 0, 0]] + [[0] * 4] * 3)
+    assert np.array_equal(game.slide(board, game.Direction.LEFT)[0], game.slide(board, "left")[0])
+
+
+@pytest.mark.parametrize("action", [4, -1, "sideways", 1.5, None, True, np.bool_(False), "up "])
 def test_bad_actions_raise_value_error(action):
     with pytest.raises(ValueError):
         game.slide(np.zeros((4, 4), int), action)

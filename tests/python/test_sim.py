@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from baxter2048 import display, game, sim
+from baxter2048 import control, display, game, sim
 
 ROOT = Path(__file__).resolve().parents[2]
 FRAMES = ("right_hand", "right_hand_camera", "right_gripper", "stylus_tip", "right_wrist", "right_upper_shoulder")
@@ -20,7 +20,19 @@ FRAMES = ("right_hand", "right_hand_camera", "right_gripper", "stylus_tip", "rig
 
 @pytest.fixture(scope="module")
 def ik():
-    return sim.StylusIK()
+    """The stylus tip's IK (the C++ ArmIk), converged tightly (the tests below place the tip to 0.1 mm), with
+    a pull toward the seed too weak to bias the solution at that tolerance."""
+    settings = control.ArmIkSettings()
+    settings.position_tolerance, settings.axis_tolerance, settings.posture_weight = 1e-7, 1e-6, 1e-5
+    return control.stylus_ik(sim.World(), settings)
+
+
+def solve(ik, point, seed=None):
+    """Joints putting the stylus tip at `point` pointing straight down, near `seed` (None: the middle of
+    the joint ranges, which puts the elbow up and the wrist above the phone)."""
+    r = ik.solve(np.asarray(point, dtype=np.float64), [0.0, 0.0, -1.0], seed)
+    assert r.converged, (point, r)
+    return r.q
 
 
 @pytest.fixture()
@@ -33,9 +45,61 @@ def board_center():
     return (x0 + x1) / 2, (y0 + y1) / 2
 
 
+def _smoothstep(s):
+    return s * s * (3 - 2 * s)
+
+
+def scripted_swipe(world, ik, start_px, end_px, depth: float = 0.0012, hover: float = 0.01, speed: float = 0.05,
+                   approach_speed: float = 0.01, dwell: float = 0.2, knot: float = 0.012) -> np.ndarray:
+    """Joint targets (T x 7, one every `knot` s) for a press-and-drag scripted in joint space: from the
+    world's current ctrl to `hover` m above the start pixel, down at `approach_speed` to `depth` m below
+    the glass (the servo presses the soft tip in: 1.2 mm gives ~1 N), a drag to the end pixel at `speed`
+    m/s, and a lift. Every knot is an IK solution on the Cartesian path; each target leads by kv/kp times
+    the joint velocity, which cancels the PD servo's velocity lag."""
+    q0 = np.asarray(world.ctrl, dtype=np.float64)
+    up = world.screen_frame.normal
+    a, b = world.pixel_to_world(*start_px), world.pixel_to_world(*end_px)
+    a_hover, b_hover = a + hover * up, b + hover * up
+    a_near = a + 0.002 * up
+    q_hover = solve(ik, a_hover, q0)
+    # Cartesian segments after the joint-space move to the hover point: (from, to, duration, smooth).
+    segments = [
+        (a_hover, a_near, 0.3, True),
+        (a_near, a - depth * up, (0.002 + depth) / approach_speed, False),
+        (a - depth * up, a - depth * up, dwell, False),
+        (a - depth * up, b - depth * up, max(knot, np.linalg.norm(b - a) / speed), True),
+        (b - depth * up, b - depth * up, 0.1, False),
+        (b - depth * up, b_hover, 0.3, True),
+        (b_hover, b_hover, 0.2, False),
+    ]
+    move_time = max(0.5, float(np.max(np.abs(q_hover - q0))) / 0.6)  # <= 0.6 rad/s on any joint
+    total = move_time + sum(seg[2] for seg in segments)
+    times = np.arange(0.0, total + knot, knot) + knot / 2  # each target is held around its knot's middle
+    qs = []
+    q = q_hover
+    for t in times:
+        if t < move_time:
+            qs.append(q0 + (q_hover - q0) * _smoothstep(t / move_time))
+            continue
+        t -= move_time
+        for p0, p1, dur, smooth in segments:
+            if t <= dur or (p0, p1, dur, smooth) is segments[-1]:
+                s_ = min(1.0, t / dur)
+                p = p0 + (p1 - p0) * (_smoothstep(s_) if smooth else s_)
+                break
+            t -= dur
+        q = solve(ik, p, q)
+        qs.append(q)
+    qs = np.array(qs)
+    kp, kv = world.servo_gains.T
+    qdot = np.gradient(qs, knot, axis=0)
+    lo, hi = world.ctrl_range.T
+    return np.clip(qs + (kv / kp) * qdot, lo, hi)
+
+
 def swipe(world, ik, start, end, **kw):
-    world.set_qpos(sim.PRESS_SEED_Q + np.array([0, -0.2, 0, 0, 0, 0, 0]))  # 2-3 cm above the phone
-    return world.follow(sim.scripted_swipe(world, start, end, ik=ik, **kw))
+    world.set_qpos(solve(ik, world.pixel_to_world(*start) + [0, 0, 0.025]))  # 2.5 cm above the start
+    return world.follow(scripted_swipe(world, ik, start, end, **kw))
 
 
 # ------------------------------------------------------------------------ the scene
@@ -99,10 +163,10 @@ def test_servos_hold_still_and_track_a_step(world):
 def test_tip_is_soft(world, ik):
     # Pressing the servo target 1.2 mm below the glass: the soft tip takes ~1 N at ~1 mm.
     top = world.pixel_to_world(*board_center())
-    q = ik.solve(top + [0, 0, 0.002], sim.PRESS_SEED_Q)
+    q = solve(ik, top + [0, 0, 0.002])
     world.set_qpos(q)
     for k in range(1, 161):  # 10 mm/s down to 1.2 mm below the surface
-        q = ik.solve(top + [0, 0, 0.002 - 0.0032 * k / 160], q)
+        q = solve(ik, top + [0, 0, 0.002 - 0.0032 * k / 160], q)
         world.step(2, ctrl=q)
     world.step(750)
     force = world.touch_samples()[-1, 3]
@@ -121,11 +185,27 @@ def test_the_whole_screen_is_reachable_stylus_down(world, ik):
                                                   for c in range(4)]
     lo, hi = world.ctrl_range.T
     for x, y in points:
-        q = ik.solve(world.pixel_to_world(x, y), sim.PRESS_SEED_Q)
+        q = solve(ik, world.pixel_to_world(x, y))
         assert np.minimum(q - lo, hi - q).min() > 0.3, (x, y, q)
-        T = ik.tip_pose(q)
+        T = ik.pose(q)
         assert np.allclose(T[:3, 3], world.pixel_to_world(x, y), atol=1e-5)
         assert T[2, 2] < -0.99999
+
+
+def test_the_screen_frame_maps_pixels_to_the_glass_and_back(world):
+    frame = world.screen_frame
+    W, H = world.screen_size
+    assert (frame.width_px, frame.height_px) == (W, H)
+    hx, hy, hz = world.core.screen_half_size
+    T = world.geom_pose("screen")
+    corners = np.array([[0, 0], [W, 0], [W, H], [0, H]], dtype=float)
+    # The glass box's outer face, read from its pose: (x, y) pixels at local (+-hx, -+hy, +hz).
+    local = np.c_[corners[:, 0] / W * 2 * hx - hx, hy - corners[:, 1] / H * 2 * hy, np.full(4, hz), np.ones(4)]
+    assert np.allclose(frame.pixel_to_world(corners), (local @ T.T)[:, :3], atol=1e-12)
+    points = frame.pixel_to_world(corners, height_above=0.01)
+    assert np.allclose((points - frame.center) @ frame.normal, 0.01)
+    assert np.allclose(frame.world_to_pixel(points), corners, atol=1e-9)
+    assert np.allclose(world.world_to_pixel(world.pixel_to_world(100.5, 700.25)), (100.5, 700.25), atol=1e-9)
 
 
 # ------------------------------------------------------------------------ the touchscreen
@@ -196,7 +276,8 @@ def test_touchscreen_settings_are_checked(world):
     with pytest.raises(ValueError, match="unknown touchscreen setting"):
         world.configure_touchscreen(force=1)
     world.configure_touchscreen(down_force=0.2, up_force=0.1)
-    assert world.touch_config()["down_force"] == 0.2
+    assert world.touch_config().down_force == 0.2 and world.touch_config().up_force == 0.1
+    assert world.touch_config().board == display.LAYOUT.board_px
 
 
 # ------------------------------------------------------------------------ the game on the phone
@@ -212,14 +293,29 @@ def test_swipes_step_the_game_and_redraw_the_screen(ik):
     assert np.abs(after.astype(int) - before).max() > 50
 
 
+def test_touches_made_by_stepping_the_core_world_reach_the_game_through_apply_touches(ik):
+    g = game.Game.from_board(np.array([[2, 0, 0, 2], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]), seed=1)
+    world = sim.World(game=g)
+    c = board_center()
+    world.set_qpos(solve(ik, world.pixel_to_world(*c) + [0, 0, 0.025]))
+    for q in scripted_swipe(world, ik, c, (c[0] - 150, c[1])):
+        world.core.set_ctrl(q)
+        world.core.step(6)
+    assert g.moves == 0, "the core world's steps alone do not move the game"
+    touches = world.apply_touches()
+    assert [t.direction for t in touches] == ["left"] and [t.index for t in touches] == [0]
+    assert g.moves == 1 and g.board[0, 0] == 4
+    assert world.apply_touches() == [], "each touch reaches the game once"
+
+
 def test_the_game_moves_only_on_registered_touches(ik):
     g = game.Game(seed=3)
     world = sim.World(game=g)
     c = board_center()
     swipe(world, ik, c, c)  # a tap: a touch without a gesture
     assert g.moves == 0 and world.moves == []
-    fake = sim.Touch(index=0, time_down=0, time_up=1, x_down=c[0], y_down=c[1], x_up=c[0] + 100, y_up=c[1],
-                     peak_force=1, samples=10, started_on_board=True, ended_at_edge=False, unsafe=False, gesture=1)
+    fake = world.touches()[0]  # the tap, dressed up as a swipe right
+    fake.x_up, fake.gesture = c[0] + 100, 1
     with pytest.raises(ValueError, match="not a touch registered"):
         world.apply_gesture(fake)
     assert g.moves == 0
@@ -330,8 +426,8 @@ def test_a_full_contact_buffer_raises_with_mujocos_text(tmp_path, ik):
     world = sim.World(scene)
     top = world.pixel_to_world(*board_center())
     # The stylus sunk 3 cm through the phone into the table: more contacts than one.
-    world.set_qpos(ik.solve(top + [0, 0, -0.001], sim.PRESS_SEED_Q))
-    q = ik.solve(top + [0, 0, -0.03], sim.PRESS_SEED_Q)
+    world.set_qpos(solve(ik, top + [0, 0, -0.001]))
+    q = solve(ik, top + [0, 0, -0.03])
     with pytest.raises(sim.MujocoError, match="(?i)contact"):
         world.set_qpos(q)
         world.step(5)

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from baxter2048 import cli, sim, swipes
+from baxter2048 import cli, control, sim, swipes
 
 
 def test_perturbed_scene_moves_and_turns_the_phone(tmp_path):
@@ -46,3 +46,14 @@ def test_ilqr_settings_from_the_command_line():
         swipes.parse_ilqr(["mu_min"])
     with pytest.raises(ValueError, match="mu_min=x"):
         swipes.parse_ilqr(["mu_min=x"])
+    # Every field of the bound IlqrSettings, parsed as its type: no list of names to keep up to date.
+    parsed = swipes.parse_ilqr(["threads=1", "keep_iterates=true", "regularization=control",
+                                "finite_difference.epsilon=1e-7", "finite_difference.mode=central"])
+    assert parsed == {"threads": 1, "keep_iterates": True, "regularization": control.RegularizationType.CONTROL,
+                      "finite_difference.epsilon": 1e-7, "finite_difference.mode": control.FiniteDifferenceMode.CENTRAL}
+    s = control.planner_settings(ilqr=parsed)
+    assert s.ilqr.threads == 1 and s.ilqr.keep_iterates and s.ilqr.finite_difference.epsilon == 1e-7
+    with pytest.raises(ValueError, match="unknown iLQR setting 'mu'"):
+        swipes.parse_ilqr(["mu=1"])
+    with pytest.raises(ValueError, match="true or false"):
+        swipes.parse_ilqr(["keep_iterates=maybe"])

@@ -155,7 +155,7 @@ double SwipeCost::evaluate(int t, bool terminal, const Eigen::VectorXd& x, const
                            CostDerivatives* out, double* terms) const {
   const SwipeCostWeights& w = settings_.weights;
   const bool deriv = out != nullptr;
-  const ScreenFrame& screen = reference_.screen;
+  const sim::ScreenFrame& screen = reference_.screen;
   const Eigen::Vector3d& n = screen.normal;
   const int iq = 0, iv = nq_, it = nq_ + nv_;
   Kinematics k;

@@ -38,17 +38,17 @@ SwipePlanner::SwipePlanner(const mjModel* model, SwipePlannerSettings settings)
   planning_model_ = make_planning_model(model, settings_.collision_bodies);
   model_ = planning_model_.get();
   dynamics_ = std::make_unique<MujocoDynamics>(model_, std::max(1, settings_.ilqr.threads), settings_.dynamics);
-  ik_ = std::make_unique<StylusIk>(model_, settings_.cost.tip_body, settings_.ik);
+  ik_ = std::make_unique<ArmIk>(model_, settings_.cost.tip_body, ArmIk::Frame::kBody, settings_.ik);
   scratch_ = mj_makeData(model_);
   if (!scratch_) throw std::runtime_error("SwipePlanner: mj_makeData failed");
 }
 
 SwipePlanner::~SwipePlanner() { mj_deleteData(scratch_); }
 
-SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
-                             int height_px) {
+SwipePlan SwipePlanner::plan(const mjData* data, game::Direction direction, const BoardRect& board,
+                             const sim::ScreenFrame& screen) {
   const auto start = std::chrono::steady_clock::now();
-  SwipePlan first = plan_with(data, direction, board, width_px, height_px, settings_.task, settings_.cost);
+  SwipePlan first = plan_with(data, direction, board, screen, settings_.task, settings_.cost);
   const int d = static_cast<int>(direction);
   const double unsafe = settings_.touchscreen.unsafe_force;
   const bool first_ok = first.touch_check.intended(d, unsafe);
@@ -59,7 +59,7 @@ SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const
   task.target_depth *= settings_.retry_depth_factor;
   SwipeCostSettings cost = settings_.cost;
   cost.force_min = std::min(settings_.retry_force_min, cost.force_max);
-  SwipePlan second = plan_with(data, direction, board, width_px, height_px, task, cost);
+  SwipePlan second = plan_with(data, direction, board, screen, task, cost);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (first_ok) {
     // Valid but tracking poorly: keep whichever valid plan tracks better.
@@ -86,16 +86,16 @@ SwipePlan SwipePlanner::plan(const mjData* data, SwipeDirection direction, const
   return first;
 }
 
-SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
-                                  int height_px, const SwipeTaskSettings& task, const SwipeCostSettings& cost_settings) {
+SwipePlan SwipePlanner::plan_with(const mjData* data, game::Direction direction, const BoardRect& board,
+                                  const sim::ScreenFrame& screen, const SwipeTaskSettings& task,
+                                  const SwipeCostSettings& cost_settings) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::VectorXd x0 = dynamics_->state_of(data);
   const int nq = model_->nq;
   const Eigen::VectorXd q0 = x0.head(nq);
   const int N = task.horizon;
 
-  // Where things are now: the screen, and the tip and its axis at the current joints.
-  const ScreenFrame screen = screen_frame(model_, data, settings_.cost.screen_geom, width_px, height_px);
+  // Where the tip and its axis are at the current joints.
   Eigen::Vector3d tip0, axis0;
   ik_->forward(scratch_, q0, tip0, axis0);
   SwipeReference ref = make_swipe_reference(screen, board, direction, tip0, task);
@@ -104,18 +104,18 @@ SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, 
   // Reachability: each waypoint by IK, seeded by the previous one's solution.
   Eigen::VectorXd seed = q0;
   for (const Waypoint& w : ref.waypoints) {
-    StylusIkResult r = ik_->solve(scratch_, w.position, down, seed);
+    ArmIkResult r = ik_->solve(scratch_, w.position, down, seed);
     if (r.position_error > settings_.reach_tolerance) {
       // A poor seed (a straight, singular arm, e.g. all joints at 0) can stall the IK far from a
       // reachable point: try again from the middle of the joint ranges before calling it unreachable.
-      const StylusIkResult mid = ik_->solve(scratch_, w.position, down, 0.5 * (ik_->lower() + ik_->upper()));
+      const ArmIkResult mid = ik_->solve(scratch_, w.position, down, 0.5 * (ik_->lower() + ik_->upper()));
       if (mid.position_error < r.position_error) r = mid;
     }
     if (r.position_error > settings_.reach_tolerance) {
       char buf[160];
       std::snprintf(buf, sizeof(buf), ": the closest the stylus tip gets is %.1f mm away (axis error %.3f)",
                     1e3 * r.position_error, r.axis_error);
-      throw UnreachableWaypoint(w.name, "swipe " + std::string(to_string(direction)) + ": waypoint '" + w.name +
+      throw UnreachableWaypoint(w.name, "swipe " + std::string(game::direction_name(direction)) + ": waypoint '" + w.name +
                                             "' at " + format_point(w.position) + " is out of the arm's reach" + buf);
     }
     seed = r.q;
@@ -129,7 +129,7 @@ SwipePlan SwipePlanner::plan_with(const mjData* data, SwipeDirection direction, 
                   "swipe %s: the stylus tip at %s is %.2f m from the waypoint 'hover above start' at %s; a swipe "
                   "approaches at most %.2f m (SwipeTaskSettings.max_approach_distance): move the arm near the "
                   "phone first (e.g. to sim.VIEWING_Q)",
-                  to_string(direction), format_point(tip0).c_str(), approach, format_point(ref.waypoints[0].position).c_str(),
+                  game::direction_name(direction), format_point(tip0).c_str(), approach, format_point(ref.waypoints[0].position).c_str(),
                   task.max_approach_distance);
     throw std::invalid_argument(buf);
   }
@@ -181,7 +181,7 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
   const auto& cfg = settings_.touchscreen;
   const int tip = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.tip_geom.c_str());
   const int screen = mj_name2id(model_, mjOBJ_GEOM, settings_.cost.screen_geom.c_str());
-  const ScreenFrame& sf = ref.screen;
+  const sim::ScreenFrame& sf = ref.screen;
   const int tip_body = mj_name2id(model_, mjOBJ_BODY, settings_.cost.tip_body.c_str());
   bool touching = false;
   double tracking_sq = 0;
@@ -217,9 +217,7 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
       tracking_sq += e * e;
       ++contact_steps;
       p /= f;
-      const double lx = (p - sf.center).dot(sf.right), ly = (p - sf.center).dot(sf.up);
-      const Eigen::Vector2d px((lx + sf.half_width) / (2 * sf.half_width) * sf.width_px,
-                               (sf.half_height - ly) / (2 * sf.half_height) * sf.height_px);
+      const Eigen::Vector2d px = sf.world_to_pixel(p);
       if (!touching && f >= cfg.down_force) {
         touching = true;
         down_px = px;

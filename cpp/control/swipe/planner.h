@@ -14,9 +14,10 @@
 #include "control/ilqr/ilqr.h"
 #include "control/mujoco/mujoco_dynamics.h"
 #include "control/mujoco/planning_model.h"
-#include "control/mujoco/stylus_ik.h"
+#include "control/mujoco/arm_ik.h"
 #include "control/swipe/cost.h"
 #include "control/swipe/reference.h"
+#include "sim/screen_frame.h"
 #include "sim/touchscreen.h"
 
 namespace baxter::control {
@@ -51,7 +52,7 @@ struct SwipePlannerSettings {
   SwipeTaskSettings task;
   SwipeCostSettings cost;
   MujocoDynamicsSettings dynamics = default_dynamics();
-  StylusIkSettings ik;
+  ArmIkSettings ik;
   IlqrSettings ilqr = default_ilqr();
   // The planning model's contacts: geoms of these bodies (the stylus and the phone) keep their
   // collision flags, all others lose them; explicit pairs (the stylus on the screen) stay. Empty:
@@ -129,13 +130,15 @@ class SwipePlanner {
   // The model the planner simulates (the world's, contacts pruned to collision_bodies).
   const mjModel* planning_model() const { return model_; }
 
-  // Plans a swipe from the state in `data` (same model; its kinematics must be current, e.g. after
-  // mj_forward). `board` in screen pixels; width/height: the display's pixel grid.
+  // Plans a swipe from the arm's state in `data` (qpos, qvel, ctrl of the same model) onto the screen
+  // where `screen` says it is (the world's true frame, or an estimate of it); `board` in its pixels.
   // Throws UnreachableWaypoint if a waypoint is out of reach.
-  SwipePlan plan(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px, int height_px);
+  SwipePlan plan(const mjData* data, game::Direction direction, const BoardRect& board,
+                 const sim::ScreenFrame& screen);
   // One planning attempt with explicit task and cost settings (plan() calls it, and retries).
-  SwipePlan plan_with(const mjData* data, SwipeDirection direction, const BoardRect& board, int width_px,
-                      int height_px, const SwipeTaskSettings& task, const SwipeCostSettings& cost_settings);
+  SwipePlan plan_with(const mjData* data, game::Direction direction, const BoardRect& board,
+                      const sim::ScreenFrame& screen, const SwipeTaskSettings& task,
+                      const SwipeCostSettings& cost_settings);
 
   // Warm re-solve: the same swipe from the current state in `data`, `knots_elapsed` knots after the
   // previous plan began, starting from the previous plan's (shifted) controls, with an iteration
@@ -152,7 +155,7 @@ class SwipePlanner {
   const mjModel* model_;  // planning_model_: same layout as the world's, so the world's mjData reads in it
   SwipePlannerSettings settings_;
   std::unique_ptr<MujocoDynamics> dynamics_;
-  std::unique_ptr<StylusIk> ik_;
+  std::unique_ptr<ArmIk> ik_;
   mjData* scratch_ = nullptr;  // for IK
  public:
   ~SwipePlanner();

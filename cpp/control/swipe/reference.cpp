@@ -1,7 +1,6 @@
 #include "control/swipe/reference.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,51 +23,6 @@ double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, cons
 
 }  // namespace
 
-SwipeDirection parse_swipe_direction(const std::string& text) {
-  std::string t;
-  for (char c : text) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (t == "up" || t == "0" || t == "forward") return SwipeDirection::kUp;
-  if (t == "right" || t == "1") return SwipeDirection::kRight;
-  if (t == "down" || t == "2" || t == "backward") return SwipeDirection::kDown;
-  if (t == "left" || t == "3") return SwipeDirection::kLeft;
-  throw std::invalid_argument("unknown swipe direction '" + text + "' (use up, right, down, left or 0-3)");
-}
-
-const char* to_string(SwipeDirection d) {
-  switch (d) {
-    case SwipeDirection::kUp: return "up";
-    case SwipeDirection::kRight: return "right";
-    case SwipeDirection::kDown: return "down";
-    case SwipeDirection::kLeft: return "left";
-  }
-  return "?";
-}
-
-Eigen::Vector3d ScreenFrame::point_at_pixel(double x_px, double y_px, double height_above) const {
-  const double lx = (x_px / width_px * 2 - 1) * half_width;
-  const double ly = (1 - y_px / height_px * 2) * half_height;
-  return center + lx * right + ly * up + height_above * normal;
-}
-
-ScreenFrame screen_frame(const mjModel* m, const mjData* d, const std::string& screen_geom, int width_px,
-                         int height_px) {
-  const int g = mj_name2id(m, mjOBJ_GEOM, screen_geom.c_str());
-  if (g < 0) throw std::invalid_argument("screen_frame: the model has no geom '" + screen_geom + "'");
-  if (m->geom_type[g] != mjGEOM_BOX) throw std::invalid_argument("screen_frame: '" + screen_geom + "' is not a box");
-  if (width_px <= 0 || height_px <= 0) throw std::invalid_argument("screen_frame: pixel size must be positive");
-  ScreenFrame s;
-  const mjtNum* R = d->geom_xmat + 9 * g;  // row-major; columns are the geom's axes
-  s.right = Eigen::Vector3d(R[0], R[3], R[6]);
-  s.up = Eigen::Vector3d(R[1], R[4], R[7]);
-  s.normal = Eigen::Vector3d(R[2], R[5], R[8]);
-  s.center = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g) + m->geom_size[3 * g + 2] * s.normal;
-  s.half_width = m->geom_size[3 * g];
-  s.half_height = m->geom_size[3 * g + 1];
-  s.width_px = width_px;
-  s.height_px = height_px;
-  return s;
-}
-
 std::vector<Eigen::Vector3d> SwipeReference::polyline() const {
   std::vector<Eigen::Vector3d> p;
   for (const auto& w : waypoints) p.push_back(w.position);
@@ -86,7 +40,7 @@ double SwipeReference::distance_to_polyline(const Eigen::Vector3d& p) const {
   return d;
 }
 
-SwipeReference make_swipe_reference(const ScreenFrame& screen, const BoardRect& board_in, SwipeDirection direction,
+SwipeReference make_swipe_reference(const sim::ScreenFrame& screen, const BoardRect& board_in, game::Direction direction,
                                     const Eigen::Vector3d& start_tip, const SwipeTaskSettings& s) {
   const int N = s.horizon;
   if (N < 4) throw std::invalid_argument("SwipeTaskSettings.horizon must be >= 4");
@@ -120,10 +74,10 @@ SwipeReference make_swipe_reference(const ScreenFrame& screen, const BoardRect& 
   r.press_depth = s.press_depth;
   r.start_px = center - 0.5 * length_px * v;
   r.end_px = center + 0.5 * length_px * v;
-  const Eigen::Vector3d touch_start = screen.point_at_pixel(r.start_px.x(), r.start_px.y(), -s.press_depth);
-  const Eigen::Vector3d touch_end = screen.point_at_pixel(r.end_px.x(), r.end_px.y(), -s.press_depth);
-  const Eigen::Vector3d hover = screen.point_at_pixel(r.start_px.x(), r.start_px.y(), s.hover_height);
-  const Eigen::Vector3d lift = screen.point_at_pixel(r.end_px.x(), r.end_px.y(), s.hover_height);
+  const Eigen::Vector3d touch_start = screen.pixel_to_world(r.start_px.x(), r.start_px.y(), -s.press_depth);
+  const Eigen::Vector3d touch_end = screen.pixel_to_world(r.end_px.x(), r.end_px.y(), -s.press_depth);
+  const Eigen::Vector3d hover = screen.pixel_to_world(r.start_px.x(), r.start_px.y(), s.hover_height);
+  const Eigen::Vector3d lift = screen.pixel_to_world(r.end_px.x(), r.end_px.y(), s.hover_height);
   const int knot_mid = (s.knot_touch_start + s.knot_touch_end) / 2;
   r.waypoints = {Waypoint{"hover above start", hover, s.knot_hover},
                  Waypoint{"touch start", touch_start, s.knot_touch_start},

@@ -4,37 +4,15 @@
 // over the horizon's knots (the paper: 3 s in 250 steps).
 #pragma once
 
-#include <mujoco/mujoco.h>
-
 #include <Eigen/Dense>
 #include <array>
 #include <string>
 #include <vector>
 
+#include "game/direction.h"
+#include "sim/screen_frame.h"
+
 namespace baxter::control {
-
-// The screen directions, numbered as the game's actions (0 up, 1 right, 2 down, 3 left); the paper's
-// forward / right / backward / left.
-enum class SwipeDirection : int { kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
-
-// "up"/"right"/"down"/"left" (any case) or "0".."3"; std::invalid_argument otherwise.
-SwipeDirection parse_swipe_direction(const std::string& text);
-const char* to_string(SwipeDirection direction);
-
-// The glass as seen by a person reading the phone, in world coordinates.
-struct ScreenFrame {
-  Eigen::Vector3d center;  // centre of the glass' outer surface
-  Eigen::Vector3d right, up, normal;  // unit axes; normal points out of the glass
-  double half_width = 0, half_height = 0;  // m
-  int width_px = 0, height_px = 0;
-
-  Eigen::Vector3d point_at_pixel(double x_px, double y_px, double height_above = 0) const;
-};
-
-// Reads the screen box geom's frame from data (kinematics must be current). The geom's local x is
-// right, y is up, z out of the glass (cpp/sim's touchscreen convention).
-ScreenFrame screen_frame(const mjModel* m, const mjData* d, const std::string& screen_geom, int width_px,
-                         int height_px);
 
 // Where a swipe goes on the board (pixels as cpp/sim's Touchscreen: x right, y down).
 struct BoardRect {
@@ -79,8 +57,8 @@ struct Waypoint {
 };
 
 struct SwipeReference {
-  SwipeDirection direction = SwipeDirection::kUp;
-  ScreenFrame screen;
+  game::Direction direction = game::kUp;
+  sim::ScreenFrame screen;
   std::array<Waypoint, 5> waypoints;
   std::vector<Eigen::Vector3d> tip;  // horizon + 1 reference tip positions, one a knot
   std::vector<SwipePhase> phase;     // horizon + 1
@@ -98,7 +76,7 @@ struct SwipeReference {
 
 // Builds the reference for a swipe from the tip's current position. std::invalid_argument for a bad
 // direction/board/settings.
-SwipeReference make_swipe_reference(const ScreenFrame& screen, const BoardRect& board, SwipeDirection direction,
+SwipeReference make_swipe_reference(const sim::ScreenFrame& screen, const BoardRect& board, game::Direction direction,
                                     const Eigen::Vector3d& start_tip, const SwipeTaskSettings& settings);
 
 }  // namespace baxter::control

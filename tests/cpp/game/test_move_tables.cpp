@@ -124,8 +124,6 @@ TEST(Values, ErrorsNameTheCell) {
   Values out{};
   EXPECT_EQ(slide_values(v, kLeft, &out), 0);  // the value slide holds 65536
   EXPECT_EQ(out[4], 65536);
-  EXPECT_THROW(parse_action("sideways"), std::invalid_argument);
-  EXPECT_EQ(parse_action("LEFT"), kLeft);
 }
 
 TEST(Game, SpawnIsUniformOverEmptyCells) {

@@ -71,7 +71,7 @@ TEST(KdlTreeBuilder, HasEveryLinkAndTheArmsSevenJoints) {
 }
 
 TEST(KdlTreeBuilder, KdlsOwnSolverReproducesPinocchiosReferencePoses) {
-  // Pinocchio on Rethink's published URDF (issue 3): right_hand in base at two configurations.
+  // Pinocchio on Rethink's published URDF: right_hand in base at two configurations.
   const auto model = load_urdf_file(kinematics_test::project_urdf());
   const KDL::Tree tree = build_kdl_tree(*model, "project");
   KDL::Chain chain;

@@ -15,14 +15,14 @@ namespace baxter::sim {
 namespace {
 
 TEST(GestureRule, DominantAxisBeyondTenCssPixels) {
-  EXPECT_EQ(Touchscreen::gesture_of(0, -11, 10), kUp);
-  EXPECT_EQ(Touchscreen::gesture_of(11, 0, 10), kRight);
-  EXPECT_EQ(Touchscreen::gesture_of(0, 11, 10), kDown);
-  EXPECT_EQ(Touchscreen::gesture_of(-11, 0, 10), kLeft);
+  EXPECT_EQ(Touchscreen::gesture_of(0, -11, 10), game::kUp);
+  EXPECT_EQ(Touchscreen::gesture_of(11, 0, 10), game::kRight);
+  EXPECT_EQ(Touchscreen::gesture_of(0, 11, 10), game::kDown);
+  EXPECT_EQ(Touchscreen::gesture_of(-11, 0, 10), game::kLeft);
   EXPECT_EQ(Touchscreen::gesture_of(10, 0, 10), kNoGesture);  // must exceed, as the original's ">"
   EXPECT_EQ(Touchscreen::gesture_of(-7, 7, 10), kNoGesture);
-  EXPECT_EQ(Touchscreen::gesture_of(30, 30, 10), kDown);  // a tie is vertical: absDx > absDy is false
-  EXPECT_EQ(Touchscreen::gesture_of(31, -30, 10), kRight);
+  EXPECT_EQ(Touchscreen::gesture_of(30, 30, 10), game::kDown);  // a tie is vertical: absDx > absDy is false
+  EXPECT_EQ(Touchscreen::gesture_of(31, -30, 10), game::kRight);
 }
 
 // A 200 x 100 px glass (20 x 10 mm); a ball (r = 5 mm) on x/y/z slide joints with position servos.
@@ -90,7 +90,7 @@ TEST(Touchscreen, PressAndDragGivesOneGestureInScreenPixels) {
   pen.go(5, 0, 2, 0.3);  // lift
   ASSERT_EQ(pen.screen->touches().size(), 1u);
   const Touch& t = pen.screen->touches()[0];
-  EXPECT_EQ(t.gesture, kRight);
+  EXPECT_EQ(t.gesture, game::kRight);
   EXPECT_NEAR(t.x_down, 100, 2);  // the centre of a 200 x 100 px screen
   EXPECT_NEAR(t.y_down, 50, 2);
   EXPECT_NEAR(t.x_up - t.x_down, 50, 5);
@@ -105,7 +105,7 @@ TEST(Touchscreen, ScreenUpIsPixelYDown) {
   for (int k = 1; k <= 40; ++k) pen.go(0, 3.0 * k / 40, -1, 0.01);  // +y of the glass = up on the screen
   pen.go(0, 3, 2, 0.3);
   ASSERT_EQ(pen.screen->touches().size(), 1u);
-  EXPECT_EQ(pen.screen->touches()[0].gesture, kUp);
+  EXPECT_EQ(pen.screen->touches()[0].gesture, game::kUp);
   EXPECT_LT(pen.screen->touches()[0].y_up, pen.screen->touches()[0].y_down);
 }
 

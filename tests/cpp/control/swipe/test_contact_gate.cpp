@@ -26,7 +26,7 @@ const SwipePlan& nominal_swipe(sim::World& world) {
     SwipePlannerSettings s;
     s.touchscreen = world.touchscreen().config();
     SwipePlanner planner(world.model(), s);
-    return planner.plan(world.data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+    return planner.plan(world.data(), game::kLeft, BoardRect{40, 400, 600, 960}, world.screen_frame());
   }();
   return plan;
 }

@@ -13,8 +13,8 @@ namespace baxter::control {
 namespace {
 
 const std::string kScene = std::string(BAXTER_SOURCE_DIR) + "/urdf/scene.xml";
-ScreenFrame test_screen() {
-  ScreenFrame s;
+sim::ScreenFrame test_screen() {
+  sim::ScreenFrame s;
   s.center = Eigen::Vector3d(0.7, -0.4, -0.19);
   s.right = Eigen::Vector3d(0, -1, 0);
   s.up = Eigen::Vector3d(1, 0, 0);
@@ -27,13 +27,13 @@ ScreenFrame test_screen() {
 }
 
 TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
-  const ScreenFrame screen = test_screen();
+  const sim::ScreenFrame screen = test_screen();
   const BoardRect board{40, 400, 600, 960};
   SwipeTaskSettings s;
   const Eigen::Vector2d dir_px[4] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
   for (int d = 0; d < 4; ++d) {
     const SwipeReference r =
-        make_swipe_reference(screen, board, static_cast<SwipeDirection>(d), screen.center + 0.2 * screen.normal, s);
+        make_swipe_reference(screen, board, static_cast<game::Direction>(d), screen.center + 0.2 * screen.normal, s);
     const Eigen::Vector2d delta = r.end_px - r.start_px;
     EXPECT_NEAR(delta.dot(dir_px[d]), 240.0, 1e-9) << "24 mm at 10 px/mm along the direction";
     EXPECT_NEAR((delta - delta.dot(dir_px[d]) * dir_px[d]).norm(), 0.0, 1e-9);
@@ -55,12 +55,9 @@ TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
     EXPECT_EQ((r.tip[250] - r.waypoints[4].position).norm(), 0.0);
     EXPECT_LT(r.distance_to_contact_segment(r.waypoints[2].position), 1e-12);
   }
-  EXPECT_EQ(parse_swipe_direction("Left"), SwipeDirection::kLeft);
-  EXPECT_EQ(parse_swipe_direction("2"), SwipeDirection::kDown);
-  EXPECT_THROW(parse_swipe_direction("sideways"), std::invalid_argument);
   SwipeTaskSettings bad;
   bad.knot_touch_end = 100;
-  EXPECT_THROW(make_swipe_reference(screen, board, SwipeDirection::kUp, screen.center, bad), std::invalid_argument);
+  EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
 }
 
 class SwipeOnScene : public ::testing::Test {
@@ -76,6 +73,26 @@ class SwipeOnScene : public ::testing::Test {
   std::unique_ptr<sim::World> world;
 };
 
+TEST_F(SwipeOnScene, PlansOnTheScreenFrameItIsGiven) {
+  // An estimate 3 mm to the screen's right of the truth: the whole reference moves with it.
+  SwipePlannerSettings s;
+  s.ilqr.max_iterations = 0;
+  s.validate = false;
+  SwipePlanner planner(world->model(), s);
+  const sim::ScreenFrame truth = world->screen_frame();
+  sim::ScreenFrame estimate = truth;
+  estimate.center += 0.003 * truth.right;
+  const BoardRect board{40, 400, 600, 960};
+  const SwipePlan on_truth = planner.plan(world->data(), game::kUp, board, truth);
+  const SwipePlan on_estimate = planner.plan(world->data(), game::kUp, board, estimate);
+  EXPECT_EQ(on_estimate.reference.screen.center, estimate.center);
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector3d shift = on_estimate.reference.waypoints[i].position - on_truth.reference.waypoints[i].position;
+    EXPECT_LT((shift - 0.003 * truth.right).norm(), 1e-12) << on_truth.reference.waypoints[i].name;
+  }
+  EXPECT_EQ(on_estimate.reference.start_px, on_truth.reference.start_px) << "the same pixels, elsewhere";
+}
+
 TEST_F(SwipeOnScene, PhoneOutOfReachNamesTheWaypoint) {
   const int phone = mj_name2id(world->model(), mjOBJ_BODY, "phone");
   ASSERT_GE(phone, 0);
@@ -83,7 +100,7 @@ TEST_F(SwipeOnScene, PhoneOutOfReachNamesTheWaypoint) {
   mj_forward(world->model(), world->data());
   SwipePlanner planner(world->model());
   try {
-    planner.plan(world->data(), SwipeDirection::kUp, BoardRect{40, 400, 600, 960}, 640, 1380);
+    planner.plan(world->data(), game::kUp, BoardRect{40, 400, 600, 960}, world->screen_frame());
     FAIL() << "expected UnreachableWaypoint";
   } catch (const UnreachableWaypoint& e) {
     EXPECT_EQ(e.waypoint(), "hover above start");
@@ -98,7 +115,7 @@ TEST_F(SwipeOnScene, ArmFarFromThePhoneIsToldToMoveCloserNotCalledOutOfReach) {
   world->set_qpos(Eigen::VectorXd::Zero(7));
   SwipePlanner planner(world->model());
   try {
-    planner.plan(world->data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+    planner.plan(world->data(), game::kLeft, BoardRect{40, 400, 600, 960}, world->screen_frame());
     FAIL() << "expected std::invalid_argument";
   } catch (const UnreachableWaypoint& e) {
     FAIL() << "called unreachable: " << e.what();
@@ -113,17 +130,17 @@ TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
   s.ilqr.max_iterations = 6;  // enough to test the machinery in seconds; the CLI runs 15
   s.touchscreen = world->touchscreen().config();
   SwipePlanner planner(world->model(), s);
-  const SwipePlan plan = planner.plan(world->data(), SwipeDirection::kLeft, BoardRect{40, 400, 600, 960}, 640, 1380);
+  const SwipePlan plan = planner.plan(world->data(), game::kLeft, BoardRect{40, 400, 600, 960}, world->screen_frame());
   ASSERT_EQ(plan.ilqr.u.size(), 250u);
   ASSERT_EQ(plan.ilqr.K.size(), 250u);
   for (size_t i = 1; i < plan.ilqr.cost.size(); ++i) EXPECT_LE(plan.ilqr.cost[i], plan.ilqr.cost[i - 1]);
   EXPECT_LT(plan.ilqr.cost.back(), 0.5 * plan.ilqr.cost.front());
   for (const auto& x : plan.ilqr.x) ASSERT_TRUE(x.allFinite());
-  EXPECT_TRUE(plan.touch_check.intended(static_cast<int>(SwipeDirection::kLeft), 5.0));
+  EXPECT_TRUE(plan.touch_check.intended(static_cast<int>(game::kLeft), 5.0));
   const SwipeExecution e = execute_swipe(*world, plan);
   EXPECT_EQ(e.error, "");
   EXPECT_TRUE(e.registered_intended) << "gesture " << e.gesture << ", touches " << e.touches.size();
-  EXPECT_EQ(e.gesture, static_cast<int>(SwipeDirection::kLeft));
+  EXPECT_EQ(e.gesture, static_cast<int>(game::kLeft));
   EXPECT_GT(e.peak_force, 0.1);
   EXPECT_LT(e.peak_force, 5.0);
   EXPECT_EQ(e.other_contact_steps, 0);
@@ -145,15 +162,15 @@ TEST_F(SwipeOnScene, PoorlyTrackingPlanIsReplannedAndTheBetterTrackingKept) {
   s.touchscreen = world->touchscreen().config();
   s.retry_tracking_rms = 1e9;  // never retry on tracking
   const BoardRect board{40, 400, 600, 960};
-  const SwipePlan once = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
-  ASSERT_TRUE(once.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  const SwipePlan once = SwipePlanner(world->model(), s).plan(world->data(), game::kUp, board, world->screen_frame());
+  ASSERT_TRUE(once.touch_check.intended(static_cast<int>(game::kUp), 5.0));
   EXPECT_GT(once.touch_check.tracking_rms, 0);
   const SwipeExecution e = execute_swipe(*world, once);
   EXPECT_NEAR(once.touch_check.tracking_rms, e.tracking_rms_m, 0.05e-3) << "the planning simulation predicts execution";
   world->set_qpos(sim::viewing_qpos());
   s.retry_tracking_rms = 0;  // always try the harder re-plan
-  const SwipePlan best = SwipePlanner(world->model(), s).plan(world->data(), SwipeDirection::kUp, board, 640, 1380);
-  ASSERT_TRUE(best.touch_check.intended(static_cast<int>(SwipeDirection::kUp), 5.0));
+  const SwipePlan best = SwipePlanner(world->model(), s).plan(world->data(), game::kUp, board, world->screen_frame());
+  ASSERT_TRUE(best.touch_check.intended(static_cast<int>(game::kUp), 5.0));
   EXPECT_LE(best.touch_check.tracking_rms, once.touch_check.tracking_rms);
   EXPECT_GE(best.solve_s, once.solve_s) << "two plans were made";
 }
