@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 from baxter2048 import vision
-from baxter2048.vision.hand_camera import HandCameraSource
+from baxter2048.vision.hand_camera import HAND_CAMERA, LOOK_DOWN, HandCameraSource
 
 torch.set_num_threads(1)
 
@@ -56,6 +56,27 @@ def test_reads_a_hand_camera_render_exactly():
     assert np.abs(r.corners - view.corners).max() < 2.0
     np.testing.assert_array_equal(r.values, board)
     assert r.confident
+
+
+def test_the_hand_camera_is_posed_where_the_source_asks():
+    try:
+        source = HandCameraSource()
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo hand camera here: {exc}")
+    for i in range(5):
+        q, _ = source.random_pose(np.random.default_rng([7, i]))
+        source.world.set_qpos(q)
+        pose = source.world.camera_pose(HAND_CAMERA)
+        # The camera looks down at the screen from 8-22 cm, within 8 mm sideways of its centre.
+        offset = pose[:3, 3] - source.screen_centre
+        assert 0.08 - 1e-6 <= offset[2] <= 0.22 + 1e-6 and np.abs(offset[:2]).max() <= 0.008 + 1e-6
+        assert pose[2, 2] > np.cos(np.radians(8.01))  # its -z, the view direction, within 8 degrees of down
+    p = source.screen_centre + [0.002, -0.003, 0.15]
+    q = source.solve_pose(source.q_view, p, LOOK_DOWN)
+    source.world.set_qpos(q)
+    pose = source.world.camera_pose(HAND_CAMERA)
+    np.testing.assert_allclose(pose[:3, 3], p, atol=1e-7)
+    np.testing.assert_allclose(pose[:3, :3], LOOK_DOWN, atol=1e-6)
 
 
 @pytest.mark.parametrize("kind", ["black", "white", "grey", "noise"])

@@ -21,6 +21,18 @@ HAND_CAMERA = sim.HAND_CAMERA
 LOOK_DOWN = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _camera_ik_settings():
+    """The camera's whole pose is the target (6 of 7 joints' worth): no pull toward the seed, whose bias
+    (about 4 um and 5e-5 rad at the default weight) would keep it from the tight tolerances; the spare
+    joint stays where the damped Gauss-Newton steps leave it. A few iterations converge."""
+    s = _core.control.ArmIkSettings()
+    s.posture_weight = 0.0
+    s.position_tolerance = 1e-8  # m
+    s.axis_tolerance = 1e-7
+    s.max_iterations = 15
+    return s
+
+
 def _rotation(axis_angle: np.ndarray) -> np.ndarray:
     a = float(np.linalg.norm(axis_angle))
     if a < 1e-12:
@@ -36,38 +48,21 @@ class HandCameraSource:
 
     A random pose: the camera target is moved from the viewing pose (distance: see `poses`,
     sideways up to 8 mm, tilted up to 8 degrees, rolled up to 6 degrees) and the arm's joints are solved for it
-    by damped Gauss-Newton on the world's own forward kinematics (finite differences of the camera
-    pose), so the pose is exactly what MuJoCo renders."""
+    by the project's arm IK (control::ArmIk, the camera's whole pose) on the world's own model, so the
+    pose is exactly what MuJoCo renders."""
 
     def __init__(self, scene: str | Path | None = None):
         self.world = _core.sim.World(str(sim.scene_path(scene)))  # the bare world: no game attached
-        self.lower, self.upper = np.asarray(self.world.ctrl_range).T
+        self.screen = self.world.screen_frame  # the phone does not move: its frame is fixed
         w, h = self.world.screen_size
-        self.screen_centre = self.screen_to_world(np.array([[w / 2, h / 2]], np.float64))[0]
+        self.screen_centre = self.screen.pixel_to_world(np.array([w / 2, h / 2], np.float64))
         self.q_view = np.asarray(sim.VIEWING_Q, np.float64)
+        self.ik = _core.control.ArmIk(self.world, HAND_CAMERA, True, _camera_ik_settings())
 
-    def _camera_error(self, q, p_star, r_star):
-        self.world.set_qpos(q)
-        t = self.world.camera_pose(HAND_CAMERA)
-        r = t[:3, :3]
-        rot_err = 0.5 * sum(np.cross(r[:, i], r_star[:, i]) for i in range(3))
-        return np.r_[t[:3, 3] - p_star, 0.1 * rot_err]
-
-    def solve_pose(self, q0, p_star, r_star, iterations=30, tol=1e-7):
-        """Joint angles that put the hand camera at position p_star with orientation r_star (3x3), from
-        q0; returns (q, residual norm). Leaves the world at q."""
-        q = np.array(q0, np.float64)
-        for _ in range(iterations):
-            r = self._camera_error(q, p_star, r_star)
-            if np.linalg.norm(r) < tol:
-                break
-            jac = np.empty((6, 7))
-            for j in range(7):
-                dq = np.zeros(7)
-                dq[j] = 1e-6
-                jac[:, j] = (self._camera_error(q + dq, p_star, r_star) - r) / 1e-6
-            q = np.clip(q + np.linalg.solve(jac.T @ jac + 1e-6 * np.eye(7), -jac.T @ r), self.lower, self.upper)
-        return q, float(np.linalg.norm(self._camera_error(q, p_star, r_star)))
+    def solve_pose(self, q0, p_star, r_star) -> np.ndarray:
+        """Joint angles that put the hand camera at position p_star with orientation r_star (3x3, MuJoCo's
+        camera frame: it looks along its -z, image up = +y), starting from q0."""
+        return np.asarray(self.ik.solve_pose(p_star, r_star, np.asarray(q0, np.float64)).q)
 
     # Where the camera goes: half the images near the robot's own viewing pose (sim.VIEWING_Q: 17 cm
     # above the screen centre at 640 x 400, where the board is ~135 px wide), the rest closer or at
@@ -85,8 +80,7 @@ class HandCameraSource:
         tilt[2] = 0
         tilt *= math.radians(rng.uniform(0, 8)) / max(np.linalg.norm(tilt), 1e-9)
         r = _rotation(tilt) @ LOOK_DOWN @ _rotation(np.r_[0, 0, math.radians(rng.uniform(-6, 6))])
-        q, _ = self.solve_pose(self.q_view, p, r, iterations=12)
-        return q, size
+        return self.solve_pose(self.q_view, p, r), size
 
     def project(self, points_world: np.ndarray, width: int, height: int) -> np.ndarray:
         """Nx3 world points -> Nx2 image pixels of the hand camera at the world's current pose."""
@@ -97,22 +91,13 @@ class HandCameraSource:
         y = k[1, 2] - k[1, 1] * pc[:, 1] / -pc[:, 2]
         return np.c_[x, y].astype(np.float32) - 0.5  # pixel centres at integer coordinates
 
-    def screen_to_world(self, px: np.ndarray) -> np.ndarray:
-        """Screen-texture pixels (u right, v down, continuous) -> world points on the glass (as
-        sim.World.pixel_to_world)."""
-        hx, hy, hz = self.world.screen_half_size
-        w_px, h_px = self.world.screen_size
-        local = np.c_[px[:, 0] / w_px * 2 * hx - hx, hy - px[:, 1] / h_px * 2 * hy, np.full(len(px), hz)]
-        pose = self.world.geom_pose("screen")
-        return local @ pose[:3, :3].T + pose[:3, 3]
-
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
         screen_rgb, corners_px = render_screen(board, rng)
         self.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
         q, (width, height) = self.random_pose(rng)
         self.world.set_qpos(q)
         rgb = self.world.render(HAND_CAMERA, width, height)
-        corners = self.project(self.screen_to_world(np.asarray(corners_px, np.float64)), width, height)
+        corners = self.project(self.screen.pixel_to_world(np.asarray(corners_px, np.float64)), width, height)
         bgr = np.ascontiguousarray(rgb[..., ::-1])
         return View(camera_effects(bgr, rng), board, corners)
 
@@ -121,7 +106,7 @@ def stylus_view(cam: HandCameraSource, board: np.ndarray, rng: np.random.Generat
     """A hand-camera view where the real stylus (fixed in the camera's view, at the top of the
     image) lies over the board's top row; returns (view, per-cell stylus coverage [16])."""
     screen_rgb, corners_px = render_screen(board, rng)
-    corners_world = cam.screen_to_world(np.asarray(corners_px, np.float64))
+    corners_world = cam.screen.pixel_to_world(np.asarray(corners_px, np.float64))
     width, height = 640, 400
     d = rng.uniform(0.09, 0.13)
     target = np.array([rng.uniform(330, 430), rng.uniform(4, 30)])  # a top-row cell's top under the stylus
@@ -129,7 +114,7 @@ def stylus_view(cam: HandCameraSource, board: np.ndarray, rng: np.random.Generat
     p = cam.screen_centre + np.r_[0, 0, d]
     q = cam.q_view
     for _ in range(3):  # move the camera until the chosen cell's top edge is at `target`
-        q, _ = cam.solve_pose(q, p, LOOK_DOWN, iterations=15)
+        q = cam.solve_pose(q, p, LOOK_DOWN)
         cam.world.set_qpos(q)
         c = cam.project(corners_world, width, height)
         top_left, top_right = c[0], c[1]
@@ -139,7 +124,7 @@ def stylus_view(cam: HandCameraSource, board: np.ndarray, rng: np.random.Generat
         # Image x = -y_base and image y (down) = -x_base: the camera moving by +dx_base moves the
         # scene down in the image by f * dx / d, by +dy_base moves it right.
         p = p + np.r_[err[1], err[0], 0] * d / f
-    q, _ = cam.solve_pose(q, p, LOOK_DOWN, iterations=15)
+    q = cam.solve_pose(q, p, LOOK_DOWN)
     cam.world.set_qpos(q)
     h, w = cam.world.screen_size[1], cam.world.screen_size[0]
     cam.world.set_screen_texture(np.zeros((h, w, 3), np.uint8))
