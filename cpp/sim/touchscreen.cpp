@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/contact_force.h"
+
 namespace baxter::sim {
 namespace {
 
@@ -69,20 +71,12 @@ int Touchscreen::gesture_of(double dx, double dy, double threshold) {
 void Touchscreen::update(const mjModel* m, const mjData* d, double time) {
   double force = 0, wx = 0, wy = 0;
   const ScreenFrame frame = d->ncon > 0 ? screen_frame(m, d) : ScreenFrame{};
-  for (int i = 0; i < d->ncon; ++i) {
-    const mjContact& con = d->contact[i];
-    bool ours = (con.geom1 == tip_geom_ && con.geom2 == screen_geom_) ||
-                (con.geom2 == tip_geom_ && con.geom1 == screen_geom_);
-    if (!ours || con.efc_address < 0) continue;
-    mjtNum wrench[6];
-    mj_contactForce(m, d, i, wrench);  // contact frame: wrench[0] is the normal force
-    double fn = std::max<double>(0.0, wrench[0]);
-    if (fn <= 0) continue;
+  for_each_pair_force(m, d, tip_geom_, screen_geom_, [&](const mjContact& con, double fn) {
     const Eigen::Vector2d px = frame.world_to_pixel(Eigen::Map<const Eigen::Vector3d>(con.pos));
     force += fn;
     wx += fn * px[0];
     wy += fn * px[1];
-  }
+  });
   if (force > 0) {
     double x = std::clamp(wx / force, 0.0, double(width_px_));
     double y = std::clamp(wy / force, 0.0, double(height_px_));

@@ -1,5 +1,6 @@
 #include "control/swipe/cost.h"
 #include "control/mujoco/skew.h"
+#include "sim/contact_force.h"
 
 #include <algorithm>
 #include <array>
@@ -99,17 +100,7 @@ double SwipeCost::force_at(const Eigen::VectorXd& x, mjData* d) const {
   for (int i = 0; i < nu_; ++i) d->ctrl[i] = x[nq_ + nv_ + i];
   mju_zero(d->qacc_warmstart, nv_);  // the same solver start every time: a pure function of x
   mj_forward(model_, d);
-  double force = 0;
-  for (int i = 0; i < d->ncon; ++i) {
-    const mjContact& c = d->contact[i];
-    const bool ours = (c.geom1 == tip_geom_ && c.geom2 == screen_geom_) ||
-                      (c.geom2 == tip_geom_ && c.geom1 == screen_geom_);
-    if (!ours || c.efc_address < 0) continue;
-    mjtNum wrench[6];
-    mj_contactForce(model_, d, i, wrench);  // contact frame: [0] is the normal force
-    force += std::max<double>(0.0, wrench[0]);
-  }
-  return force;
+  return sim::pair_force(model_, d, tip_geom_, screen_geom_);
 }
 
 void SwipeCost::servo_torque(const Eigen::VectorXd& x, Eigen::VectorXd& tau, Eigen::VectorXd& dq,

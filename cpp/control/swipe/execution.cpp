@@ -5,29 +5,11 @@
 
 #include "control/ilqr/feedback_policy.h"
 #include "control/mujoco/mujoco_dynamics.h"
+#include "sim/contact_force.h"
 #include "sim/mujoco_errors.h"
 
 namespace baxter::control {
 namespace {
-
-// Normal force between two geoms summed over their contacts, and whether any other contact exists.
-double pair_force(const mjModel* m, const mjData* d, int a, int b, bool* other) {
-  double f = 0;
-  *other = false;
-  for (int i = 0; i < d->ncon; ++i) {
-    const mjContact& c = d->contact[i];
-    const bool ours = (c.geom1 == a && c.geom2 == b) || (c.geom1 == b && c.geom2 == a);
-    if (!ours) {
-      *other = true;
-      continue;
-    }
-    if (c.efc_address < 0) continue;
-    mjtNum w[6];
-    mj_contactForce(m, d, i, w);
-    f += std::max<double>(0.0, w[0]);
-  }
-  return f;
-}
 
 double plane_distance(const SwipeReference& r, const Eigen::Vector3d& p) {
   const Eigen::Vector3d& n = r.screen.normal;
@@ -81,7 +63,7 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
         world.set_ctrl(knot_ctrl(m, c0, u, s, substeps, plan.ramp_ctrl));
         world.step(1);
         bool other = false;
-        const double f = pair_force(m, d, tip_geom, screen_geom, &other);
+        const double f = sim::pair_force(m, d, tip_geom, screen_geom, &other);
         // xpos is from this step's forward pass, the same instant as its contacts.
         const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip_body);
         out.time.push_back(d->time);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sim/contact_force.h"
+
 namespace baxter::control {
 namespace {
 
@@ -200,19 +202,13 @@ TouchCheck SwipePlanner::check_touches(const Eigen::VectorXd& x0, const std::vec
   c.simulated = dynamics_->simulate(x0, u, [&](int, int, const mjData* d) {
     double f = 0;
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (int i = 0; i < d->ncon; ++i) {
-      const mjContact& con = d->contact[i];
-      const bool ours = (con.geom1 == tip && con.geom2 == screen) || (con.geom1 == screen && con.geom2 == tip);
-      if (!ours || con.efc_address < 0) continue;
-      mjtNum w[6];
-      mj_contactForce(model_, d, i, w);
-      if (w[0] <= 0) continue;
-      f += w[0];
-      p += w[0] * Eigen::Map<const Eigen::Vector3d>(con.pos);
-    }
+    sim::for_each_pair_force(model_, d, tip, screen, [&](const mjContact& con, double fn) {
+      f += fn;
+      p += fn * Eigen::Map<const Eigen::Vector3d>(con.pos);
+    });
     c.peak_force = std::max(c.peak_force, f);
     if (f > 0) {
-      // As swipe_execution measures it: the tip body, this step's forward pass.
+      // As execute_swipe measures it: the tip body, this step's forward pass.
       const double e = ref.distance_to_contact_segment(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * tip_body));
       tracking_sq += e * e;
       ++contact_steps;

@@ -57,7 +57,7 @@ struct SwipePlannerSettings {
   // The planning model's contacts: geoms of these bodies (the stylus and the phone) keep their
   // collision flags, all others lose them; explicit pairs (the stylus on the screen) stay. Empty:
   // plan on the world's model unchanged (every contact; 1.6x dearer physics steps). See
-  // planning_model.h.
+  // control/mujoco/planning_model.h.
   std::vector<std::string> collision_bodies = {"stylus", "stylus_tip", "phone"};
   double reach_tolerance = 0.001;  // m: an IK residual above this makes a waypoint unreachable
   int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms)
