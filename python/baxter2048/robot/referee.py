@@ -43,7 +43,7 @@ class Referee:
 
     def swiped(self, result) -> None:
         """Touches of a swipe (the touchscreen's log in a control.SwipeResult): count the unsafe ones."""
-        self.report.unsafe_touches += sum(1 for t in result.touches if t.get("unsafe"))
+        self.report.unsafe_touches += sum(1 for t in result.touches if t.unsafe)
 
     def inferred_game_over(self) -> None:
         """The robot concluded the game is over without seeing it: was it?"""

@@ -46,7 +46,7 @@ class VideoRecorder:
             self.add(world)
             return
         state = world.get_state()
-        lift = min((t["time_up"] for t in result.touches if t.get("gesture", -1) >= 0), default=np.inf)
+        lift = min((t.time_up for t in result.touches if t.gesture >= 0), default=np.inf)
         per_knot = max(1, len(result.time) // len(qpos))
         shown_before = False
         for k in np.linspace(0, len(qpos) - 1, self.swipe_frames).astype(int):
