@@ -15,7 +15,7 @@ constexpr float kClipped = 250.f;   // mean of the channels at or above this: cl
 // page around the board, a screen, a part of the board -- puts some "gaps" on tiles or text):
 constexpr int kMinValidSegments = 20;          // half the gaps must be unclipped
 constexpr double kMinUniformSegments = 0.7;    // of the valid segments
-constexpr double kMinUniformFraction = 0.6;    // of the unclipped gap pixels
+constexpr double kMinUniformFraction = 0.75;   // of the unclipped gap pixels
 constexpr int kMinContrastingCells = 12;
 constexpr double kMinDistinctSegments = 0.7;   // of the valid segments
 
@@ -58,6 +58,8 @@ BoardVerifier::BoardVerifier(const BoardLayout& layout) : layout_(layout) {
   warped_.create(kSide, kSide, CV_8UC3);
   gap_pixels_.reserve(10 * kSide);
   segment_ends_.reserve(40);
+  segment_mid_.reserve(40);
+  segment_level_.reserve(40);
   channel_.reserve(10 * kSide);
 }
 
@@ -73,6 +75,7 @@ Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
   // (the crossings are where neighbouring tiles' glow gathers). Clipped pixels are left out.
   gap_pixels_.clear();
   segment_ends_.clear();
+  segment_mid_.clear();
   for (int k = 0; k <= 4; ++k) {
     const int g = std::clamp(static_cast<int>(layout_.gap_centre(k) * kSide), 0, kSide - 1);
     for (int c = 0; c < 4; ++c) {
@@ -88,12 +91,22 @@ Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
         // A mostly clipped segment is dropped whole.
         if (2 * (gap_pixels_.size() - start) < static_cast<size_t>(b - a + 1)) gap_pixels_.resize(start);
         segment_ends_.push_back(static_cast<int>(gap_pixels_.size()));
+        const float along = 0.5f * (a + b) / kSide, across = static_cast<float>(g) / kSide;
+        segment_mid_.emplace_back(horizontal ? along : across, horizontal ? across : along);
       }
     }
   }
+  // Each segment's median brightness (-1: clipped).
+  segment_level_.assign(segment_ends_.size(), -1.f);
   int start = 0;
-  for (const int end : segment_ends_) {
-    if (end > start) ++v.valid_segments;
+  for (size_t i = 0; i < segment_ends_.size(); ++i) {
+    const int end = segment_ends_[i];
+    if (end > start) {
+      ++v.valid_segments;
+      channel_.clear();
+      for (int j = start; j < end; ++j) channel_.push_back(brightness(gap_pixels_[j]));
+      segment_level_[i] = median_of(channel_);
+    }
     start = end;
   }
   if (v.valid_segments < kMinValidSegments) {
@@ -111,20 +124,25 @@ Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
     v.reason = "gaps too dark to be the board";
     return v;
   }
-  // Uniform gaps: most gap pixels within 15% of the median brightness, and most segments with their
-  // own median close to it.
+  // Uniform gaps, where the light may vary smoothly across the board (a glare patch's flank): most
+  // gap pixels within 15 % of their segment's median, and most segments' medians within 10 % of
+  // their neighbourhood's (the segments within 0.3 board sides).
   int close = 0;
-  for (const auto& p : gap_pixels_)
-    if (std::abs(brightness(p) - grey) < 0.15 * grey + 4.0) ++close;
-  v.uniform_fraction = close / static_cast<double>(gap_pixels_.size());
   start = 0;
-  for (const int end : segment_ends_) {
-    if (end > start) {
-      channel_.clear();
-      for (int i = start; i < end; ++i) channel_.push_back(brightness(gap_pixels_[i]));
-      if (std::abs(median_of(channel_) - grey) < 0.1 * grey + 4.0) ++v.uniform_segments;
-    }
-    start = end;
+  for (size_t i = 0; i < segment_ends_.size(); ++i) {
+    for (int j = start; j < segment_ends_[i]; ++j)
+      if (std::abs(brightness(gap_pixels_[j]) - segment_level_[i]) < 0.15 * segment_level_[i] + 4.0) ++close;
+    start = segment_ends_[i];
+  }
+  v.uniform_fraction = close / static_cast<double>(gap_pixels_.size());
+  for (size_t i = 0; i < segment_ends_.size(); ++i) {
+    if (segment_level_[i] < 0.f) continue;
+    channel_.clear();
+    for (size_t j = 0; j < segment_ends_.size(); ++j)
+      if (segment_level_[j] >= 0.f && cv::norm(segment_mid_[j] - segment_mid_[i]) < 0.3f)
+        channel_.push_back(segment_level_[j]);
+    const double local = median_of(channel_);
+    if (std::abs(segment_level_[i] - local) < 0.1 * local + 4.0) ++v.uniform_segments;
   }
   if (v.uniform_fraction < kMinUniformFraction || v.uniform_segments < kMinUniformSegments * v.valid_segments) {
     v.reason = "gaps are not uniform";

@@ -1,7 +1,8 @@
 // Decides whether a quadrilateral is the 2048 board from its structure alone, not its colour (which a
 // change of light, white balance or channel order changes): seen head-on (after rectification) the
 // gaps between the cells must be uniform -- most of the 40 gap segments (between two cells, or a cell
-// and the border) with the gaps' median brightness -- and the cells must stand out from the gaps
+// and the border) as bright as their neighbours, so that light varying smoothly across the board is
+// allowed -- and the cells must stand out from the gaps
 // (even an empty cell is lighter than the board), and each gap must differ from the cells on both
 // sides of it along its length (one tile or a picture has "gaps" of the same stuff). Brightness is the mean of the three channels and
 // contrasts are colour distances, so the channel order does not matter; tolerances are relative to
@@ -22,9 +23,9 @@ struct Verdict {
   bool is_board = false;
   std::string reason;            // why not, when is_board is false
   int contrasting_cells = 0;     // cells whose mean colour differs clearly from the gaps
-  double uniform_fraction = 0.0; // unclipped gap pixels close to the gaps' median brightness
+  double uniform_fraction = 0.0; // unclipped gap pixels close to their segment's median brightness
   int valid_segments = 0;        // of the 40 gap segments, those mostly unclipped
-  int uniform_segments = 0;      // of those, the ones whose median is close to the gaps' median
+  int uniform_segments = 0;      // of those, the ones whose median is close to their neighbours'
   int distinct_segments = 0;     // of those, the ones whose colour differs from the cells beside them
 };
 
@@ -44,6 +45,8 @@ class BoardVerifier {
   cv::Mat warped_;  // small rectified colour board, reused
   std::vector<cv::Vec3f> gap_pixels_;
   std::vector<int> segment_ends_;  // gap_pixels_ holds 40 segments back to back
+  std::vector<cv::Point2f> segment_mid_;  // each segment's middle, in board sides
+  std::vector<float> segment_level_;      // each segment's median brightness, -1 when clipped
   std::vector<float> channel_;
 };
 

@@ -32,7 +32,7 @@ float sample(const cv::Mat& image, float x, float y) {
 
 constexpr float kStep = 0.5f;          // profile spacing, px
 constexpr float kMinStep = 3.0f;       // grey levels per px: weaker steps are not the board's edge
-constexpr int kMinPointsPerSide = 6;
+constexpr int kMinPointsPerSide = 5;  // of 24: a glare patch may wash out most of a side
 
 }  // namespace
 
@@ -87,12 +87,31 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
     break;
   }
   if (best < first + 3 || best + 3 > last || best_mag < kMinStep) return false;
-  const float m0 = magnitude_[best - 1], m1 = magnitude_[best], m2 = magnitude_[best + 1];
-  const float denom = m0 - 2.f * m1 + m2;
-  float offset = 0.f;
-  if (std::abs(denom) > 1e-6f) offset = 0.5f * (m0 - m2) / denom;
-  if (offset < -1.f || offset > 1.f) offset = 0.f;
-  const float s = (best - half + offset) * kStep;
+  // A blurred edge (motion blur) is a plateau of near-equal steps, whose outermost sample is not its
+  // middle: there the edge is the centroid of the plateau's steps; a sharp edge's peak is located
+  // by a parabola through its three samples.
+  int lo = best, hi = best;
+  while (lo - 1 >= first + 2 && magnitude_[lo - 1] >= 0.8f * best_mag) --lo;
+  while (hi + 1 <= last - 2 && magnitude_[hi + 1] >= 0.8f * best_mag) ++hi;
+  float position = static_cast<float>(best);
+  if (hi - lo > 4) {
+    while (lo - 1 >= first + 2 && magnitude_[lo - 1] >= 0.5f * best_mag) --lo;
+    while (hi + 1 <= last - 2 && magnitude_[hi + 1] >= 0.5f * best_mag) ++hi;
+    float sum = 0.f, weighted = 0.f;
+    for (int i = lo; i <= hi; ++i) {
+      const float w = magnitude_[i] - 0.5f * best_mag;
+      sum += w, weighted += w * i;
+    }
+    if (sum > 0.f) position = weighted / sum;
+  } else {
+    const float m0 = magnitude_[best - 1], m1 = magnitude_[best], m2 = magnitude_[best + 1];
+    const float denom = m0 - 2.f * m1 + m2;
+    float offset = 0.f;
+    if (std::abs(denom) > 1e-6f) offset = 0.5f * (m0 - m2) / denom;
+    if (offset < -1.f || offset > 1.f) offset = 0.f;
+    position += offset;
+  }
+  const float s = (position - half) * kStep;
   found = cv::Point2f(p.x + s * n.x, p.y + s * n.y);
   return true;
 }
@@ -106,8 +125,9 @@ bool EdgeRefiner::refine(const cv::Mat& image, double search_radius_px, Quad& qu
   if (!refine_pass(image, search_radius_px, q)) return false;
   if (!refine_pass(image, std::min(search_radius_px, 3.0), q)) return false;
   for (int i = 0; i < 4; ++i) {
-    // A corner that moved further than the search allows belongs to a different edge.
-    if (cv::norm(q[i] - quad[i]) > 0.05 * shortest + 4.0 * search_radius_px) return false;
+    // A corner that moved further than this belongs to a different edge (an outline whose corner a
+    // glare patch cut off is allowed to grow it back).
+    if (cv::norm(q[i] - quad[i]) > 0.12 * shortest + 4.0 * search_radius_px) return false;
   }
   quad = q;
   return true;
@@ -129,8 +149,8 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
     if ((mid - centre).dot(n) < 0) n = -n;  // outward
     points_.clear();
     for (int k = 0; k < samples_per_side_; ++k) {
-      // The middle 70% of the side: away from the rounded corners.
-      const float t = 0.15f + 0.7f * (k + 0.5f) / samples_per_side_;
+      // The side between 6% and 94% of its length: clear of the rounded corners (2% of the side).
+      const float t = 0.06f + 0.88f * (k + 0.5f) / samples_per_side_;
       cv::Point2f e;
       if (edge_point(grey, a + t * d, n, search_radius_px, e)) points_.push_back(e);
     }

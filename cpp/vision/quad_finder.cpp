@@ -57,6 +57,35 @@ void QuadFinder::fit_sides(const std::vector<cv::Point>& contour, Quad& q) {
   q = fitted;
 }
 
+bool QuadFinder::uncut_corner(const std::vector<cv::Point>& pentagon, std::array<cv::Point2f, 4>& quad) {
+  // A square with one corner cut off (a glare patch washed it out): one short side between two long
+  // ones. Its neighbours, extended, meet where the corner was.
+  int cut = 0;
+  double shortest = 1e300, total = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    const double len = cv::norm(pentagon[(i + 1) % 5] - pentagon[i]);
+    total += len;
+    if (len < shortest) shortest = len, cut = i;
+  }
+  if (shortest > 0.5 * (total - shortest) / 4.0) return false;
+  const cv::Point2f a0(pentagon[(cut + 4) % 5]), a1(pentagon[cut]);          // the side before the cut
+  const cv::Point2f b0(pentagon[(cut + 1) % 5]), b1(pentagon[(cut + 2) % 5]);  // the side after it
+  const cv::Point2f da = a1 - a0, db = b1 - b0;
+  const double cross = static_cast<double>(da.x) * db.y - static_cast<double>(da.y) * db.x;
+  if (std::abs(cross) < 0.2 * cv::norm(da) * cv::norm(db)) return false;  // nearly parallel: not a corner
+  const double t = ((b0.x - a0.x) * static_cast<double>(db.y) - (b0.y - a0.y) * static_cast<double>(db.x)) / cross;
+  const cv::Point2f corner = a0 + static_cast<float>(t) * da;
+  int k = 0;
+  for (int i = 0; i < 5; ++i) {
+    if (i == cut) {
+      quad[k++] = corner;
+    } else if (i != (cut + 1) % 5) {
+      quad[k++] = cv::Point2f(pentagon[i]);
+    }
+  }
+  return k == 4;
+}
+
 int QuadFinder::find(const cv::Mat& image, std::vector<Quad>& candidates, bool low_contrast) {
   candidates.clear();
   scored_.clear();
@@ -76,25 +105,24 @@ int QuadFinder::find(const cv::Mat& image, std::vector<Quad>& candidates, bool l
     const double area = cv::contourArea(hull_);
     if (area < min_area || area > max_area) continue;
     const double perimeter = cv::arcLength(hull_, true);
-    bool ok = false;
+    // Coarser and coarser approximations until one has 4 vertices; a 5-vertex one on the way may be
+    // the board with a corner cut off, and is a candidate too (restored).
     for (double eps : {0.02, 0.035, 0.05}) {
       cv::approxPolyDP(hull_, poly_, eps * perimeter, true);
-      if (poly_.size() == 4) {
-        ok = true;
-        break;
-      }
       if (poly_.size() < 4) break;
+      std::array<cv::Point2f, 4> pts;
+      if (poly_.size() == 4) {
+        for (int i = 0; i < 4; ++i) pts[i] = cv::Point2f(poly_[i]);
+      } else if (poly_.size() != 5 || !uncut_corner(poly_, pts)) {
+        continue;
+      }
+      // The polygon must fill its hull: a rounded square does, a triangle-ish blob does not.
+      const Quad q = order_corners(pts);
+      const double qa = quad_area(q);
+      if (is_convex(q) && qa >= 0.85 * area && qa <= 1.15 * area && side_ratio(q) >= options_.min_side_ratio)
+        scored_.push_back({qa, q, static_cast<int>(&contour - contours_.data())});
+      if (poly_.size() == 4) break;
     }
-    if (!ok) continue;
-    // The polygon must fill its hull: a rounded square does, a triangle-ish blob does not.
-    const std::array<cv::Point2f, 4> pts = {cv::Point2f(poly_[0]), cv::Point2f(poly_[1]),
-                                            cv::Point2f(poly_[2]), cv::Point2f(poly_[3])};
-    const Quad q = order_corners(pts);
-    if (!is_convex(q)) continue;
-    const double qa = quad_area(q);
-    if (qa < 0.85 * area || qa > 1.15 * area) continue;
-    if (side_ratio(q) < options_.min_side_ratio) continue;
-    scored_.push_back({qa, q, static_cast<int>(&contour - contours_.data())});
   }
   std::sort(scored_.begin(), scored_.end(),
             [](const Scored& a, const Scored& b) { return a.area > b.area; });
