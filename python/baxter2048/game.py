@@ -35,26 +35,43 @@ def direction_name(action) -> str:
     return _g.direction_name(action)
 
 
-def _board_array(board) -> np.ndarray:
+MAX_TILE = 65536  # the largest tile value a board may hold (DESIGN.md: 0 = empty, 2, 4, ..., 65536)
+
+
+def check_board(board) -> np.ndarray:
+    """The one board validation: a (4, 4) or (16,) array of tile values (0 or a power of two from 2 to
+    MAX_TILE; integral floats accepted) -> int64 4x4. ValueError naming the first bad cell otherwise."""
     a = np.asarray(board)
     if a.shape not in ((4, 4), (16,)):
         raise ValueError(f"board must have shape (4, 4) or (16,), got {a.shape}")
-    if a.dtype.kind not in "iu":
-        if a.dtype.kind == "f" and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
-            a = a.astype(np.int64)
-        else:
-            raise ValueError(f"board must hold integer tile values, got dtype {a.dtype}")
-    return a.astype(np.int64).reshape(4, 4)
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"board must hold integer tile values, got dtype {a.dtype}")
+    flat = a.reshape(16)
+    if a.dtype.kind == "f" and not np.all(flat == np.round(flat)):
+        raise ValueError("board must hold integer tile values, got non-integral floats")
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(flat) if a.dtype.kind == "f" else np.ones(16, bool)
+        values = np.where(finite, flat, -1).astype(np.int64)
+    is_tile = finite & (values == flat) & ((values == 0) | ((values >= 2) & (values & (values - 1) == 0)))
+    is_tile &= values <= MAX_TILE
+    if not is_tile.all():
+        i = int(np.flatnonzero(~is_tile)[0])
+        v = flat[i]
+        why = ("is not an integer" if not finite[i] or values[i] != v else "is negative" if values[i] < 0
+               else f"is above the largest tile {MAX_TILE}" if values[i] > MAX_TILE
+               else "is not a power of two (tiles are 0 or 2, 4, 8, ...)")
+        raise ValueError(f"board cell (row {i // 4}, column {i % 4}) holds {v!r}, which {why}")
+    return values.reshape(4, 4)
 
 
 def slide(board, action) -> tuple[np.ndarray, int]:
     """The board after sliding and merging (before a tile is added) and the score gained."""
-    after, gain = _g.slide(_board_array(board), parse_action(action))
+    after, gain = _g.slide(check_board(board), parse_action(action))
     return after, int(gain)
 
 
 def legal_actions(board) -> list[int]:
-    bits = to_bits(_board_array(board))
+    bits = to_bits(check_board(board))
     mask = int(legal_mask_bits(np.array([bits], dtype=np.uint64))[0].dot([1, 2, 4, 8]))
     return [a for a in range(4) if mask >> a & 1]
 
@@ -62,26 +79,26 @@ def legal_actions(board) -> list[int]:
 # --- the paper's four heuristics (on tile exponents) and their weighted sum ----------------------
 def monotonicity(board) -> float:
     """0 when every row and column is sorted; more negative the further from it."""
-    return _g.monotonicity(to_bits(_board_array(board)))
+    return _g.monotonicity(to_bits(check_board(board)))
 
 
 def smoothness(board) -> float:
     """Minus the summed exponent differences between neighbouring tiles (empties skipped)."""
-    return _g.smoothness(to_bits(_board_array(board)))
+    return _g.smoothness(to_bits(check_board(board)))
 
 
 def free_tiles(board) -> int:
-    return _g.free_tiles(to_bits(_board_array(board)))
+    return _g.free_tiles(to_bits(check_board(board)))
 
 
 def max_value(board) -> int:
     """The largest tile's exponent (11 for 2048)."""
-    return _g.max_value(to_bits(_board_array(board)))
+    return _g.max_value(to_bits(check_board(board)))
 
 
 def evaluate(board, w_monotonicity=1.0, w_smoothness=0.1, w_free_tiles=2.7, w_max_value=1.0) -> float:
     """Weighted evaluation: w_m*mono + w_s*smooth + w_f*log(free+1) + w_x*max."""
-    return _g.evaluate(to_bits(_board_array(board)), w_monotonicity, w_smoothness, w_free_tiles, w_max_value)
+    return _g.evaluate(to_bits(check_board(board)), w_monotonicity, w_smoothness, w_free_tiles, w_max_value)
 
 
 class Game:
@@ -98,7 +115,7 @@ class Game:
     @classmethod
     def from_board(cls, board, seed: int = 0) -> Game:
         """A game starting from `board` (no tile added); later spawns use `seed`."""
-        return cls(seed, _core=_g.Game.from_bits(to_bits(_board_array(board)), int(seed)))
+        return cls(seed, _core=_g.Game.from_bits(to_bits(check_board(board)), int(seed)))
 
     @property
     def board(self) -> np.ndarray:
@@ -153,7 +170,7 @@ class Game:
 
 def render_text(board, score: int | None = None) -> str:
     """A board as a box of text for terminals."""
-    b = _board_array(board)
+    b = check_board(board)
     width = max(5, max(len(str(int(v))) for v in b.flat) + 2)
     line = "+" + "+".join("-" * width for _ in range(4)) + "+"
     rows = [line]

@@ -106,3 +106,23 @@ def test_expectimax_beats_random_on_the_same_seeds():
         best.append(g.max_tile)
     rand = [game.play_random_game(s)["max_tile"] for s in range(50)]
     assert min(best) >= 256 and max(rand) <= 256 and np.mean(rand) < 150
+
+
+def test_one_board_validation_bounds_the_tiles_and_names_the_cell():
+    """game.check_board is the one validation (slide, the heuristics, the DQN's encoding and the search
+    use it): a tile above 65536 is an error, never an overflow, and the message names the cell."""
+    from baxter2048.policy import encoding
+
+    big = np.zeros((4, 4), np.int64)
+    big[2, 1] = 2**17
+    for call in (lambda b: game.slide(b, 0), encoding.board_exponents, game.legal_actions):
+        with pytest.raises(ValueError, match=r"row 2, column 1.*above the largest tile 65536"):
+            call(big)
+    huge = np.zeros((4, 4), np.uint64)
+    huge[0, :2] = 2**62
+    with pytest.raises(ValueError, match="above the largest tile"):
+        game.slide(huge, 3)
+    ok = np.zeros((4, 4), np.int64)
+    ok[0, :2] = 65536
+    assert game.check_board(ok.astype(np.float64)).dtype == np.int64
+    assert encoding.board_exponents(ok)[:2].tolist() == [16, 16]

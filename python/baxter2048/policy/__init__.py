@@ -7,10 +7,12 @@
 
 from __future__ import annotations
 
-from baxter2048.policy.agent import DQNAgent
 from baxter2048.policy.search import EXPECTIMAX_PRESETS, Expectimax, RandomAgent, expectimax_settings
 
-__all__ = ["DQNAgent", "EXPECTIMAX_PRESETS", "Expectimax", "RandomAgent", "expectimax_settings", "make_agent"]
+# The DQN agent (and torch with it) loads only when a "dqn" agent is made: a random or expectimax
+# evaluation starts in a quarter of a second instead of two. policy.agent imports nothing of this
+# module, so the deferred import is no hidden cycle.
+__all__ = ["EXPECTIMAX_PRESETS", "Expectimax", "RandomAgent", "expectimax_settings", "make_agent"]
 
 
 def make_agent(name: str, seed: int = 0, **kwargs):
@@ -22,5 +24,7 @@ def make_agent(name: str, seed: int = 0, **kwargs):
     if base == "expectimax":
         return Expectimax(preset or "fast", **kwargs)
     if base == "dqn":
+        from baxter2048.policy.agent import DQNAgent
+
         return DQNAgent.load(preset or kwargs.get("path"))
     raise ValueError(f"unknown agent {name!r}: expected random, expectimax[:fast|:deep] or dqn[:PATH]")

@@ -21,20 +21,8 @@ def input_size(history: int = 2, num_values: int = 17) -> int:
 
 
 def board_exponents(board) -> np.ndarray:
-    """4x4 tile values -> int64[16] exponents; ValueError naming the cell for a value that is no tile."""
-    a = np.asarray(board)
-    if a.shape not in ((4, 4), (16,)):
-        raise ValueError(f"board must have shape (4, 4) or (16,), got {a.shape}")
-    if a.dtype.kind not in "iuf":
-        raise ValueError(f"board must hold integer tile values, got dtype {a.dtype}")
-    flat = a.reshape(16)
-    values = flat.astype(np.int64)
-    is_tile = (values == flat) & ((values == 0) | ((values >= 2) & (values & (values - 1) == 0)))
-    if not is_tile.all():
-        i = int(np.flatnonzero(~is_tile)[0])
-        raise ValueError(
-            f"board cell (row {i // 4}, column {i % 4}) holds {flat[i]!r}: not 0 or a tile 2, 4, 8, ..."
-        )
+    """4x4 tile values -> int64[16] exponents (0 = empty); game.check_board's ValueError otherwise."""
+    values = game.check_board(board).reshape(16)
     exps = np.zeros(16, np.int64)
     exps[values > 0] = np.log2(values[values > 0]).round().astype(np.int64)  # exact for powers of two
     return exps

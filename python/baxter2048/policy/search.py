@@ -78,7 +78,7 @@ class Expectimax:
 
     def search(self, board) -> dict:
         """The full result: action, value, per-action values, depth, nodes."""
-        self.last = self._search.search(game.to_bits(game._board_array(board)))
+        self.last = self._search.search(game.to_bits(game.check_board(board)))
         return self.last
 
     def act(self, board) -> int:
