@@ -3,8 +3,7 @@ and light of a `Reality` (the C++ `baxter2048._core.vision.CameraOptics` does th
 
     from baxter2048 import camera_optics, reality, sim
     cam = camera_optics.CameraModel(reality.Reality.sample("nominal", seed=3), world.camera_intrinsics())
-    image = cam.see(world.hand_image(), camera_pose=world.camera_pose(), screen_pose=world.geom_pose("screen"),
-                    screen_half_size=world.core.screen_half_size)
+    image = cam.see(world.hand_image(), camera_pose=world.camera_pose(), screen=world.screen_frame)
 
 This is the world side (it reads the drawn reality and the true poses); the robot gets only the image.
 Each `see` draws its frame's noise seed and arm shake from the reality's "camera_frames" stream, so a
@@ -37,21 +36,20 @@ def opencv_intrinsics(k_render) -> np.ndarray:
     return k
 
 
-def specular_point(lamp, camera, surface_pose, half_size) -> np.ndarray | None:
+def specular_point(lamp, camera, screen) -> np.ndarray | None:
     """Where the lamp (a point, world frame) mirrors in the glass towards the camera (a point): the
-    point on the glass plane (surface_pose: 4x4, its z the glass's normal, origin on the glass) on the
-    line from the camera to the lamp's mirror image. None when it falls outside the glass
-    (half_size: the glass's half extents along its x and y) or the lamp is behind the glass."""
+    point of the glass's plane on the line from the camera to the lamp's mirror image. `screen`: the
+    glass (sim.ScreenFrame, or anything with its center, right, up, normal, half_width, half_height).
+    None when the point falls outside the glass or the lamp or camera is behind it."""
     lamp, camera = np.asarray(lamp, float), np.asarray(camera, float)
-    n, p0 = surface_pose[:3, 2], surface_pose[:3, 3]
+    n, p0 = np.asarray(screen.normal, float), np.asarray(screen.center, float)
     if (lamp - p0) @ n <= 0 or (camera - p0) @ n <= 0:
         return None
     mirrored = lamp - 2.0 * ((lamp - p0) @ n) * n
     d = mirrored - camera
-    s = ((p0 - camera) @ n) / (d @ n)
-    p = camera + s * d
-    local = surface_pose[:3, :3].T @ (p - p0)
-    if abs(local[0]) > half_size[0] or abs(local[1]) > half_size[1]:
+    p = camera + ((p0 - camera) @ n) / (d @ n) * d
+    if abs((p - p0) @ np.asarray(screen.right, float)) > screen.half_width or \
+            abs((p - p0) @ np.asarray(screen.up, float)) > screen.half_height:
         return None
     return p
 
@@ -80,10 +78,10 @@ class CameraModel:
         return np.asarray(screen_centre, float) + li.distance_m * np.array(
             [math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
 
-    def settings(self, camera_pose=None, screen_pose=None, screen_half_size=None,
-                 image_velocity_px_s=(0.0, 0.0), frame_seed: int = 0, shake_px=(0.0, 0.0)):
-        """The optics settings of one frame (the glare needs the camera's and the glass's true poses;
-        without them there is none)."""
+    def settings(self, camera_pose=None, screen=None, image_velocity_px_s=(0.0, 0.0), frame_seed: int = 0,
+                 shake_px=(0.0, 0.0)):
+        """The optics settings of one frame. The glare needs the camera's true pose (4x4, MuJoCo's
+        camera frame) and the glass (sim.ScreenFrame); without them there is none."""
         c, li = self.reality.camera, self.reality.light
         s = _v.OpticsSettings()
         s.focal_scale = c.focal_scale
@@ -97,11 +95,9 @@ class CameraModel:
         exposure = c.exposure_ms / 1000.0
         s.blur_dx_px = image_velocity_px_s[0] * exposure + shake_px[0]
         s.blur_dy_px = image_velocity_px_s[1] * exposure + shake_px[1]
-        if li.glare > 0 and camera_pose is not None and screen_pose is not None and screen_half_size is not None:
-            glass = np.array(screen_pose, float)
-            glass[:3, 3] += glass[:3, 2] * screen_half_size[2]  # the geom's top face
+        if li.glare > 0 and camera_pose is not None and screen is not None:
             cam = np.asarray(camera_pose, float)
-            p = specular_point(self.lamp_position(glass[:3, 3]), cam[:3, 3], glass, screen_half_size[:2])
+            p = specular_point(self.lamp_position(screen.center), cam[:3, 3], screen)
             if p is not None:
                 x = np.linalg.inv(cam @ MUJOCO_TO_OPENCV) @ np.append(p, 1.0)
                 if x[2] > 0:
@@ -111,16 +107,17 @@ class CameraModel:
                     s.glare_sigma_px = float(self.k[0, 0] * li.glare_radius_mm / 1000.0 / x[2])
         return s
 
-    def see(self, render_rgb, camera_pose=None, screen_pose=None, screen_half_size=None,
-            image_velocity_px_s=(0.0, 0.0)) -> np.ndarray:
-        """The camera's H x W x 3 uint8 RGB image of the world's pinhole render (RGB, as sim renders)."""
+    def see(self, render_rgb, camera_pose=None, screen=None, image_velocity_px_s=(0.0, 0.0)) -> np.ndarray:
+        """The camera's H x W x 3 uint8 RGB image of the world's pinhole render (RGB, as sim renders);
+        camera_pose and screen place the glare, image_velocity_px_s (the scene's motion across the
+        image during the exposure) blurs it."""
         image = np.ascontiguousarray(render_rgb, dtype=np.uint8)
         if image.shape != (self.size[1], self.size[0], 3):
             raise ValueError(f"the render must be {self.size[1]} x {self.size[0]} x 3, got {image.shape}")
         seed = int(self._frames.integers(0, 2**63 - 1))
         length = self._frames.uniform(0.0, self.reality.camera.shake_px)
         angle = self._frames.uniform(0.0, 2 * math.pi)
-        s = self.settings(camera_pose, screen_pose, screen_half_size, image_velocity_px_s, seed,
+        s = self.settings(camera_pose, screen, image_velocity_px_s, seed,
                           (length * math.cos(angle), length * math.sin(angle)))
         self.last_settings = s
         return self._optics.apply(image, s, "rgb")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -140,12 +141,13 @@ def test_the_camera_model_is_deterministic_for_a_reality_seed_and_changes_the_im
 
 
 def test_the_glare_lies_where_the_lamp_mirrors_in_the_glass():
-    glass = np.eye(4)
+    glass = SimpleNamespace(center=np.zeros(3), right=np.array([1.0, 0, 0]), up=np.array([0, 1.0, 0]),
+                            normal=np.array([0, 0, 1.0]), half_width=0.05, half_height=0.1)
     camera, lamp = np.array([0.01, 0.0, 0.2]), np.array([-0.2, 0.05, 1.0])
-    p = camera_optics.specular_point(lamp, camera, glass, (0.05, 0.1))
+    p = camera_optics.specular_point(lamp, camera, glass)
     assert p is not None and abs(p[2]) < 1e-12
     # Equal angles: the incoming and outgoing rays make the same angle with the normal.
     a, b = lamp - p, camera - p
     assert np.isclose(a[2] / np.linalg.norm(a), b[2] / np.linalg.norm(b))
     assert np.isclose(np.cross(a, [0, 0, 1]) @ b, 0.0, atol=1e-12)  # in one plane with the normal
-    assert camera_optics.specular_point(np.array([-5.0, 0.0, 0.3]), camera, glass, (0.05, 0.1)) is None
+    assert camera_optics.specular_point(np.array([-5.0, 0.0, 0.3]), camera, glass) is None  # off the glass

@@ -1,0 +1,127 @@
+"""Localization from the hand camera: the board's corners in a simulator render, the board's known
+size on the glass and the intrinsics the robot believes -> PnP -> the glass's pose in the world,
+compared with the simulator's truth."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from baxter2048 import _core, camera_optics, display, game, sim
+from baxter2048.reality import Reality
+
+LAYOUT = display.LAYOUT
+
+
+@pytest.fixture(scope="module")
+def world():
+    try:
+        return sim.World(game=game.Game(seed=3))
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo world here: {exc}")
+
+
+def board_geometry(frame):
+    """(side in m, the board centre's offset from the glass centre along right and up, in m)."""
+    x0, y0, x1, y1 = LAYOUT.board_px
+    pitch = 2 * frame.half_width / frame.width_px
+    centre = (((x0 + x1) / 2) * pitch - frame.half_width, frame.half_height - ((y0 + y1) / 2) * pitch)
+    return (x1 - x0) * pitch, centre
+
+
+def glass_from_board(world, board_in_camera, frame):
+    """The glass's estimated centre and axes (right, up, normal) in the world, from the board's pose
+    in the camera frame and the camera's pose (the robot would take that from its joints and URDF)."""
+    _, (bx, by) = board_geometry(frame)
+    t = world.camera_pose() @ camera_optics.MUJOCO_TO_OPENCV @ board_in_camera
+    return t[:3, :3] @ np.array([-bx, -by, 0.0]) + t[:3, 3], t[:3, 0], t[:3, 1], t[:3, 2]
+
+
+def errors(world, localization):
+    """(in-plane position error, height error along the normal, yaw error about it, tilt) in mm, deg."""
+    truth = world.screen_frame
+    centre, right, up, normal = glass_from_board(world, localization.board_in_camera, truth)
+    d = centre - np.asarray(truth.center)
+    n = np.asarray(truth.normal)
+    height = float(d @ n)
+    in_plane = float(np.linalg.norm(d - height * n))
+    yaw = np.degrees(np.arctan2(right @ np.asarray(truth.up), right @ np.asarray(truth.right)))
+    tilt = np.degrees(np.arccos(np.clip(normal @ n, -1.0, 1.0)))
+    return 1e3 * in_plane, 1e3 * height, float(yaw), float(tilt)
+
+
+def localizer(world, k=None, distortion=()):
+    side, _ = board_geometry(world.screen_frame)
+    k = camera_optics.opencv_intrinsics(world.camera_intrinsics()) if k is None else k
+    return _core.vision.ScreenLocalizer(side, k, list(distortion))
+
+
+# The viewing pose and two others: the camera shifted and turned a little, as the robot's own view
+# adapts to where the phone lies.
+POSES = [np.zeros(7), np.array([0.03, -0.02, 0.02, 0.03, -0.03, 0.02, 0.05]),
+         np.array([-0.04, 0.03, -0.02, -0.02, 0.04, -0.03, -0.06])]
+
+
+@pytest.mark.parametrize("pose", range(len(POSES)))
+def test_pnp_on_a_render_finds_the_glass_where_the_simulator_has_it(world, pose):
+    world.set_qpos(sim.VIEWING_Q + POSES[pose])
+    loc = localizer(world)
+    result = loc.locate(np.ascontiguousarray(world.hand_image()), "rgb")
+    assert result.found, result.reason
+    in_plane, height, yaw, tilt = errors(world, result)
+    # Measured (2025-12-16): at most 0.021 mm in plane, 0.03 mm in height, 0.05 deg yaw, 0.3 deg tilt.
+    assert in_plane < 0.2 and abs(height) < 0.2 and abs(yaw) < 0.1 and tilt < 1.0, (in_plane, height, yaw, tilt)
+    assert result.rms_px < 0.3
+
+
+def test_pnp_through_the_nominal_camera_with_its_true_intrinsics_stays_within_a_fraction_of_a_millimetre(world):
+    world.set_qpos(sim.VIEWING_Q)
+    render = world.hand_image()
+    worst = [0.0, 0.0, 0.0]
+    for seed in range(4):
+        cam = camera_optics.CameraModel(Reality.sample("nominal", seed), world.camera_intrinsics())
+        image = cam.see(render, world.camera_pose(), world.screen_frame)
+        r = cam.reality.camera
+        # A perfect calibration of the true camera: its K and distortion.
+        result = localizer(world, cam.true_intrinsics, (r.k1, r.k2, 0.0, 0.0)).locate(image, "rgb")
+        assert result.found, result.reason
+        in_plane, height, yaw, _ = errors(world, result)
+        worst = [max(worst[0], in_plane), max(worst[1], abs(height)), max(worst[2], abs(yaw))]
+    assert worst[0] < 0.5 and worst[1] < 0.5 and worst[2] < 0.2, worst
+
+
+def test_a_wrong_focal_length_belief_shows_as_a_height_error_in_proportion(world):
+    # PnP sees a board of known size: a camera whose true focal length is 2 % longer than believed
+    # makes the board look 2 % nearer -- the height error the touch refinement must take out.
+    world.set_qpos(sim.VIEWING_Q)
+    render = world.hand_image()
+    believed = localizer(world)
+    settings = _core.vision.OpticsSettings()
+    settings.focal_scale = 1.02
+    k = camera_optics.opencv_intrinsics(world.camera_intrinsics())
+    image = _core.vision.CameraOptics(k, render.shape[1], render.shape[0]).apply(render, settings, "rgb")
+    result = believed.locate(image, "rgb")
+    assert result.found, result.reason
+    _, height, yaw, _ = errors(world, result)
+    distance = float(np.asarray(world.camera_pose())[2, 3] - world.screen_frame.center[2])
+    assert height == pytest.approx(distance * (1 - 1 / 1.02) * 1e3, abs=0.3)
+    assert abs(yaw) < 0.1  # the yaw does not care
+
+
+def test_a_localization_takes_well_under_fifty_milliseconds(world):
+    world.set_qpos(sim.VIEWING_Q)
+    image = np.ascontiguousarray(world.hand_image())
+    loc = localizer(world)
+    loc.locate(image, "rgb")
+    t0 = time.perf_counter()
+    for _ in range(10):
+        assert loc.locate(image, "rgb").found
+    per_call = (time.perf_counter() - t0) / 10
+    assert per_call < 0.05, per_call  # measured 4-6 ms on a shared 2-core machine
+
+
+def test_no_board_in_view_is_not_a_localization(world):
+    result = localizer(world).locate(np.full((400, 640, 3), 90, np.uint8), "rgb")
+    assert not result.found
+    assert "board not found" in result.reason
