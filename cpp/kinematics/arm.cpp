@@ -46,15 +46,6 @@ std::vector<std::string> movable_joints_above(const urdf::ModelInterface& model,
   return joints;
 }
 
-Pose to_pose(const KDL::Frame& f) {
-  Pose out;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.R(r, c) = f.M(r, c);
-    out.p(r) = f.p(r);
-  }
-  return out;
-}
-
 // Pose of `link` in the root frame with every joint at zero.
 Pose pose_at_zero_in_root(const urdf::ModelInterface& model, const std::string& link) {
   KDL::Frame f = KDL::Frame::Identity();

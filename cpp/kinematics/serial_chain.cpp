@@ -8,15 +8,6 @@
 namespace baxter::kinematics {
 namespace {
 
-Pose to_pose(const KDL::Frame& f) {
-  Pose out;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.R(r, c) = f.M(r, c);
-    out.p(r) = f.p(r);
-  }
-  return out;
-}
-
 // A rotation taking local z onto `axis` (unit), so that Rot(axis, q) = A Rz(q) A^T.
 Eigen::Matrix3d align_z_to(const Eigen::Vector3d& axis) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
@@ -53,6 +44,15 @@ inline void apply_joint(Pose& T, SerialChain::JointKind kind, double q) {
 }
 
 }  // namespace
+
+Pose to_pose(const KDL::Frame& f) {
+  Pose out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.R(r, c) = f.M(r, c);
+    out.p(r) = f.p(r);
+  }
+  return out;
+}
 
 SerialChain::SerialChain(const KDL::Chain& chain) {
   // Accumulates the fixed part since the last movable joint.

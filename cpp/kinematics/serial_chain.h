@@ -15,6 +15,9 @@
 
 namespace baxter::kinematics {
 
+// A KDL frame as our Pose (KDL is only the chain's source; the math is ours).
+Pose to_pose(const KDL::Frame& f);
+
 class SerialChain {
  public:
   static constexpr int kMaxJoints = 32;

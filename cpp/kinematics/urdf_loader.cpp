@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 #include <urdf_parser/urdf_parser.h>
 
 namespace baxter::kinematics {
@@ -34,6 +36,25 @@ std::mutex& parse_mutex() {
   return m;
 }
 
+// urdfdom accepts a joint whose parent is its own child, and longer loops, as long as some other link
+// is the root; everything that walks up the tree would then loop forever. Walk up from every link, at
+// most as many steps as there are links, and name the joint that closes a loop.
+void reject_cycles(const urdf::ModelInterface& model, const std::string& source) {
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  for (const urdf::LinkSharedPtr& start : links) {
+    std::set<std::string> seen{start->name};
+    for (urdf::LinkConstSharedPtr l = start; l && l->parent_joint;) {
+      const urdf::JointConstSharedPtr joint = l->parent_joint;
+      l = model.getLink(joint->parent_link_name);
+      if (l && !seen.insert(l->name).second) {
+        throw std::invalid_argument("URDF file '" + source + "' is malformed: joint '" + joint->name +
+                                    "' closes a loop (link '" + l->name + "' is its own ancestor)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 urdf::ModelInterfaceSharedPtr load_urdf_string(const std::string& xml, const std::string& source) {
@@ -56,6 +77,7 @@ urdf::ModelInterfaceSharedPtr load_urdf_string(const std::string& xml, const std
                                                        : handler.messages();
     throw std::invalid_argument("URDF file '" + source + "' is malformed: " + why);
   }
+  reject_cycles(*model, source);
   return model;
 }
 

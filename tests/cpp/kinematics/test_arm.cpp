@@ -16,18 +16,8 @@ using kinematics_test::rotation_gap;
 
 namespace {
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "<no std::invalid_argument thrown>";
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using kinematics_test::contains;
+using kinematics_test::message_of;
 
 Eigen::VectorXd vec7(double a, double b, double c, double d, double e, double f, double g) {
   Eigen::VectorXd q(7);

@@ -3,13 +3,29 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "kinematics/arm.h"
 #include "kinematics/rigid_transform.h"
 
 namespace kinematics_test {
+
+// The message of the std::invalid_argument `f` throws (a marker string when it throws none).
+inline std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<no std::invalid_argument thrown>";
+}
+
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 inline std::string project_urdf() {
   return std::string(BAXTER_SOURCE_DIR) + "/urdf/baxter_right_arm.urdf";

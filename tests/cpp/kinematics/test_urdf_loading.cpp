@@ -16,22 +16,8 @@ using baxter::kinematics::build_kdl_tree;
 using baxter::kinematics::load_urdf_file;
 using baxter::kinematics::load_urdf_string;
 
-namespace {
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "<no std::invalid_argument thrown>";
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-}  // namespace
+using kinematics_test::contains;
+using kinematics_test::message_of;
 
 TEST(UrdfLoader, MissingFileNamesTheFileAndTheProblem) {
   const std::string msg = message_of([] { load_urdf_file("/nonexistent/dir/robot.urdf"); });
@@ -125,4 +111,27 @@ TEST(KdlTreeBuilder, FloatingJointIsRefusedByName) {
   EXPECT_TRUE(contains(msg, "free_joint")) << msg;
   EXPECT_TRUE(contains(msg, "floating")) << msg;
   EXPECT_TRUE(contains(msg, "floating.urdf")) << msg;
+}
+
+TEST(UrdfLoader, LoopsOfAnyLengthAreRefusedNamingTheJoint) {
+  // A joint whose parent is its own child, and a loop of three, each beside a proper root link: urdfdom
+  // accepts both, and walking up the tree would never end.
+  const std::string self_loop =
+      "<robot name='r'><link name='root'/><link name='a'/><link name='c'/>"
+      "<joint name='ok' type='fixed'><parent link='root'/><child link='a'/></joint>"
+      "<joint name='self' type='revolute'><parent link='c'/><child link='c'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
+  const std::string three =
+      "<robot name='r'><link name='root'/><link name='a'/><link name='b'/><link name='c'/><link name='d'/>"
+      "<joint name='ok' type='fixed'><parent link='root'/><child link='d'/></joint>"
+      "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>"
+      "<joint name='bc' type='fixed'><parent link='b'/><child link='c'/></joint>"
+      "<joint name='ca' type='fixed'><parent link='c'/><child link='a'/></joint></robot>";
+  for (const std::string& xml : {self_loop, three}) {
+    const std::string msg = message_of([&] { load_urdf_string(xml, "loop.urdf"); });
+    EXPECT_TRUE(contains(msg, "loop.urdf")) << msg;
+    EXPECT_TRUE(contains(msg, "closes a loop") || contains(msg, "malformed")) << msg;
+  }
+  const std::string msg = message_of([&] { load_urdf_string(self_loop, "loop.urdf"); });
+  EXPECT_TRUE(contains(msg, "joint 'self' closes a loop")) << msg;
 }
