@@ -1,6 +1,7 @@
 // Bindings of cpp/sim/: the MuJoCo world, its rendering, its touchscreen and the screen's frame.
 // Arrays are numpy (float64 vectors and 4x4 poses, uint8 H x W x 3 images); settings and touches are
-// the C++ structs themselves; long calls release the GIL.
+// the C++ structs themselves; long calls release the GIL. A World is used by one thread at a time: a
+// call from another thread while one is inside it raises ConcurrentUseError (cpp/sim/single_user.h).
 #include <pybind11/eigen.h>
 #include <pybind11/operators.h>
 
@@ -49,6 +50,7 @@ py::array_t<double> map_points(const py::handle& points, const char* what, F f) 
 void bind_sim(py::module_& m) {
   m.attr("egl_available") = OffscreenContext::egl_available();
   py::register_exception<MujocoError>(m, "MujocoError", PyExc_RuntimeError);
+  py::register_exception<ConcurrentUse>(m, "ConcurrentUseError", PyExc_RuntimeError);
   m.def("viewing_qpos", &viewing_qpos, "The scene's viewing pose of the 7 arm joints (sim.VIEWING_Q).");
   m.def("gesture_of", &Touchscreen::gesture_of, py::arg("dx_css"), py::arg("dy_css"), py::arg("threshold_css") = 10.0,
         "The original game's swipe rule: a Direction's number (0 up, 1 right, 2 down, 3 left), or -1 for none.");
@@ -176,6 +178,14 @@ void bind_sim(py::module_& m) {
       .def("geom_pose", &World::geom_pose, py::arg("geom"))
       .def("camera_pose", &World::camera_pose, py::arg("camera"))
       .def("camera_intrinsics", &World::camera_intrinsics, py::arg("camera"), py::arg("width"), py::arg("height"))
+      .def("set_body_pose", &World::set_body_pose, py::arg("body"), py::arg("pose"),
+           "Places a body without joints (the phone; its children follow) at a 4x4 pose in the world frame.")
+      .def("camera_mount", &World::camera_mount, py::arg("camera"), "4x4: the camera's pose in its parent body.")
+      .def("set_camera_mount", &World::set_camera_mount, py::arg("camera"), py::arg("pose_in_body"))
+      .def("camera_velocity", &World::camera_velocity, py::arg("camera"),
+           "(vx, vy, vz, wx, wy, wz): the camera's linear (m/s) and angular (rad/s) velocity in world axes.")
+      .def_property("ambient_light", &World::ambient_light, &World::set_ambient_light,
+                    "RGB of the headlight's ambient term (the scene's uniform fill light).")
       .def("render", [](World& w, const std::string& camera, int width, int height) {
         std::vector<std::uint8_t> img;
         {
@@ -193,10 +203,17 @@ void bind_sim(py::module_& m) {
         }
         w.set_screen_texture(a.data(), int(a.shape(1)), int(a.shape(0)));
       }, py::arg("rgb"))
-      .def_property("touch_config", [](const World& w) { return w.touchscreen().config(); },
-                    [](World& w, const TouchscreenConfig& c) { w.touchscreen().set_config(c); },
+      .def_property("touch_config", [](const World& w) {
+                      auto use = w.claim("touch_config");
+                      return w.touchscreen().config();
+                    },
+                    [](World& w, const TouchscreenConfig& c) {
+                      auto use = w.claim("touch_config");
+                      w.touchscreen().set_config(c);
+                    },
                     "The touchscreen's TouchscreenConfig (a copy; assign one to change it: ValueError if inconsistent).")
       .def("touch_samples", [](const World& w) {
+        auto use = w.claim("touch_samples");
         const auto& s = w.touchscreen().samples();
         py::array_t<double> out({py::ssize_t(s.size()), py::ssize_t(4)});
         double* p = out.mutable_data();
@@ -204,10 +221,20 @@ void bind_sim(py::module_& m) {
         return out;
       }, "N x 4 float64: time (s), x, y (screen px), normal force (N) of every step in contact.")
       .def("touches", [](const World& w, std::size_t start) {
+        auto use = w.claim("touches");
         const auto& t = w.touchscreen().touches();
         return std::vector<Touch>(t.begin() + static_cast<long>(std::min(start, t.size())), t.end());
       }, py::arg("start") = 0, "Completed touches from index `start` on.")
-      .def_property_readonly("touch_count", [](const World& w) { return w.touchscreen().touches().size(); })
-      .def_property_readonly("touching", [](const World& w) { return w.touchscreen().touching(); })
-      .def("clear_touch_log", [](World& w) { w.touchscreen().clear(); });
+      .def_property_readonly("touch_count", [](const World& w) {
+        auto use = w.claim("touch_count");
+        return w.touchscreen().touches().size();
+      })
+      .def_property_readonly("touching", [](const World& w) {
+        auto use = w.claim("touching");
+        return w.touchscreen().touching();
+      })
+      .def("clear_touch_log", [](World& w) {
+        auto use = w.claim("clear_touch_log");
+        w.touchscreen().clear();
+      });
 }

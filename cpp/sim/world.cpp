@@ -1,5 +1,6 @@
 #include "sim/world.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -71,7 +72,7 @@ struct World::Renderer {
   }
 };
 
-World::World(const std::string& scene_path) : scene_path_(scene_path) {
+World::World(const std::string& scene_path) : scene_path_(scene_path), user_("sim::World of " + scene_path) {
   install_mujoco_handlers();
   install_gravity_compensation();
   if (!std::ifstream(scene_path).good()) {
@@ -147,6 +148,7 @@ Eigen::MatrixX2d World::ctrl_range() const {
 }
 
 void World::set_ctrl(const Eigen::VectorXd& ctrl) {
+  auto use = claim("set_ctrl");
   if (ctrl.size() != model_->nu) {
     throw std::invalid_argument("ctrl has length " + std::to_string(ctrl.size()) + ", expected " +
                                 std::to_string(model_->nu) + " (one position target a joint)");
@@ -163,6 +165,7 @@ void World::step(const Eigen::VectorXd& ctrl, int n) {
 }
 
 void World::step(int n) {
+  auto use = claim("step");
   if (n < 0) throw std::invalid_argument("step: n must be >= 0, got " + std::to_string(n));
   mjModel* m = model_;
   mjData* d = data_;
@@ -182,6 +185,7 @@ void World::step(int n) {
 }
 
 WorldState World::state() const {
+  auto use = claim("state");
   WorldState s;
   s.time = data_->time;
   s.qpos = Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq);
@@ -197,6 +201,7 @@ void World::set_state(const WorldState& s) {
                                   ", expected " + std::to_string(n));
     }
   };
+  auto use = claim("set_state");
   check(s.qpos, model_->nq, "qpos");
   check(s.qvel, model_->nv, "qvel");
   check(s.ctrl, model_->nu, "ctrl");
@@ -218,22 +223,26 @@ void World::set_qpos(const Eigen::VectorXd& qpos) {
 }
 
 void World::reset() {
+  auto use = claim("reset");
   mj_resetData(model_, data_);
   touchscreen_->clear();
   forward();
 }
 
 Eigen::Matrix4d World::body_pose(const std::string& body) const {
+  auto use = claim("body_pose");
   int id = id_of(mjOBJ_BODY, body, "body");
   return pose_of(data_->xpos + 3 * id, data_->xmat + 9 * id);
 }
 
 Eigen::Matrix4d World::geom_pose(const std::string& geom) const {
+  auto use = claim("geom_pose");
   int id = id_of(mjOBJ_GEOM, geom, "geom");
   return pose_of(data_->geom_xpos + 3 * id, data_->geom_xmat + 9 * id);
 }
 
 Eigen::Matrix4d World::camera_pose(const std::string& camera) const {
+  auto use = claim("camera_pose");
   int id = id_of(mjOBJ_CAMERA, camera, "camera");
   return pose_of(data_->cam_xpos + 3 * id, data_->cam_xmat + 9 * id);
 }
@@ -253,6 +262,94 @@ std::vector<std::string> World::camera_names() const {
   return names;
 }
 
+namespace {
+void check_rigid(const Eigen::Matrix4d& pose, const std::string& what) {
+  if (!pose.allFinite()) throw std::invalid_argument(what + ": the pose has non-finite entries");
+  const Eigen::Matrix3d R = pose.topLeftCorner<3, 3>();
+  const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double row = (pose.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
+  if (orth > 1e-6 || R.determinant() < 0 || row > 1e-12) {
+    throw std::invalid_argument(what + ": the pose is not a rigid transform (|R^T R - I| = " +
+                                std::to_string(orth) + ", det R = " + std::to_string(R.determinant()) +
+                                ", bottom row off (0 0 0 1) by " + std::to_string(row) + ")");
+  }
+}
+
+void set_pos_quat(const Eigen::Matrix4d& local, mjtNum* pos, mjtNum* quat) {
+  mjtNum mat[9];
+  for (int r = 0; r < 3; ++r) {
+    pos[r] = local(r, 3);
+    for (int c = 0; c < 3; ++c) mat[3 * r + c] = local(r, c);
+  }
+  mju_mat2Quat(quat, mat);
+  mju_normalize4(quat);
+}
+
+Eigen::Matrix4d pose_of_quat(const mjtNum* pos, const mjtNum* quat) {
+  mjtNum mat[9];
+  mju_quat2Mat(mat, quat);
+  return pose_of(pos, mat);
+}
+}  // namespace
+
+void World::set_body_pose(const std::string& body, const Eigen::Matrix4d& pose) {
+  auto use = claim("set_body_pose");
+  const int id = id_of(mjOBJ_BODY, body, "body");
+  const std::string what = "set_body_pose('" + body + "')";
+  if (id == 0) throw std::invalid_argument(what + ": the world body does not move");
+  if (model_->body_jntnum[id] > 0) {
+    throw std::invalid_argument(what + ": the body has " + std::to_string(model_->body_jntnum[id]) +
+                                " joint(s), so its pose is its joints' (set_qpos), not a placement");
+  }
+  check_rigid(pose, what);
+  const int parent = model_->body_parentid[id];
+  Eigen::Matrix4d local = pose;
+  if (parent != 0) {
+    forward();  // the parent's pose for the current qpos (after mj_step, xpos is the step's start)
+    local = pose_of(data_->xpos + 3 * parent, data_->xmat + 9 * parent).inverse() * pose;
+  }
+  set_pos_quat(local, model_->body_pos + 3 * id, model_->body_quat + 4 * id);
+  forward();
+}
+
+Eigen::Matrix4d World::camera_mount(const std::string& camera) const {
+  auto use = claim("camera_mount");
+  const int id = id_of(mjOBJ_CAMERA, camera, "camera");
+  return pose_of_quat(model_->cam_pos + 3 * id, model_->cam_quat + 4 * id);
+}
+
+void World::set_camera_mount(const std::string& camera, const Eigen::Matrix4d& pose_in_body) {
+  auto use = claim("set_camera_mount");
+  const int id = id_of(mjOBJ_CAMERA, camera, "camera");
+  check_rigid(pose_in_body, "set_camera_mount('" + camera + "')");
+  set_pos_quat(pose_in_body, model_->cam_pos + 3 * id, model_->cam_quat + 4 * id);
+  forward();
+}
+
+Eigen::Matrix<double, 6, 1> World::camera_velocity(const std::string& camera) const {
+  auto use = claim("camera_velocity");
+  const int id = id_of(mjOBJ_CAMERA, camera, "camera");
+  mjtNum res[6];
+  mj_objectVelocity(model_, data_, mjOBJ_CAMERA, id, res, 0);  // (angular, linear), world axes
+  Eigen::Matrix<double, 6, 1> v;
+  v << res[3], res[4], res[5], res[0], res[1], res[2];
+  return v;
+}
+
+Eigen::Vector3d World::ambient_light() const {
+  auto use = claim("ambient_light");
+  const float* a = model_->vis.headlight.ambient;
+  return Eigen::Vector3d(a[0], a[1], a[2]);
+}
+
+void World::set_ambient_light(const Eigen::Vector3d& rgb) {
+  auto use = claim("set_ambient_light");
+  if (!rgb.allFinite() || rgb.minCoeff() < 0) {
+    throw std::invalid_argument("set_ambient_light: the colour must be finite and >= 0");
+  }
+  for (int i = 0; i < 3; ++i) model_->vis.headlight.ambient[i] = static_cast<float>(rgb[i]);
+}
+
 int World::screen_width_px() const { return model_->tex_width[screen_texture_]; }
 int World::screen_height_px() const { return model_->tex_height[screen_texture_]; }
 
@@ -262,6 +359,7 @@ void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
                                 std::to_string(screen_width_px()) + " x 3 (height x width x RGB), got " +
                                 std::to_string(height) + " x " + std::to_string(width) + " x 3");
   }
+  auto use = claim("set_screen_texture");
   std::memcpy(model_->tex_rgb + model_->tex_adr[screen_texture_], rgb, std::size_t(width) * height * 3);
   texture_dirty_ = true;
 }
@@ -269,6 +367,7 @@ void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
 std::string World::render_backend() const { return renderer_ ? renderer_->gl->backend() : ""; }
 
 std::vector<std::uint8_t> World::render(const std::string& camera, int width, int height) {
+  auto use = claim("render");
   int cam = id_of(mjOBJ_CAMERA, camera, "camera");
   if (width <= 0 || height <= 0 || width > max_render_width() || height > max_render_height()) {
     throw std::invalid_argument("render size " + std::to_string(width) + " x " + std::to_string(height) +

@@ -1,7 +1,8 @@
 // The MuJoCo world: Baxter's torso and right arm with a stylus, a table and a phone whose screen is a
 // texture and a touchscreen. Physics (step, state), offscreen rendering (OSMesa by default, EGL with
-// MUJOCO_GL=egl) and the touchscreen log. One World is used by one thread at a time; many Worlds may
-// live in one process (each has its own mjData and, once it renders, its own GL context).
+// MUJOCO_GL=egl) and the touchscreen log. One World is used by one thread at a time (a call from a
+// second thread while one is inside the World throws ConcurrentUse; see single_user.h); many Worlds
+// may live in one process (each has its own mjData and, once it renders, its own GL context).
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "sim/mujoco_errors.h"
+#include "sim/single_user.h"
 #include "sim/touchscreen.h"
 
 namespace baxter::sim {
@@ -37,12 +39,16 @@ class World {
   World& operator=(const World&) = delete;
 
   // For code that builds on the same model (cpp/control's dynamics): use MuJoCo directly, through
-  // call_guarded(), and call throw_if_warned(data(), ...) after stepping.
+  // call_guarded(), and call throw_if_warned(data(), ...) after stepping. Hold a claim() for as long
+  // as the model or data are used, so that another thread's call raises instead of racing.
   const mjModel* model() const { return model_; }
   mjModel* model() { return model_; }
   const mjData* data() const { return data_; }
   mjData* data() { return data_; }
   const std::string& scene_path() const { return scene_path_; }
+  // Marks this thread as the World's user until the claim goes (nests; ConcurrentUse if another
+  // thread holds one). Every member below that reads or writes the model or data claims.
+  SingleUser::Claim claim(const char* what) const { return SingleUser::Claim(user_, what); }
 
   int nq() const { return model_->nq; }
   int nv() const { return model_->nv; }
@@ -71,6 +77,20 @@ class World {
   Eigen::Matrix3d camera_intrinsics(const std::string& camera, int width, int height) const;
   std::vector<std::string> camera_names() const;
 
+  // Placing things in the model (then mj_forward, so poses, contacts and renders follow at once).
+  // A body without joints (the phone; its children follow) to a pose in the world frame: std::
+  // invalid_argument for an unknown body, the world body, a body with joints (its pose is its qpos)
+  // or a pose that is not a rigid transform.
+  void set_body_pose(const std::string& body, const Eigen::Matrix4d& pose);
+  // A camera's mount: its pose in its parent body's frame (the model's cam_pos, cam_quat).
+  Eigen::Matrix4d camera_mount(const std::string& camera) const;
+  void set_camera_mount(const std::string& camera, const Eigen::Matrix4d& pose_in_body);
+  // A camera's velocity now: (linear m/s, angular rad/s), both in world axes, at the camera's origin.
+  Eigen::Matrix<double, 6, 1> camera_velocity(const std::string& camera) const;
+  // The headlight's ambient colour (the scene's uniform fill light), RGB in [0, 1].
+  Eigen::Vector3d ambient_light() const;
+  void set_ambient_light(const Eigen::Vector3d& rgb);
+
   // Rendering: an RGB image, row 0 at the top, height x width x 3 bytes.
   std::vector<std::uint8_t> render(const std::string& camera, int width, int height);
   int max_render_width() const { return model_->vis.global.offwidth; }
@@ -84,7 +104,10 @@ class World {
   int screen_height_px() const;
 
   // The screen's true frame now (pose, size, pixels <-> world).
-  ScreenFrame screen_frame() const { return touchscreen_->screen_frame(model_, data_); }
+  ScreenFrame screen_frame() const {
+    auto use = claim("screen_frame");
+    return touchscreen_->screen_frame(model_, data_);
+  }
 
   Touchscreen& touchscreen() { return *touchscreen_; }
   const Touchscreen& touchscreen() const { return *touchscreen_; }
@@ -101,6 +124,7 @@ class World {
   bool texture_dirty_ = false;
   std::unique_ptr<Touchscreen> touchscreen_;
   std::unique_ptr<Renderer> renderer_;
+  SingleUser user_;
 };
 
 }  // namespace baxter::sim
