@@ -2,12 +2,18 @@
 //   extract_ms_<name>        one extract() with the extractor's buffers reused (the run-time path)
 //   fresh_extractor_ms_<name>  baseline: a new BoardExtractor per image (every buffer allocated again)
 //   extract_at_ms_<name>     tiles from known corners only (no detection)
+//   extract_ms_camera_640x400_x1.4   the 640x400 view 1.4 times brighter (washed out: the second,
+//                            fainter-edge detection pass runs)
+//   optics_ms_640x400        CameraOptics.apply with distortion, light, glare, blur, auto-exposure, noise
+//   locate_ms_640x400        ScreenLocalizer.locate: detection + PnP
 // Images: a web2048 screenshot as it is, and the same seen through a perspective warp at 1280x800 and
 // 640x400 (the hand camera's modes). Times are thread CPU milliseconds, median of repeated runs.
 // Usage: bench_vision [repeats=200]
 #include <time.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,7 +24,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/board_extractor.h"
+#include "vision/camera_optics.h"
 #include "vision/image_ops.h"
+#include "vision/screen_localizer.h"
 
 namespace bv = baxter::vision;
 
@@ -87,6 +95,51 @@ int main(int argc, char** argv) {
     std::printf(",\n  \"extract_ms_%s\": %.3f,\n  \"fresh_extractor_ms_%s\": %.3f,\n  \"extract_at_ms_%s\": %.3f",
                 name.c_str(), reuse, name.c_str(), fresh, name.c_str(), at);
   }
+  const cv::Mat& view = images[2].second;
+  cv::Mat bright;
+  cv::multiply(view, cv::Scalar::all(1.4), bright);
+  if (!extractor.extract(bright).found) {
+    std::fprintf(stderr, "bench_vision: no board found in the brightened 640x400 view\n");
+    return 1;
+  }
+  std::printf(",\n  \"extract_ms_camera_640x400_x1.4\": %.3f",
+              median_ms(repeats, [&] { extractor.extract(bright); }));
+  const cv::Matx33d k(403.78, 0, 319.5, 0, 403.78, 199.5, 0, 0, 1);
+  bv::CameraOptics optics(k, view.size());
+  bv::OpticsSettings s;
+  s.focal_scale = 1.01, s.cx_offset_px = 3.0, s.k1 = -0.02, s.intensity = 1.2, s.colour_temp_k = 4000.0;
+  s.glare = 0.4, s.glare_x_px = 300, s.glare_y_px = 180, s.glare_sigma_px = 12.0, s.blur_dx_px = 2.0;
+  s.auto_exposure = true, s.shot_noise = 0.03, s.read_noise = 0.5;
+  std::printf(",\n  \"optics_ms_640x400\": %.3f",
+              median_ms(std::max(5, repeats / 4), [&] { optics.apply(view, s, bv::Channels::kBgr); }));
+  // The localizer needs a view that is a square's perspective image: the screenshot (on a wider
+  // page) warped so that its board lands where a 56 mm board 17 cm from the camera, turned 0.1 rad,
+  // would be seen.
+  cv::Mat page;
+  cv::copyMakeBorder(screenshot, page, 300, 300, 300, 300, cv::BORDER_CONSTANT, cv::Scalar(239, 248, 250));
+  const bv::Extraction& on_page = extractor.extract(page);
+  if (!on_page.found) {
+    std::fprintf(stderr, "bench_vision: no board found in the padded screenshot\n");
+    return 1;
+  }
+  const std::array<cv::Point2f, 4> board = {on_page.corners[0], on_page.corners[1], on_page.corners[2],
+                                            on_page.corners[3]};
+  std::array<cv::Point2f, 4> seen;
+  const double c = std::cos(0.1), sn = std::sin(0.1), h = 0.028, z = 0.17;
+  const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};  // image y down
+  for (int i = 0; i < 4; ++i) {
+    const double x = c * corners[i][0] - sn * corners[i][1], y = sn * corners[i][0] + c * corners[i][1];
+    seen[i] = cv::Point2f(static_cast<float>(k(0, 0) * x / z + k(0, 2)), static_cast<float>(k(1, 1) * y / z + k(1, 2)));
+  }
+  const cv::Mat posed = bv::warp_perspective(page, bv::perspective_transform(board, seen), 640, 400,
+                                             cv::Scalar(70, 90, 120));
+  bv::ScreenLocalizer localizer(0.056, k, {});
+  if (!localizer.locate(posed).found) {
+    std::fprintf(stderr, "bench_vision: the posed 640x400 view was not located: %s\n",
+                 localizer.locate(posed).reason.c_str());
+    return 1;
+  }
+  std::printf(",\n  \"locate_ms_640x400\": %.3f", median_ms(repeats, [&] { localizer.locate(posed); }));
   std::printf("\n}\n");
   return 0;
 }

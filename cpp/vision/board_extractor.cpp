@@ -82,11 +82,14 @@ const Extraction& BoardExtractor::extract(const cv::Mat& image, Channels channel
   const int longest = std::max(image.rows, image.cols);
   // An integer factor: OpenCV's area-averaging fast path (a fractional one costs several times more).
   const int factor = (longest + options_.detect_max_side - 1) / options_.detect_max_side;
-  const cv::Mat* small = &image;
+  const cv::Mat* source = &image;
   if (factor > 1) {
     cv::resize(image, small_, cv::Size(image.cols / factor, image.rows / factor), 0, 0, cv::INTER_AREA);
-    small = &small_;
+    source = &small_;
   }
+  // Brightness weighed like luminance but with red and blue alike: the same for BGR and RGB.
+  cv::transform(*source, small_grey_, cv::Matx13f(0.2065f, 0.587f, 0.2065f));
+  const cv::Mat* small = &small_grey_;
   std::string reason = "no quadrilateral outline of plausible size";
   bool touched_border = false;
   for (const bool low_contrast : {false, true}) {

@@ -1,14 +1,14 @@
 // Finds the 2048 board in a camera image and cuts it into 16 normalised tiles for the classifier.
 //
-//   (downscale) -> blur -> Canny on the three channels -> contours -> convex quadrilaterals,
+//   (downscale) -> brightness -> blur -> Canny -> contours -> convex quadrilaterals,
 //   largest first -> sides fitted to the contour -> sub-pixel corners from the image's edges along
 //   the sides -> verified as the board (uniform gaps between the cells, cells standing out) ->
 //   perspective warp of the grey image to a canonical square -> 4 x 4 cells, each cropped with a
 //   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
 //
 // Detection does not depend on the channel order or on hue (a change of light changes both): edges
-// are taken from whichever channel has the strongest gradient, the refinement samples a brightness
-// that weighs red and blue alike, and the verification looks at structure, not colour. When the
+// and the refinement use a brightness that weighs red and blue alike (as luminance would, with their
+// mean weight), and the verification looks at structure, not colour. When the
 // first pass finds no board, a second one looks for fainter edges (a washed-out frame). Only the
 // tiles need the channel order, to weigh the channels as luminance (the classifier's input):
 // `channels` says which it is.
@@ -83,7 +83,7 @@ class BoardExtractor {
   BoardVerifier verifier_;
   TileNormalizer normalizer_;
   Extraction result_;
-  cv::Mat small_, grey_, scaled_, canonical_, cell_;
+  cv::Mat small_, small_grey_, grey_, scaled_, canonical_, cell_;
   std::vector<Quad> candidates_;
 };
 
