@@ -10,11 +10,19 @@ The game is stepped only by gestures the touchscreen registered from real contac
 each new touch to `apply_touches` (and so does anything else that steps the C++ world, e.g.
 control.SwipeController.execute), and the screen texture is redrawn whenever the game changes.
 MuJoCo warnings (instability, bad numbers, full contact buffers) raise `MujocoError` with MuJoCo's text.
+
+The ground-truth fence: inside `with world.robot_side():` whatever a real Baxter could not know -- the
+game, the phone's and the screen's poses, the screen's frame, the touch log, the camera poses and the
+drawn reality -- raises `GroundTruthError`; stepping, gestures reaching the game, the display and the
+hand camera's image keep working. `with world.referee():` lifts the fence for the report's truth.
+A World is used by one thread at a time: a call from a second thread while one is inside the C++
+world raises `ConcurrentUseError` (never a crash).
 """
 
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +31,7 @@ from baxter2048 import _core, display, game
 
 _sim = _core.sim
 MujocoError = _sim.MujocoError
+ConcurrentUseError = _sim.ConcurrentUseError  # a World called from a second thread while one is inside it
 gesture_of = _sim.gesture_of
 Touch = _sim.Touch  # one touch: index (in the touch log), time_down/up, x/y_down/up (px), peak_force, gesture, ...
 TouchscreenConfig = _sim.TouchscreenConfig
@@ -40,6 +49,25 @@ HAND_CAMERA_SIZE = (640, 400)
 # scene (tests/python/test_sim.py::test_viewing_pose_sees_the_whole_screen checks it).
 VIEWING_Q = np.asarray(_sim.viewing_qpos())  # cpp/sim/world.h viewing_qpos(), the one definition
 TIMESTEP = 0.002
+# The phone's parts in the scene (scripts/make_scene.py): poses of these are the world's ground truth.
+PHONE_BODIES = frozenset({"phone"})
+PHONE_GEOMS = frozenset({"phone_body", "screen", "bezel_top", "bezel_bottom", "bezel_right", "bezel_left",
+                         "screen_display"})
+
+
+class GroundTruthError(RuntimeError):
+    """The robot's side read what only the world knows (inside World.robot_side())."""
+
+
+class _Sealed(list):
+    """The touches a step made, seen from inside the fence: empty, and reading it raises."""
+
+    def _deny(self, *_):
+        raise GroundTruthError("the touches a step made are the world's ground truth (the touch log); "
+                               "the robot side may not read them")
+
+    __iter__ = __len__ = __getitem__ = __bool__ = __contains__ = __eq__ = __add__ = __radd__ = __iadd__ = _deny
+    __hash__ = None
 
 
 def scene_path(scene=None) -> Path:
@@ -53,37 +81,89 @@ def scene_path(scene=None) -> Path:
 class World:
     """baxter2048's MuJoCo world (numpy in, numpy out); wraps the C++ World of cpp/sim."""
 
-    def __init__(self, scene=None, game=None, layout: display.Layout = display.LAYOUT):
+    def __init__(self, scene=None, game=None, layout: display.Layout = display.LAYOUT, reality=None):
         self.scene = scene_path(scene)
+        self._reality = reality
         self._w = _sim.World(str(self.scene))
         self.layout = layout
         if tuple(self._w.screen_size) != layout.size_px:
             raise ValueError(f"display layout is {layout.size_px} px but the scene's screen texture is "
                              f"{tuple(self._w.screen_size)} px")
         self.configure_touchscreen(board=layout.board_px, pixels_per_css_pixel=layout.pixel_ratio)
-        self.game = None
-        self.moves: list[tuple[int, int, bool, int]] = []  # (touch index, action, moved, gain)
+        self._fenced = False
+        self._game = None
+        self._moves: list[tuple[int, int, bool, int]] = []  # (touch index, action, moved, gain)
         self._applied = 0  # touches [0, _applied) have been offered to the game
         self.attach_game(game)
 
     @property
     def core(self):
-        """The C++ World (baxter2048._core.sim.World) for bindings that work on the same model."""
+        """The C++ World (baxter2048._core.sim.World) for bindings that work on the same model (the
+        fence does not cover it: bindings take it to execute swipes)."""
         return self._w
+
+    # ---------------------------------------------------------------- the ground-truth fence
+    @contextmanager
+    def robot_side(self):
+        """Inside: the ground-truth accessors raise GroundTruthError (see the module doc)."""
+        before, self._fenced = self._fenced, True
+        try:
+            yield self
+        finally:
+            self._fenced = before
+
+    @contextmanager
+    def referee(self):
+        """Inside: the fence is lifted (for the referee's report; nothing read here may reach the loop)."""
+        before, self._fenced = self._fenced, False
+        try:
+            yield self
+        finally:
+            self._fenced = before
+
+    @property
+    def fenced(self) -> bool:
+        """True inside robot_side() (and not inside a referee() within it)."""
+        return self._fenced
+
+    def _truth(self, accessor: str) -> None:
+        if self._fenced:
+            raise GroundTruthError(f"{accessor} is the world's ground truth; the robot side may not read it")
+
+    @property
+    def reality(self):
+        """The drawn reality.Reality this world applies (None: the ideal world; ground truth)."""
+        self._truth("World.reality")
+        return self._reality
+
+    @property
+    def game(self):
+        """The game on the phone (ground truth)."""
+        self._truth("World.game")
+        return self._game
+
+    @property
+    def moves(self) -> list[tuple[int, int, bool, int]]:
+        """(touch index, action, moved, gain) of every gesture the game received (ground truth)."""
+        self._truth("World.moves")
+        return self._moves
+
+    def _touches_out(self, touches: list):
+        return _Sealed() if self._fenced else touches
 
     # ---------------------------------------------------------------- the game on the phone
     def attach_game(self, game) -> None:
         """Show `game` (a baxter2048.game.Game, or None for a blank game screen) on the phone."""
-        self.game = game
+        self._game = game
         self._applied = self._w.touch_count
         self.show_game()
 
     def show_game(self) -> None:
         """Redraws the screen texture from the game (an empty board if there is none)."""
-        if self.game is None:
+        if self._game is None:
             self.set_screen(display.draw(np.zeros((4, 4), np.int64), 0, layout=self.layout))
         else:
-            self.set_screen(display.draw_game(self.game, layout=self.layout))
+            self.set_screen(display.draw_game(self._game, layout=self.layout))
 
     def set_screen(self, rgb) -> None:
         """Replace the screen image (H x W x 3 uint8 at the screen's pixel size)."""
@@ -93,18 +173,19 @@ class World:
         """Offers the next registered touch to the game: its gesture (if any) steps the game and the
         screen is redrawn when the game changed. Returns (moved, gain), or None for a touch without a
         gesture. Only touches from this world's touchscreen log, in order, are accepted."""
+        self._truth("World.apply_gesture")
         log = self._w.touches(touch.index)[:1] if 0 <= touch.index < self._w.touch_count else []
         if not log or log[0] != touch:
             raise ValueError(f"touch {touch.index} is not a touch registered by this world's touchscreen")
         if touch.index != self._applied:
             raise ValueError(f"touch {touch.index} is out of order: the next touch to apply is {self._applied}")
         self._applied += 1
-        if touch.gesture < 0 or self.game is None:
+        if touch.gesture < 0 or self._game is None:
             return None
-        if self.game.over:
+        if self._game.over:
             return (False, 0)
-        moved, gain = self.game.step(touch.gesture)
-        self.moves.append((touch.index, touch.gesture, bool(moved), int(gain)))
+        moved, gain = self._game.step(touch.gesture)
+        self._moves.append((touch.index, touch.gesture, bool(moved), int(gain)))
         if moved:
             self.show_game()
         return bool(moved), int(gain)
@@ -112,20 +193,25 @@ class World:
     def apply_touches(self) -> list[Touch]:
         """Hands every touch the touchscreen registered since the last call (or since the game was
         attached) to the game, in order (apply_gesture); returns them. Whatever steps the C++ world
-        (`core`) directly calls this afterwards, as `step` does."""
-        new = self.touches(self._applied)
-        for t in new:
-            self.apply_gesture(t)
-        return new
+        (`core`) directly calls this afterwards, as `step` does. Inside robot_side() the touches are
+        applied all the same, and what comes back may not be read."""
+        new = self._w.touches(self._applied)
+        with self.referee():
+            for t in new:
+                self.apply_gesture(t)
+        return self._touches_out(new)
 
     # ---------------------------------------------------------------- physics
     def step(self, n: int = 1, ctrl=None) -> list[Touch]:
         """Advances n timesteps (2 ms each), holding `ctrl` (7 joint targets) if given, then applies
-        the gestures of touches completed meanwhile. Returns those touches."""
+        the gestures of touches completed meanwhile. Returns those touches (inside robot_side(): a list
+        that may not be read -- the touch log is the world's truth)."""
         if ctrl is not None:
             self._w.set_ctrl(np.asarray(ctrl, dtype=np.float64))
         self._w.step(int(n))
-        return self.apply_touches()
+        with self.referee():
+            touches = self.apply_touches()
+        return self._touches_out(touches)
 
     def follow(self, ctrl_trajectory, substeps: int = 6) -> list[Touch]:
         """Plays a T x 7 array of joint targets, each held for `substeps` steps (12 ms knots by default)."""
@@ -133,9 +219,10 @@ class World:
         if traj.ndim != 2 or traj.shape[1] != self.nu:
             raise ValueError(f"ctrl_trajectory must be T x {self.nu}, got shape {traj.shape}")
         touches = []
-        for u in traj:
-            touches += self.step(substeps, ctrl=u)
-        return touches
+        with self.referee():
+            for u in traj:
+                touches += self.step(substeps, ctrl=u)
+        return self._touches_out(touches)
 
     @property
     def nq(self) -> int:
@@ -198,17 +285,32 @@ class World:
 
     # ---------------------------------------------------------------- poses, cameras, rendering
     def body_pose(self, body: str) -> np.ndarray:
+        """4x4 pose of a body in the world frame (the phone's: ground truth)."""
+        if body in PHONE_BODIES:
+            self._truth(f"body_pose({body!r})")
         return self._w.body_pose(body)
 
     def geom_pose(self, geom: str) -> np.ndarray:
+        """4x4 pose of a geom in the world frame (the phone's, the screen's, the glass's: ground truth)."""
+        if geom in PHONE_GEOMS:
+            self._truth(f"geom_pose({geom!r})")
         return self._w.geom_pose(geom)
 
+    def set_body_pose(self, body: str, pose) -> None:
+        """Places a body without joints (the phone; its screen and glass follow) at a 4x4 pose in the
+        world frame; poses, contacts and renders follow at once. ValueError for an unknown body, one
+        with joints, or a pose that is not a rigid transform."""
+        self._w.set_body_pose(str(body), np.asarray(pose, dtype=np.float64))
+
     def camera_pose(self, camera: str = HAND_CAMERA) -> np.ndarray:
-        """4x4 pose of a MuJoCo camera frame (it looks along its -z, image up = its +y)."""
+        """4x4 pose of a MuJoCo camera frame (it looks along its -z, image up = its +y): the true pose
+        (ground truth; the robot has its own FK and calibration)."""
+        self._truth(f"camera_pose({camera!r})")
         return self._w.camera_pose(camera)
 
     def camera_intrinsics(self, camera: str = HAND_CAMERA, width: int = HAND_CAMERA_SIZE[0],
                           height: int = HAND_CAMERA_SIZE[1]) -> np.ndarray:
+        """The scene's pinhole K (the intrinsics the robot believes; the true camera may differ)."""
         return self._w.camera_intrinsics(camera, int(width), int(height))
 
     @property
@@ -216,11 +318,14 @@ class World:
         return list(self._w.camera_names)
 
     def render(self, camera: str = OVERVIEW_CAMERA, width: int = 640, height: int = 480) -> np.ndarray:
-        """H x W x 3 uint8 RGB image from a camera (row 0 at the top)."""
+        """H x W x 3 uint8 RGB image from a camera (row 0 at the top): the simulator's pinhole render.
+        Inside robot_side() only hand_image() is the robot's (a third-person view is ground truth)."""
+        self._truth(f"render({camera!r})")
         return self._w.render(camera, int(width), int(height))
 
     def hand_image(self, width: int = HAND_CAMERA_SIZE[0], height: int = HAND_CAMERA_SIZE[1]) -> np.ndarray:
-        return self.render(HAND_CAMERA, width, height)
+        """What the hand camera records (H x W x 3 uint8 RGB)."""
+        return self._w.render(HAND_CAMERA, int(width), int(height))
 
     @property
     def render_backend(self) -> str:
@@ -233,13 +338,18 @@ class World:
 
     @property
     def touching(self) -> bool:
+        """The touchscreen senses a touch now (ground truth)."""
+        self._truth("World.touching")
         return self._w.touching
 
     def touches(self, start: int = 0) -> list[Touch]:
+        """The touch log from index `start` on (ground truth)."""
+        self._truth("touches()")
         return self._w.touches(int(start))
 
     def touch_samples(self) -> np.ndarray:
-        """N x 4: time (s), x, y (screen px), normal force (N) of every physics step in contact."""
+        """N x 4: time (s), x, y (screen px), normal force (N) of every physics step in contact (ground truth)."""
+        self._truth("touch_samples()")
         return self._w.touch_samples()
 
     def touch_config(self) -> TouchscreenConfig:
@@ -263,7 +373,8 @@ class World:
 
     @property
     def screen_frame(self) -> ScreenFrame:
-        """The screen's true pose, size and pixel grid now (pixels <-> world both ways)."""
+        """The screen's true pose, size and pixel grid now (pixels <-> world both ways; ground truth)."""
+        self._truth("World.screen_frame")
         return self._w.screen_frame
 
     def world_to_pixel(self, point) -> tuple[float, float]:

@@ -517,3 +517,103 @@ def test_egl_backend_when_asked():
     backend, total = egl.stdout.split()
     assert backend == "egl" and osmesa.stdout.split()[0] == "osmesa"
     assert abs(int(total) - int(osmesa.stdout.split()[1])) / int(total) < 0.01
+
+
+# ------------------------------------------------------------------------ the ground-truth fence
+TRUTH = {
+    "game": lambda w: w.game,
+    "moves": lambda w: w.moves,
+    "touches": lambda w: w.touches(),
+    "touch_samples": lambda w: w.touch_samples(),
+    "touching": lambda w: w.touching,
+    "screen_frame": lambda w: w.screen_frame,
+    "pixel_to_world": lambda w: w.pixel_to_world(10, 10),
+    "world_to_pixel": lambda w: w.world_to_pixel([0.7, -0.4, -0.19]),
+    "phone body_pose": lambda w: w.body_pose("phone"),
+    "screen geom_pose": lambda w: w.geom_pose("screen"),
+    "glass geom_pose": lambda w: w.geom_pose("screen_display"),
+    "camera_pose": lambda w: w.camera_pose(),
+    "overview render": lambda w: w.render(sim.OVERVIEW_CAMERA, 64, 48),
+    "reality": lambda w: w.reality,
+}
+
+
+@pytest.mark.parametrize("name", sorted(TRUTH))
+def test_ground_truth_raises_on_the_robot_side_and_not_for_the_referee(name):
+    world = sim.World(game=game.Game(seed=5))
+    TRUTH[name](world)  # the world's side reads it
+    with world.robot_side():
+        with pytest.raises(sim.GroundTruthError, match="ground truth; the robot side may not read it"):
+            TRUTH[name](world)
+        with world.referee():
+            TRUTH[name](world)
+        with pytest.raises(sim.GroundTruthError):
+            TRUTH[name](world)  # the fence is back after the referee
+    TRUTH[name](world)
+
+
+def test_inside_the_fence_stepping_gestures_and_the_hand_camera_work(ik):
+    g = game.Game.from_board(np.array([[2, 0, 0, 2], [0, 0, 0, 0], [0, 4, 0, 0], [0, 0, 0, 0]]), seed=1)
+    world = sim.World(game=g)
+    c = board_center()
+    world.set_qpos(solve(ik, world.pixel_to_world(*c) + [0, 0, 0.025]))
+    plan = scripted_swipe(world, ik, c, (c[0] - 150, c[1]))
+    before = world.hand_image(160, 100)
+    with world.robot_side():
+        touches = world.follow(plan)  # the swipe left reaches the game
+        with pytest.raises(sim.GroundTruthError):
+            len(touches)
+        world.step(10, ctrl=world.qpos)
+        assert world.qpos.shape == (7,) and world.time > 0 and len(world.joint_names) == 7
+        assert world.camera_intrinsics().shape == (3, 3)
+        world.set_qpos(sim.VIEWING_Q)
+        after = world.hand_image(160, 100)
+    assert g.moves == 1 and g.board[0, 0] == 4 and world.moves[0][1] == 3
+    assert [t.direction for t in world.touches()] == ["left"]
+    assert np.abs(after.astype(int) - before).max() > 50
+
+
+def test_set_body_pose_moves_the_phone_and_its_screen(world):
+    phone, frame = world.body_pose("phone"), world.screen_frame
+    target = phone.copy()
+    target[:2, 3] += [0.02, -0.03]
+    world.set_body_pose("phone", target)
+    np.testing.assert_allclose(world.body_pose("phone"), target, atol=1e-12)
+    np.testing.assert_allclose(world.screen_frame.center, frame.center + [0.02, -0.03, 0], atol=1e-12)
+    with pytest.raises(ValueError, match="no body named 'tablet'"):
+        world.set_body_pose("tablet", target)
+    with pytest.raises(ValueError, match="not a rigid transform"):
+        world.set_body_pose("phone", np.diag([2.0, 1, 1, 1]))
+
+
+# ------------------------------------------------------------------------ one thread at a time
+def test_two_threads_on_one_world_raise_instead_of_crashing():
+    """The bindings release the GIL inside step and render: a second thread's call while the first is
+    inside raises ConcurrentUseError (it used to crash in mj_step). Each thread keeps trying until it
+    has seen both outcomes or runs out of tries."""
+    import threading
+
+    world = sim.World()
+    refused, stepped, errors = [0, 0], [0, 0], []
+
+    def work(i):
+        try:
+            for _ in range(400):
+                try:
+                    world.step(20) if i == 0 else world.hand_image(160, 100)
+                    stepped[i] += 1
+                except sim.ConcurrentUseError as e:
+                    assert "a World is used by one thread at a time" in str(e)
+                    refused[i] += 1
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in (0, 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert sum(refused) > 0, "the two threads never overlapped"
+    assert min(stepped) > 0
+    world.step(1)  # the world is still usable
