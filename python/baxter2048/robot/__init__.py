@@ -1,6 +1,9 @@
 """The robot that plays 2048 on the simulated phone, end to end.
 
 - `body`: what the loop does to the world (viewing and re-capture poses, the hand camera, swipes);
+- `model`: `RobotModel`, the robot's own nominal world with the phone where it believes it is, and
+  `BoardGeometry` (the board on the glass);
+- `localize`: `Localizer`, finding the phone (camera views, `camera_fit`, and `touch`: feeling the glass);
 - `player`: `RobotPlayer`, the read-verify-act loop, and the reading checks (`is_successor`);
 - `referee`: the one place that reads the world's ground truth, for the report only;
 - `report`: `GameReport` and `MoveRecord`, what `play --json` writes;
@@ -9,13 +12,15 @@
 """
 
 from baxter2048.robot.body import Body, min_jerk
-from baxter2048.robot.episode import SHARED_PLANS, play_game
+from baxter2048.robot.episode import play_game
+from baxter2048.robot.localize import Localizer, PhoneEstimate
+from baxter2048.robot.model import BoardGeometry, RobotModel
 from baxter2048.robot.player import RobotPlayer, is_successor, legal_successors, terminal_successors
 from baxter2048.robot.referee import Referee
 from baxter2048.robot.report import GameReport, MoveRecord
-from baxter2048.robot.settings import RobotFailure, RobotSettings
+from baxter2048.robot.settings import LocalizeSettings, RobotFailure, RobotSettings, TouchSettings
 from baxter2048.robot.video import VideoRecorder
 
-__all__ = ["SHARED_PLANS", "Body", "GameReport", "MoveRecord", "Referee", "RobotFailure", "RobotPlayer",
-           "RobotSettings", "VideoRecorder", "is_successor", "legal_successors", "min_jerk", "play_game",
-           "terminal_successors"]
+__all__ = ["Body", "BoardGeometry", "GameReport", "LocalizeSettings", "Localizer", "MoveRecord", "PhoneEstimate",
+           "Referee", "RobotFailure", "RobotModel", "RobotPlayer", "RobotSettings", "TouchSettings", "VideoRecorder",
+           "is_successor", "legal_successors", "min_jerk", "play_game", "terminal_successors"]

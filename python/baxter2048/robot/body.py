@@ -1,9 +1,14 @@
-"""The robot's body: everything the loop does to the world. It moves the arm to the viewing pose (or
-a re-capture pose a few mm and a degree off it), takes the hand camera's picture, and swipes through
-the iLQR controller, keeping one plan per direction.
+"""The robot's body: everything the loop does to the world, with only what a real Baxter has -- joint
+targets out, joint encoders and hand-camera pictures in, its own nominal kinematics and model.
 
-It returns what its joints and camera give (images, the arm's touches as the simulator logs them, swipe
-results); it neither reads the game nor decides anything.
+It moves the arm (smooth joint trajectories through the servos), takes the hand camera's picture,
+and swipes: each swipe is planned by the iLQR controller on the robot's own model (`RobotModel`: the
+nominal scene with the phone where the robot believes it is, the arm in its measured state) and
+executed in the world with the plan's feedback gains. It keeps one plan per direction.
+
+After every move, picture and swipe the `witness` (the referee) is told; what the world reports about
+a swipe (the execution's contact figures and touches) goes to it unread. The body neither reads the
+game nor decides.
 """
 
 from __future__ import annotations
@@ -31,72 +36,132 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
-class Body:
-    """The arm, its hand camera and its swipes in one world.
+class _NoWitness:
+    def arm_moved(self) -> None: ...
+    def captured(self, rgb) -> None: ...
+    def before_swipe(self) -> None: ...
+    def swiped(self, result) -> None: ...
 
-    rng draws the re-capture poses. plans: swipe plans by action; every game starts from the same
-    viewing pose in the same scene, so callers may share one dict across bodies (the plans are data;
-    any world of the scene runs them). timings: a dict of seconds by stage ("move_to_view", "render",
-    "solve", "swipe") that the body adds to; video: a VideoRecorder or None.
+
+class Body:
+    """The arm, its hand camera and its swipes.
+
+    world: the world the arm is in (the robot reads only its encoders, its camera and its clock);
+    model: the robot's RobotModel (planning happens there). rng draws the re-capture poses. plans:
+    swipe plans by action (per game: they depend on where the phone is believed to be). timings: a
+    dict of seconds by stage ("move_to_view", "render", "solve", "swipe") that the body adds to;
+    witness: gets what the world reports (the referee), or None.
     """
 
-    def __init__(self, world, settings: RobotSettings | None = None, rng: np.random.Generator | None = None,
-                 plans: dict | None = None, timings: dict | None = None, video=None):
+    knot_s = KNOT_S
+
+    def __init__(self, world, model, settings: RobotSettings | None = None, rng: np.random.Generator | None = None,
+                 plans: dict | None = None, timings: dict | None = None, witness=None):
         self.world = world
+        self.model = model
         self.settings = settings or RobotSettings()
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.timings = timings if timings is not None else {}
-        self.video = video
+        self.witness = witness if witness is not None else _NoWitness()
         self.camera_arm = kinematics.Arm(tip="right_hand_camera")
-        self.view_q = np.asarray(sim.VIEWING_Q, dtype=np.float64)
-        self.view_pose = self.camera_arm.fk(self.view_q)
-        world.set_qpos(self.view_q)
-        world.step(1, ctrl=self.view_q)
-        self.controller = control.SwipeController(world, threads=self.settings.planner_threads,
+        self.stylus_arm = kinematics.Arm(tip="stylus_tip")
+        self.home_q = np.asarray(sim.VIEWING_Q, dtype=np.float64)
+        self.view_q = self.home_q.copy()
+        self.gains = np.asarray(world.servo_gains, dtype=np.float64)
+        self.last_image: np.ndarray | None = None
+        # The arm starts at rest at its home (the nominal viewing) pose: the world's initial condition.
+        world.set_qpos(self.home_q)
+        world.step(1, ctrl=self.home_q)
+        self._stylus_ik = control.stylus_ik(model.world)
+        self.controller = control.SwipeController(model.world, threads=self.settings.planner_threads,
                                                   max_iterations=self.settings.max_iterations)
         self.plans: dict[int, object] = plans if plans is not None else {}
 
     def _time(self, stage: str, seconds: float) -> None:
         self.timings[stage] = self.timings.get(stage, 0.0) + seconds
 
+    # ------------------------------------------------------------------ what the robot knows of itself
+    def joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, qdot) from the joint encoders."""
+        return np.asarray(self.world.qpos, dtype=np.float64)[:7], np.asarray(self.world.qvel, dtype=np.float64)[:7]
+
+    def camera_intrinsics(self) -> np.ndarray:
+        """The hand camera's believed intrinsics (the scene's nominal camera, the simulator's convention)."""
+        return self.world.camera_intrinsics()
+
+    def camera_pose(self, q: np.ndarray) -> np.ndarray:
+        """The hand camera's believed pose at joints q (nominal URDF; OpenCV's camera frame)."""
+        return self.camera_arm.fk(q)
+
+    def camera_q(self, pose: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        """Joints that put the believed camera at `pose` (UnreachablePoseError, a ValueError, if none)."""
+        return self.camera_arm.ik(pose, seed)
+
+    def stylus_tip(self, q: np.ndarray) -> np.ndarray:
+        return self.stylus_arm.fk(q)[:3, 3]
+
+    def stylus_jacobian(self, q: np.ndarray) -> np.ndarray:
+        return self.stylus_arm.jacobian(q)
+
+    def stylus_q(self, position: np.ndarray, axis: np.ndarray, seed: np.ndarray | None = None) -> np.ndarray:
+        """Joints that put the stylus tip at `position` pointing along `axis` (the robot's model's IK)."""
+        r = self._stylus_ik.solve(np.asarray(position, np.float64), np.asarray(axis, np.float64),
+                                  self.view_q if seed is None else np.asarray(seed, np.float64))
+        return np.asarray(r.q, dtype=np.float64)
+
     # ------------------------------------------------------------------ arm and camera
+    def set_view(self, q: np.ndarray) -> None:
+        """The viewing pose from now on (where the phone is believed to be)."""
+        self.view_q = np.asarray(q, dtype=np.float64).copy()
+
     def recapture_q(self) -> np.ndarray:
-        """A viewing pose a few mm and a degree off the nominal one, solved by IK."""
+        """A viewing pose a few mm and a degree off the viewing pose, solved by IK."""
         s = self.settings
         shift = self.rng.normal(size=3)
         shift *= s.recapture_shift_m / np.linalg.norm(shift)
         axis = self.rng.normal(size=3)
         axis /= np.linalg.norm(axis)
-        pose = self.view_pose.copy()
+        pose = self.camera_arm.fk(self.view_q)
         pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
         pose[:3, 3] += shift
         return self.camera_arm.ik(pose, self.view_q)
 
-    def move_to(self, q_target: np.ndarray) -> list:
-        """A smooth joint trajectory from the servo targets to q_target, then a hold to settle.
-        Returns the touches the move made (sim.Touch)."""
+    def move_to(self, q_target: np.ndarray, duration: float | None = None, settle: float | None = None) -> None:
+        """A smooth joint trajectory from the servo targets to q_target, then a hold to settle."""
         t0 = time.perf_counter()
         s = self.settings
-        traj = min_jerk(np.asarray(self.world.ctrl, dtype=np.float64)[:7], q_target, s.move_time_s)
-        hold = np.repeat(q_target[None], max(1, int(round(s.settle_s / KNOT_S))), axis=0)
-        touches = self.world.follow(np.vstack([traj, hold]))
+        duration = s.move_time_s if duration is None else duration
+        settle = s.settle_s if settle is None else settle
+        traj = min_jerk(np.asarray(self.world.ctrl, dtype=np.float64)[:7], q_target, duration)
+        hold = np.repeat(np.asarray(q_target, dtype=np.float64)[None], max(1, int(round(settle / KNOT_S))), axis=0)
+        self.world.follow(np.vstack([traj, hold]))  # what it returns is the touch log: the world's, unread
+        self.witness.arm_moved()
         self._time("move_to_view", time.perf_counter() - t0)
-        return touches
+
+    def hold(self, seconds: float) -> None:
+        """Keeps the arm where it is for `seconds` (waiting for the screen)."""
+        self.move_to(np.asarray(self.world.ctrl, dtype=np.float64)[:7], duration=KNOT_S, settle=seconds)
 
     def capture(self) -> np.ndarray:
         """The hand camera's picture, H x W x 3 uint8 RGB."""
         t0 = time.perf_counter()
         rgb = self.world.hand_image()
         self._time("render", time.perf_counter() - t0)
-        if self.video is not None:
-            self.video.add(self.world, rgb)
+        self.last_image = rgb
+        self.witness.captured(rgb)
         return rgb
 
     # ------------------------------------------------------------------ swipes
+    def forget_plans(self) -> None:
+        """The phone was placed anew in the model: plans made for the old place no longer hold."""
+        self.plans.clear()
+
     def plan(self, action: int, fresh: bool = False):
-        """(plan, seconds) for a swipe: made once per direction, re-solved warm when `fresh` (or with
-        replan_every_move) from the arm's actual state."""
+        """(plan, seconds) for a swipe, on the robot's model in the arm's measured state: made once
+        per direction, re-solved warm when `fresh` (or with replan_every_move)."""
         t0 = time.perf_counter()
+        q, qdot = self.joints()
+        self.model.sync_arm(q, qdot, np.asarray(self.world.ctrl, dtype=np.float64))
         cached = self.plans.get(action)
         if cached is None:
             plan = self.controller.plan(action)
@@ -110,13 +175,12 @@ class Body:
         return plan, solve
 
     def swipe(self, action: int, fresh: bool = False):
-        """(control.SwipeResult, solve seconds): the swipe for `action` executed with its feedback gains."""
+        """(control.SwipeResult, plan, solve seconds): the swipe for `action` executed in the world
+        with its feedback gains. The result goes to the witness; the loop may use the plan only."""
         plan, solve = self.plan(action, fresh)
-        if self.video is not None:
-            self.video.before_swipe(self.world)
+        self.witness.before_swipe()
         t0 = time.perf_counter()
-        result = self.controller.execute(plan)
+        result = control.execute(self.world, plan)
         self._time("swipe", time.perf_counter() - t0)
-        if self.video is not None:
-            self.video.add_swipe(self.world, result)
-        return result, solve
+        self.witness.swiped(result)
+        return result, plan, solve

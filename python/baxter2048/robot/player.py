@@ -1,20 +1,29 @@
 """The robot plays one game: hand camera -> board reading -> policy -> iLQR swipe -> touchscreen -> game.
 
-One move of `RobotPlayer`:
-  1. move the arm to the viewing pose (a smooth joint trajectory through the world's servos) and let
-     it settle;
-  2. render the hand camera and read the board; if the board is not found or any tile is below the
-     confidence threshold, re-capture from a slightly different pose (the camera pose shifted a few mm
-     and tilted a little, by IK), at most `max_captures` times, then fail clearly;
+Before the first move the robot finds the phone (`Localizer`: the camera and the arm's own feel; the
+swipes are planned on the robot's own model with the phone where it was found). One move of
+`RobotPlayer`:
+  1. move the arm to the viewing pose (over the phone as the robot believes it lies: a smooth joint
+     trajectory through the world's servos) and let it settle; the app is given its settle time
+     after the swipe's lift (the slide and the new tile's pop);
+  2. render the hand camera and read the board. Not found (a banner over the screen, the board in
+     motion): wait in place and look again, for as long as a banner lasts. Found but a tile below
+     the confidence threshold: re-capture from a slightly different pose (a few mm and a little
+     tilt, by IK), at most `max_captures` times, then fail clearly;
   3. verify: the reading must be a legal successor of the previous reading under the previous action
      (the slid board plus one new 2 or 4). A reading equal to the previous one means the swipe was
-     missed: swipe again. Anything else is re-captured;
-  4. the policy picks a legal action on the *read* board;
-  5. the iLQR swipe for that direction (planned once per direction from the viewing pose, then
-     warm-started from the arm's actual state) is executed in MuJoCo with its feedback gains; the
-     touchscreen turns the contacts into a gesture, which alone steps the game and redraws the phone.
+     missed: swipe again. Anything else is looked at again, first in place (two readings that differ
+     are a board in motion), then from another pose;
+  4. a usable reading whose board corners lie off where the estimate puts them means the phone
+     moved: it is localized again, the swipes planned anew;
+  5. the policy picks a legal action on the *read* board;
+  6. the iLQR swipe for that direction (planned once per direction from the viewing pose on the
+     robot's model, then warm-started from the arm's measured state) is executed in the world with
+     its feedback gains; the touchscreen turns the contacts into a gesture, which alone steps the
+     game and redraws the phone.
 
-The loop decides on what the robot reads. The true game is read by the `Referee` alone, for the report.
+The loop runs inside `world.robot_side()`: the world's ground truth (the game, the phone's pose, the
+touch log, the drawn reality) raises there. The truth is read by the `Referee` alone, for the report.
 """
 
 from __future__ import annotations
@@ -27,6 +36,8 @@ import numpy as np
 from baxter2048 import game as game_mod
 from baxter2048 import sim
 from baxter2048.robot.body import Body
+from baxter2048.robot.localize import Localizer
+from baxter2048.robot.model import RobotModel
 from baxter2048.robot.referee import Referee
 from baxter2048.robot.report import GameReport
 from baxter2048.robot.settings import RobotFailure, RobotSettings
@@ -69,12 +80,18 @@ def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
     return after[r, c] == 0 and reading[r, c] in (2, 4)
 
 
+class _Relocalize(Exception):
+    """The board moved in the image: localize again and read again."""
+
+
 # ---------------------------------------------------------------------- the player
 class RobotPlayer:
-    """One robot, one phone, one game. `agent` has reset() and act(board) -> action."""
+    """One robot, one phone, one game. `agent` has reset() and act(board) -> action. `reality`: the
+    world's differences from the robot's beliefs (baxter2048.reality.Reality; None: the ideal world)
+    -- given to the world, never to the robot."""
 
     def __init__(self, agent, seed: int = 0, agent_name: str = "agent", settings: RobotSettings | None = None,
-                 reader: BoardReader | None = None, video=None, plans: dict | None = None):
+                 reader: BoardReader | None = None, video=None, plans: dict | None = None, reality=None):
         self.settings = settings or RobotSettings()
         self.agent = agent
         self.agent_name = agent_name
@@ -82,16 +99,39 @@ class RobotPlayer:
         self.report = GameReport(seed=seed, agent=agent_name)
         # The world: the phone's game inside the simulator. Only the referee holds the game.
         game = game_mod.Game(seed)
-        world = sim.World(game=game)
-        self.referee = Referee(game, world, self.report)
+        world = sim.World(game=game, reality=reality)
+        self.referee = Referee(game, world, self.report, video)
         self.reader = reader or default_reader()
-        self.body = Body(world, self.settings, rng=np.random.default_rng(seed ^ 0x0B0), plans=plans,
-                         timings=self.report.time_split_s, video=video)
+        # The robot: its own model of the world (the nominal scene), its body, its way of finding the phone.
+        self.model = RobotModel(scene=world.scene, layout=world.layout)
+        self.body = Body(world, self.model, self.settings, rng=np.random.default_rng(seed ^ 0x0B0), plans=plans,
+                         timings=self.report.time_split_s, witness=self.referee)
+        self.localizer = Localizer(self.body, self.model, self.settings.localize)
+        self._lift_time: float | None = None  # world time when the last swipe's stylus left the glass
+        self._last_q = self.body.view_q
+
+    # ------------------------------------------------------------------ the phone
+    def localize(self) -> None:
+        """Finds the phone, places it in the robot's model, plans anew from there and sets the viewing
+        pose over it."""
+        t0, s0 = time.perf_counter(), self.body.world.time
+        est = self.localizer.locate()
+        self.body.forget_plans()
+        self.body.set_view(self.localizer.view_q(est.board_pose, seed=self.body.view_q))
+        self.referee.localized(self.model.screen, self.model.nominal_screen)
+        fit = est.fit
+        self.report.localizations.append({
+            "views": est.views, "scan_poses": est.scan_poses, "touches": len(est.contacts),
+            "corner_rms_px": fit.rms_px, "touch_rms_mm": 1e3 * fit.touch_rms_m,
+            "focal_scale": fit.focal_scale, "principal_offset_px": fit.principal_offset_px.tolist(),
+            "distortion": list(fit.distortion), "compute_s": est.compute_s,
+            "wall_s": time.perf_counter() - t0, "sim_s": self.body.world.time - s0})
 
     # ------------------------------------------------------------------ perception
     def look(self) -> tuple[BoardReading, np.ndarray]:
         """(reading, image): one hand-camera picture from where the arm is, read."""
         rgb = self.body.capture()
+        self._last_q = self.body.joints()[0]
         t0 = time.perf_counter()
         reading = self.reader.read(np.ascontiguousarray(rgb[..., ::-1]))
         self.report.time_split_s["vision"] += time.perf_counter() - t0
@@ -99,35 +139,87 @@ class RobotPlayer:
 
     def view(self, q: np.ndarray | None = None) -> None:
         """Moves the arm to the viewing pose (or to q) and lets it settle."""
-        self.referee.arm_moved(self.body.move_to(self.body.view_q if q is None else q))
+        self.body.move_to(self.body.view_q if q is None else q)
+
+    def _wait_for_app(self) -> None:
+        """Holds until the app's settle time has passed since the last swipe lifted off."""
+        if self._lift_time is not None:
+            remaining = self.settings.app_settle_s - (self.body.world.time - self._lift_time)
+            if remaining > 0:
+                self.body.hold(remaining)
+
+    def _look_settled(self) -> tuple[BoardReading, int]:
+        """(reading, captures): a picture once the app has settled; while no board is seen, waits in
+        place (a banner over the screen lasts seconds) unless the picture does not change at all."""
+        s = self.settings
+        self._wait_for_app()
+        waited = 0.0
+        captures = 0
+        previous = None
+        while True:
+            reading, rgb = self.look()
+            captures += 1
+            unchanged = previous is not None and np.array_equal(rgb, previous)
+            if reading.found or waited >= s.overlay_max_wait_s or unchanged:
+                return reading, captures
+            previous = rgb
+            self.report.overlay_waits += 1
+            self.body.hold(s.overlay_wait_s)
+            waited += s.overlay_wait_s
+
+    def _check_place(self, reading: BoardReading) -> None:
+        """A confident reading whose corners lie off the estimate's prediction: the phone moved."""
+        if self.localizer.estimate is None or not reading.found:
+            return
+        if self.localizer.moved(self._last_q, reading.corners) > self.settings.localize.moved_px:
+            raise _Relocalize()
 
     def read_confident(self, prev: np.ndarray | None = None, action: int | None = None) -> tuple[BoardReading, int]:
         """(reading, captures): captures until the reading is usable. Without a previous board: every
         cell confident. After a swipe (prev, action): either the confident reading equals prev (the swipe
         was missed), or it is a legal successor of (prev, action) in which every low-confidence cell is
         one the game's rules fix (a cell of the slid board, not the new tile's cell, which must be read
-        confidently)."""
+        confidently). A board that moved in the image is localized again first."""
+        for _ in range(self.settings.max_relocalizations + 1):
+            try:
+                return self._read_confident(prev, action)
+            except _Relocalize:
+                self.report.relocalizations += 1
+                self.localize()
+        raise RobotFailure(f"move {self.report.moves_applied + 1}: the board keeps moving in the image after "
+                           f"{self.settings.max_relocalizations} localizations")
+
+    def _read_confident(self, prev, action) -> tuple[BoardReading, int]:
         s = self.settings
         rep = self.report
         last = "no capture"
         slid = legal_successors(prev, action)[0] if prev is not None else None
+        captures = 0
+        in_place = False  # the next look is from the same pose (the board may have been in motion)
+        previous_values = None
         for attempt in range(s.max_captures):
-            if attempt > 0:
+            if in_place:
+                self.body.hold(s.motion_wait_s)
+            elif attempt > 0:
                 rep.retries["capture"] += 1
                 self.view(self.body.recapture_q())
             else:
                 self.view()
-            reading, _ = self.look()
-            captures = attempt + 1
+            reading, n = self._look_settled()
+            captures += n
+            was_in_place, in_place = in_place, False
+            moving = was_in_place and reading.found and not np.array_equal(reading.values, previous_values)
             if not reading.found:
                 last = f"board not found ({reading.reason})"
                 continue
             uncertain = reading.confidence < s.confidence
             if prev is not None and np.array_equal(reading.values, prev) and not uncertain.any():
+                self._check_place(reading)
                 return reading, captures
             if prev is not None and is_successor(prev, action, reading.values):
                 spawn_cell = reading.values != slid
                 if not (uncertain & spawn_cell).any():
+                    self._check_place(reading)
                     if uncertain.any():
                         rep.model_assisted_reads += 1
                     return reading, captures
@@ -138,21 +230,32 @@ class RobotPlayer:
                 last = f"low confidence on cells {' '.join(cells)}"
                 continue
             if prev is None:
+                self._check_place(reading)
                 return reading, captures
             if any(is_successor(prev, a, reading.values) for a in range(4) if a != action):
                 # Confidently read and legal, but for another direction: the touchscreen registered a
                 # different gesture. The camera is the truth; the report counts it.
+                self._check_place(reading)
                 rep.wrong_gestures += 1
                 return reading, captures
             last = "reading is not a legal successor of the previous board and move"
+            # Confident but impossible: perhaps a board in motion. Look again from here, unless the
+            # last two looks from here already differed (then from elsewhere after the wait).
+            in_place = not was_in_place or moving
+            previous_values = reading.values
         raise RobotFailure(f"move {rep.moves_applied + 1}: no usable reading after {s.max_captures} "
                            f"captures: {last}")
 
     # ------------------------------------------------------------------ action
     def swipe(self, action: int, fresh: bool = False):
-        """(control.SwipeResult, solve seconds) of one swipe for `action`."""
-        result, solve = self.body.swipe(action, fresh)
-        self.referee.swiped(result)
+        """(control.SwipeResult, solve seconds) of one swipe for `action`. The loop uses the plan's
+        timing only (when the stylus lifts off); the result goes to the referee."""
+        t_start = self.body.world.time
+        result, plan, solve = self.body.swipe(action, fresh)
+        phases = np.asarray(plan.phases)
+        lifted = np.flatnonzero(phases >= 4)
+        knot = lifted[0] if len(lifted) else len(phases)
+        self._lift_time = t_start + knot * plan.knot_duration
         return result, solve
 
     # ------------------------------------------------------------------ the game
@@ -162,35 +265,37 @@ class RobotPlayer:
         t_start = time.perf_counter()
         self.referee.start()
         self.agent.reset()
-        try:
-            reading, _ = self.read_confident()
-            board = reading.values
-            while max_moves < 0 or rep.moves_applied < max_moves:
-                legal = game_mod.legal_actions(board)
-                if not legal:
-                    rep.ended = "game over (the read board has no legal move)"
-                    break
-                self.referee.begin_move(board)
-                t0 = time.perf_counter()
-                action = int(self.agent.act(board))
-                rep.time_split_s["policy"] += time.perf_counter() - t0
-                if action not in legal:
-                    raise RobotFailure(f"agent chose illegal action {action} on the read board")
-                board = self._move(board, action)
-                rep.moves_applied += 1
-                if board is None:
-                    break
-                reach.update(int(board.max()), rep.moves_applied)  # of the read board: the robot's own count
+        with self.body.world.robot_side():
+            try:
+                self.localize()
+                reading, _ = self.read_confident()
+                board = reading.values
+                while max_moves < 0 or rep.moves_applied < max_moves:
+                    legal = game_mod.legal_actions(board)
+                    if not legal:
+                        rep.ended = "game over (the read board has no legal move)"
+                        break
+                    self.referee.begin_move(board)
+                    t0 = time.perf_counter()
+                    action = int(self.agent.act(board))
+                    rep.time_split_s["policy"] += time.perf_counter() - t0
+                    if action not in legal:
+                        raise RobotFailure(f"agent chose illegal action {action} on the read board")
+                    board = self._move(board, action)
+                    rep.moves_applied += 1
+                    if board is None:
+                        break
+                    reach.update(int(board.max()), rep.moves_applied)  # of the read board: the robot's own count
+                    if progress:
+                        print(f"\rmove {rep.moves_applied:4d}  max tile {int(board.max()):5d}  "
+                              f"retries capture {rep.retries['capture']} swipe {rep.retries['swipe']}  "
+                              f"{rep.moves_applied / (time.perf_counter() - t_start):.2f} moves/s",
+                              end="", file=sys.stderr, flush=True)
+            except RobotFailure as exc:
+                rep.failure = str(exc)
+            finally:
                 if progress:
-                    print(f"\rmove {rep.moves_applied:4d}  max tile {int(board.max()):5d}  "
-                          f"retries capture {rep.retries['capture']} swipe {rep.retries['swipe']}  "
-                          f"{rep.moves_applied / (time.perf_counter() - t_start):.2f} moves/s",
-                          end="", file=sys.stderr, flush=True)
-        except RobotFailure as exc:
-            rep.failure = str(exc)
-        finally:
-            if progress:
-                print(file=sys.stderr)
+                    print(file=sys.stderr)
         rep.first_reach = reach.as_json()
         self.referee.finish()
         rep.wall_s = time.perf_counter() - t_start

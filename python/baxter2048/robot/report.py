@@ -39,8 +39,14 @@ class GameReport:
     ended: str | None = None       # how the game ended when it did not fail
     model_assisted_reads: int = 0  # readings accepted with low-confidence cells that the rules fix
     wrong_gestures: int = 0        # swipes whose board change was another direction's
+    overlay_waits: int = 0         # looks that saw no board and waited in place (a banner, the app)
+    relocalizations: int = 0       # the board moved in the image: the phone was found again
     game_over_inferred_correctly: bool | None = None  # report only: the true game agrees
     time_split_s: dict = field(default_factory=lambda: dict.fromkeys(TIME_STAGES, 0.0))
+    # The robot's own account of finding the phone: per localization, its views, scan poses, touches,
+    # fit residuals and seconds (robot-side figures; the errors against the truth are in `reality`).
+    localizations: list = field(default_factory=list)
+    reality: dict = field(default_factory=dict)  # the drawn reality and, under "phone", the referee's errors
 
     def to_json(self) -> dict:
         d = dict(self.__dict__)

@@ -2,13 +2,41 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from baxter2048.vision import CONFIDENCE_THRESHOLD
 
 
 class RobotFailure(RuntimeError):
     """The robot could not go on (board unreadable, swipes keep failing, ...); says why and where."""
+
+
+@dataclass
+class TouchSettings:
+    """How the stylus feels the glass (robot/touch.py)."""
+
+    approach_m: float = 0.012      # start above the believed glass
+    start_m: float = 0.0025        # first probing height above the believed glass
+    step_m: float = 0.0002         # lowered by this per step
+    step_s: float = 0.036          # a step's move (three servo knots) ...
+    hold_s: float = 0.036          # ... and its hold before the joints are read
+    contact_n: float = 0.25        # felt force that says "touching"
+    press_n: float = 0.9           # stop pressing at this force (the screen's unsafe force is 5 N)
+    fit_min_n: float = 0.15        # samples used for the line: felt force in [fit_min_n, press_n]
+    max_depth_m: float = 0.004     # give up this far below the believed glass
+
+
+@dataclass
+class LocalizeSettings:
+    """How the robot finds the phone (robot/localize.py)."""
+
+    scan_height_m: float = 0.08     # a scan pose is this much higher than the viewing pose ...
+    scan_step_m: float = 0.06       # ... on a grid with this spacing ...
+    scan_rings: int = 2             # ... this many rings around the nominal spot
+    moved_px: float = 3.0           # a board whose corners lie further from the prediction has moved
+    max_fit_rms_px: float = 2.0     # a fit that explains the corners worse is no localization
+    feel_glass: bool = True         # refine the glass' height and tilt by touch
+    touch: TouchSettings = field(default_factory=TouchSettings)
 
 
 @dataclass
@@ -26,3 +54,11 @@ class RobotSettings:
     replan_every_move: bool = False
     planner_threads: int = 2
     max_iterations: int = 15
+    # Reading the app honestly: its tiles slide for 100 ms after a move and the new tile pops for 200
+    # ms (the original game's transitions); a capture waits this long after the stylus lifts off.
+    app_settle_s: float = 0.35
+    motion_wait_s: float = 0.15       # a reading the rules reject: look again from here after this
+    overlay_wait_s: float = 0.5       # no board seen: wait this long and look again from here ...
+    overlay_max_wait_s: float = 3.5   # ... for at most this long (a banner lasts up to 3 s)
+    max_relocalizations: int = 3      # per reading: the board moved in the image
+    localize: LocalizeSettings = field(default_factory=LocalizeSettings)

@@ -1,0 +1,266 @@
+"""Where the phone is, from what the robot has: the hand camera, its joint encoders, its nominal
+kinematics and camera calibration, and the contact it feels through its joints.
+
+The procedure (`Localizer.locate`):
+  1. look from the viewing pose; if the board is not in view, scan: viewing poses higher up over a
+     grid around the phone's nominal spot, until one sees it (else RobotFailure saying what was seen);
+  2. one view's PnP (`_core.vision.ScreenLocalizer`, the believed intrinsics) and the camera's pose
+     from forward kinematics of the measured joints give the board's pose in the base frame; the
+     camera moves to the viewing pose over that estimate and looks again;
+  3. calibration views around it (closer, rolled half a turn, to either side, tilted; see
+     `CALIBRATION_VIEWS`) and one fit of the board's pose together with the camera's calibration
+     errors (`camera_fit`): a single view would confound them by millimetres;
+  4. the stylus feels the glass at three points outside the board (`touch.feel`) and the fit is
+     redone with the glass' plane through them: the height and tilt come from touch.
+The estimate places the phone of the robot's own model (`RobotModel.place_phone`), where the swipes
+are planned, and sets the viewing pose over it. During the game `moved` compares each reading's
+board corners with where the estimate says they must be: a board that moved in the image is
+localized again.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baxter2048 import _core, camera_optics
+from baxter2048.robot import camera_fit, touch
+from baxter2048.robot.settings import LocalizeSettings, RobotFailure
+
+# Calibration views, relative to the viewing pose over the board (the camera straight above the
+# board's centre at the nominal viewing distance, image up = the screen's up): (name, shift of the
+# camera in its own frame (m), rotation about the board's centre (rotation vector in the board's
+# frame, rad), roll about the optical axis (rad)). Alternatives follow a view the arm cannot reach.
+CALIBRATION_VIEWS = (
+    ("closer", (0.0, 0.0, 0.05), (0.0, 0.0, 0.0), 0.0),
+    ("rolled", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.pi),
+    ("left", (-0.06, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0),
+    ("right", (0.06, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0),
+    ("tilted up", (0.0, 0.0, 0.0), (0.25, 0.0, 0.0), 0.0),
+    ("tilted right", (0.0, 0.0, 0.0), (0.0, 0.25, 0.0), 0.0),
+)
+ALTERNATIVE_VIEWS = {
+    "rolled": ("rolled left", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.pi / 2),
+    "tilted up": ("tilted down", (0.0, 0.0, 0.0), (-0.25, 0.0, 0.0), 0.0),
+    "tilted right": ("tilted left", (0.0, 0.0, 0.0), (0.0, -0.25, 0.0), 0.0),
+}
+# Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one).
+TOUCH_POINTS_PX = ((120.0, 200.0), (520.0, 200.0), (320.0, 1170.0))
+
+
+@dataclass
+class PhoneEstimate:
+    """Where the robot believes the phone is."""
+
+    board_pose: np.ndarray                 # 4x4 in the base frame (see camera_fit)
+    fit: camera_fit.Fit
+    contacts: list                         # touch.Contact
+    views: int                             # pictures the fit used
+    scan_poses: int                        # scan poses tried before the board was seen (0: seen at once)
+    compute_s: float                       # seconds of image processing and fitting
+    single_view_pose: np.ndarray = field(repr=False, default=None)  # step 2's estimate
+
+
+def _rotation_about(point: np.ndarray, rvec_world: np.ndarray) -> np.ndarray:
+    """4x4: the rotation by rvec (world axes) about `point`."""
+    t = np.eye(4)
+    t[:3, :3] = camera_fit.rotation(np.asarray(rvec_world, dtype=np.float64))
+    t[:3, 3] = point - t[:3, :3] @ point
+    return t
+
+
+class Localizer:
+    """Finds the phone for one Body in one RobotModel."""
+
+    def __init__(self, body, model, settings: LocalizeSettings | None = None):
+        self.body = body
+        self.model = model
+        self.settings = settings or LocalizeSettings()
+        self.geometry = model.geometry
+        self.k = camera_optics.opencv_intrinsics(body.camera_intrinsics())
+        self.pnp = _core.vision.ScreenLocalizer(self.geometry.side, self.k)
+        self.extractor = _core.vision.BoardExtractor()
+        # The nominal viewing pose's camera, relative to the nominal board: the viewing pose over any
+        # board estimate is this camera carried along with the board.
+        self.view_in_board = np.linalg.inv(model.nominal_board) @ body.camera_pose(body.home_q)
+        self.estimate: PhoneEstimate | None = None
+        self.compute_s = 0.0
+
+    # ------------------------------------------------------------------ camera model
+    @property
+    def correction(self) -> np.ndarray:
+        return np.eye(4) if self.estimate is None else self.estimate.fit.camera_correction
+
+    def camera_k(self) -> tuple[np.ndarray, float, float]:
+        """(K, k1, k2) of the camera as the last fit calibrated it (the believed ones before)."""
+        if self.estimate is None:
+            return self.k, 0.0, 0.0
+        f = self.estimate.fit
+        k = self.k.copy()
+        k[0, 0] *= f.focal_scale
+        k[1, 1] *= f.focal_scale
+        k[:2, 2] += f.principal_offset_px
+        return k, f.distortion[0], f.distortion[1]
+
+    def predicted_corners(self, q: np.ndarray, board_pose: np.ndarray | None = None) -> np.ndarray:
+        """4x2: where the board's TL, TR, BR, BL should appear from joints q."""
+        board = self.estimate.board_pose if board_pose is None else board_pose
+        k, k1, k2 = self.camera_k()
+        return camera_fit.predict(board, self.body.camera_pose(q) @ self.correction, k, self.geometry.side, k1, k2)
+
+    def view_q(self, board_pose: np.ndarray, shift=(0.0, 0.0, 0.0), rotate=(0.0, 0.0, 0.0), roll: float = 0.0,
+               seed: np.ndarray | None = None) -> np.ndarray:
+        """Joints that put the (calibrated) camera at the viewing pose over `board_pose`, moved by a
+        calibration view's shift, rotation about the board's centre and roll. UnreachablePoseError
+        when the arm cannot."""
+        cam = board_pose @ self.view_in_board
+        cam = cam @ camera_fit.transform(np.array([0.0, 0.0, roll]), np.asarray(shift, dtype=np.float64))
+        cam = _rotation_about(board_pose[:3, 3], board_pose[:3, :3] @ np.asarray(rotate, dtype=np.float64)) @ cam
+        believed = cam @ np.linalg.inv(self.correction)
+        return self.body.camera_q(believed, self.body.home_q if seed is None else seed)
+
+    # ------------------------------------------------------------------ one picture
+    def look(self) -> tuple[np.ndarray, object]:
+        """(measured joints, extraction) of one picture from where the arm is."""
+        rgb = self.body.capture()
+        q, _ = self.body.joints()
+        t0 = time.perf_counter()
+        extraction = self.extractor.extract(rgb, "rgb")
+        self.compute_s += time.perf_counter() - t0
+        return q, extraction
+
+    def single_view(self, q: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+        """The board's pose in the base frame from one picture's corners (image TL = the board's TL)
+        and the camera's pose from forward kinematics, or None when PnP cannot explain the corners."""
+        t0 = time.perf_counter()
+        loc = self.pnp.locate_corners(np.asarray(corners, dtype=np.float64))
+        self.compute_s += time.perf_counter() - t0
+        if not loc.found:
+            return None
+        return self.body.camera_pose(q) @ self.correction @ np.asarray(loc.board_in_camera)
+
+    # ------------------------------------------------------------------ finding the board
+    def _scan_qs(self):
+        """Scan poses: the viewing pose over the nominal board raised by scan_height_m, then the same
+        over rings of a grid around it, nearest first."""
+        s = self.settings
+        nominal = self.model.nominal_board
+        ring = range(-s.scan_rings, s.scan_rings + 1)
+        offsets = [(i, j) for i in ring for j in ring]
+        offsets.sort(key=lambda o: (max(abs(o[0]), abs(o[1])), abs(o[0]) + abs(o[1])))
+        for i, j in offsets:
+            board = nominal.copy()
+            board[:3, 3] += s.scan_step_m * (i * nominal[:3, 0] + j * nominal[:3, 1])
+            try:
+                yield self.view_q(board, shift=(0.0, 0.0, -s.scan_height_m))
+            except ValueError:
+                continue
+
+    def find(self) -> tuple[np.ndarray, int]:
+        """(single-view board pose, scan poses tried): from where the arm is (the viewing pose), else
+        by the scan. RobotFailure naming what the camera saw when no pose sees the board."""
+        seen: Counter = Counter()
+        levels = []
+        tried = 0
+        for q_target in itertools.chain([None], self._scan_qs()):
+            if q_target is not None:
+                tried += 1
+                self.body.move_to(q_target)
+            q, e = self.look()
+            levels.append(float(np.mean(self.body.last_image)))
+            if not e.found:
+                seen[e.reason or "no board"] += 1
+                continue
+            board = self.single_view(q, e.corners)
+            if board is not None:
+                return board, tried
+            seen["a quadrilateral that no board pose explains"] += 1
+        s = self.settings
+        what = "; ".join(f"{n}x {r}" for r, n in seen.most_common(3))
+        dark = " (the images are dark: is the screen off?)" if max(levels) < 25 else ""
+        raise RobotFailure(f"phone not found: the board was in none of {tried + 1} views (the viewing pose and "
+                           f"{tried} scan poses up to {100 * s.scan_step_m * s.scan_rings:.0f} cm around the "
+                           f"phone's nominal spot); the camera saw: {what}; mean image level "
+                           f"{np.mean(levels):.0f}/255{dark}")
+
+    # ------------------------------------------------------------------ the whole procedure
+    def locate(self) -> PhoneEstimate:
+        """Finds the phone, calibrates, feels the glass; places the model's phone and returns the
+        estimate. RobotFailure when the phone cannot be found or the views cannot be explained."""
+        self.compute_s = 0.0
+        self.estimate = None
+        board, scanned = self.find()
+        # The viewing pose over the first estimate, and a second look from there.
+        q_view = self.view_q(board)
+        self.body.move_to(q_view)
+        q, e = self.look()
+        if not e.found:
+            raise RobotFailure(f"phone lost: the board was seen, but not from the viewing pose over it ({e.reason})")
+        board = self.single_view(q, e.corners)
+        if board is None:
+            raise RobotFailure("phone lost: from the viewing pose over it, no board pose explains the corners")
+        single = board.copy()
+        views = [camera_fit.View(self.body.camera_pose(q), camera_fit.order_corners(
+            e.corners, camera_fit.predict(board, self.body.camera_pose(q), self.k, self.geometry.side)))]
+        views += self._calibration_views(board, q_view)
+        fit = self._fit(views, board, None)
+        contacts = []
+        if self.settings.feel_glass:
+            contacts = self._feel(fit.board_pose)
+            fit = self._fit(views, fit.board_pose, np.array([c.point for c in contacts]))
+        self.estimate = PhoneEstimate(board_pose=fit.board_pose, fit=fit, contacts=contacts, views=len(views),
+                                      scan_poses=scanned, compute_s=self.compute_s, single_view_pose=single)
+        self.model.place_phone(fit.board_pose)
+        return self.estimate
+
+    def _calibration_views(self, board: np.ndarray, q_view: np.ndarray) -> list[camera_fit.View]:
+        """The calibration views' pictures (a view the arm cannot reach, or whose picture shows no board
+        where the estimate puts it, gives way to its alternative, if any)."""
+        out = []
+        for view in CALIBRATION_VIEWS:
+            alternative = ALTERNATIVE_VIEWS.get(view[0])
+            for _, shift, rotate, roll in [view] + ([alternative] if alternative else []):
+                try:
+                    q_target = self.view_q(board, shift, rotate, roll, seed=q_view)
+                except ValueError:
+                    continue
+                self.body.move_to(q_target)
+                q, e = self.look()
+                if not e.found:
+                    continue
+                camera = self.body.camera_pose(q)
+                predicted = camera_fit.predict(board, camera, self.k, self.geometry.side)
+                corners = camera_fit.order_corners(e.corners, predicted)
+                if np.max(np.linalg.norm(corners - predicted, axis=1)) < 40.0:
+                    out.append(camera_fit.View(camera, corners))
+                    break
+        self.body.move_to(q_view)
+        return out
+
+    def _fit(self, views, board0, touches) -> camera_fit.Fit:
+        t0 = time.perf_counter()
+        fit = camera_fit.fit(views, self.k, self.geometry.side, board0, touches, fit_camera=len(views) >= 5)
+        self.compute_s += time.perf_counter() - t0
+        if fit.rms_px > self.settings.max_fit_rms_px:
+            raise RobotFailure(f"phone localization: {len(views)} views of the board do not agree (corner residual "
+                               f"{fit.rms_px:.2f} px rms)")
+        return fit
+
+    def _feel(self, board: np.ndarray) -> list:
+        normal = board[:3, 2]
+        out = []
+        for x, y in TOUCH_POINTS_PX:
+            out.append(touch.feel(self.body, self.geometry.point(board, x, y), normal, self.settings.touch))
+        return out
+
+    # ------------------------------------------------------------------ during the game
+    def moved(self, q: np.ndarray, corners: np.ndarray) -> float:
+        """How far (px, the largest corner) a reading's board corners lie from where the estimate puts
+        them; above settings.moved_px the board has moved."""
+        predicted = self.predicted_corners(q)
+        ordered = camera_fit.order_corners(corners, predicted)
+        return float(np.max(np.linalg.norm(ordered - predicted, axis=1)))
