@@ -1,7 +1,7 @@
-"""Robot throughput: moves per wall-second of the end-to-end loop at its default settings (the four
-swipe plans made once beforehand, as in any game after its first moves), against the floor measured
-in the same run: the same simulated time per move in plain physics steps plus one hand-camera render
-a move. Also where the loop's time goes."""
+"""Robot throughput: moves per wall-second of the end-to-end loop at its default settings (the phone
+found and the four swipe plans made beforehand, as in any game after its first moves), against the
+floor measured in the same run: the same simulated time per move in plain physics steps plus one
+hand-camera render a move. Also where the loop's time goes, and what finding the phone took."""
 
 from __future__ import annotations
 
@@ -15,19 +15,17 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
     from baxter2048 import policy, robot, sim
 
     moves = moves or (15 if quick else 40)
-    # Warm-up game: makes the four plans (shared by every game of this process) and the GL context.
-    robot.play_game("expectimax", seed=seed, max_moves=8, progress=False)
-    for a in range(4):
-        if a not in robot.SHARED_PLANS:
-            robot.play_game("random", seed=seed + a + 1, max_moves=8, progress=False)
-    player = robot.RobotPlayer(policy.Expectimax(), seed=seed + 100, agent_name="expectimax",
-                               plans=robot.SHARED_PLANS)
+    player = robot.RobotPlayer(policy.Expectimax(), seed=seed + 100, agent_name="expectimax")
+    t0 = time.perf_counter()
+    player.prepare(plan_swipes=True)
+    prepare_s = time.perf_counter() - t0
+    split_before = dict(player.report.time_split_s)
     t0 = time.perf_counter()
     rep = player.play(max_moves=moves, progress=False)
     wall = time.perf_counter() - t0
     if rep.failure:
         raise RuntimeError(f"benchmark game failed: {rep.failure}")
-    sim_per_move = rep.sim_s / rep.moves_applied
+    sim_per_move = rep.sim_s / rep.moves_applied  # the game's simulated time, from play() on
 
     # Floor: the same simulated seconds of physics and one render per move, nothing else.
     w = sim.World()
@@ -38,9 +36,11 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
         w.step(steps, ctrl=sim.VIEWING_Q)
         w.hand_image()
     floor = time.perf_counter() - t0
-    split = {k: v / rep.moves_applied for k, v in rep.time_split_s.items()}
+    split = {k: (v - split_before.get(k, 0.0)) / rep.moves_applied for k, v in rep.time_split_s.items()}
+    loc = rep.localizations[0]
     return {
         "robot_moves_per_s": rep.moves_applied / wall,
+        "robot_s_per_move": wall / rep.moves_applied,
         "floor_moves_per_s": rep.moves_applied / floor,
         "ratio_to_floor": floor / wall,
         "sim_s_per_move": sim_per_move,
@@ -48,15 +48,22 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
         "moves": rep.moves_applied,
         "seconds_per_move_by_stage": split,
         "misreads_applied": rep.misreads_applied,
+        "prepare_s": prepare_s,
+        "localization": {"wall_s": loc["wall_s"], "sim_s": loc["sim_s"], "compute_s": loc["compute_s"],
+                         "views": loc["views"], "touches": loc["touches"]},
     }
 
 
 def format_result(r: dict) -> str:
+    loc = r["localization"]
     lines = [
         f"robot moves/s (wall)         {r['robot_moves_per_s']:6.2f}   (target >= 5)",
         f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f}",
         f"simulated s per move         {r['sim_s_per_move']:6.2f}   real-time factor {r['real_time_factor']:.1f}x",
         "ms per move by stage: " + ", ".join(f"{k} {1000 * v:.1f}" for k, v in r["seconds_per_move_by_stage"].items()),
+        f"before the game: finding the phone {loc['wall_s']:.2f} s wall ({loc['sim_s']:.1f} s simulated, "
+        f"{loc['views']} views, {loc['touches']} touches, {1000 * loc['compute_s']:.0f} ms of image processing and "
+        f"fitting), planning the four swipes: {r['prepare_s'] - loc['wall_s']:.2f} s",
     ]
     return "\n".join(lines)
 

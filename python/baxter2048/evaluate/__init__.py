@@ -31,6 +31,9 @@ def add_arguments(p) -> None:
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--records", metavar="PATH", help="append each finished game's record to this JSONL file")
+    from baxter2048.play import add_reality_arguments
+
+    add_reality_arguments(p)  # robot games: game i's world is drawn from REALITY_SEED + i (default: its own seed)
 
 
 def run(args) -> int:
@@ -38,7 +41,8 @@ def run(args) -> int:
         from baxter2048.evaluate import robot  # MuJoCo, the renderer and torch: only for robot games
 
         out = robot.evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves,
-                             progress=not args.quiet, records_path=args.records)
+                             progress=not args.quiet, records_path=args.records, reality=args.reality,
+                             reality_seed=args.reality_seed)
         text = robot.format_table(out)
     else:
         out = evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves, progress=not args.quiet,

@@ -11,6 +11,7 @@ import multiprocessing as mp
 import os
 import sys
 
+import numpy as np
 from tqdm import tqdm
 
 from baxter2048 import robot
@@ -34,6 +35,7 @@ def record_of(rep: robot.GameReport) -> GameRecord:
     """A robot game's GameRecord: its score and max tile as the referee saw them, its moves and first
     reaches as the robot counted them, and the robot's own figures (without the per-move records)."""
     figures = rep.to_json()
+    figures["captures"] = sum(m["captures"] for m in figures["moves"])
     for k in ("seed", "agent", "score", "max_tile", "moves_applied", "first_reach", "moves"):
         figures.pop(k)
     return GameRecord(seed=rep.seed, agent=rep.agent, score=rep.score, moves=rep.moves_applied,
@@ -41,7 +43,8 @@ def record_of(rep: robot.GameReport) -> GameRecord:
                       decision_s=rep.time_split_s["policy"], robot=figures)
 
 
-def play_one(agent_name: str, seed: int, max_moves: int = -1) -> GameRecord:
+def play_one(agent_name: str, seed: int, max_moves: int = -1, reality: str = "ideal",
+             reality_seed: int | None = None) -> GameRecord:
     """One robot game in a worker process: one planner thread, one torch thread (the workers share
     the cores), and the worker's RSS after it (a leak in the C++ core or the loop shows as growth)."""
     global _GAMES_IN_PROCESS
@@ -49,7 +52,8 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1) -> GameRecord:
 
     torch.set_num_threads(1)
     rep = robot.play_game(agent_name, seed, max_moves, progress=False,
-                          settings=robot.RobotSettings(planner_threads=1))
+                          settings=robot.RobotSettings(planner_threads=1), reality=reality,
+                          reality_seed=reality_seed)
     record = record_of(rep)
     del rep
     gc.collect()
@@ -58,7 +62,7 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1) -> GameRecord:
     return record
 
 
-def _play_job(job: tuple[str, int, int]) -> GameRecord:
+def _play_job(job: tuple) -> GameRecord:
     return play_one(*job)
 
 
@@ -77,13 +81,30 @@ def rss_growth(workers: list[dict]) -> dict:
     return out
 
 
+def _reality_of(record: GameRecord) -> tuple[str, int] | None:
+    r = (record.robot or {}).get("reality") or {}
+    return (r["level"], int(r["seed"])) if "level" in r else None
+
+
 def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
-               records_path: str | None = None) -> list[GameRecord]:
-    """Robot games seed .. seed + games - 1 (those already in records_path are not replayed), sorted by seed."""
+               records_path: str | None = None, reality: str = "ideal",
+               reality_seed: int | None = None) -> list[GameRecord]:
+    """Robot games seed .. seed + games - 1 (those already in records_path in the same reality are
+    not replayed), sorted by seed. Game seed + i's world is drawn from reality_seed + i (default:
+    seed + i)."""
+    def world_seed(s: int) -> int:
+        return s if reality_seed is None else reality_seed + (s - seed)
+
+    def same_world(r: GameRecord) -> bool:
+        drawn = _reality_of(r)
+        if drawn is None or reality == "ideal":  # records without a reality were played in the ideal world
+            return (drawn or ("ideal",))[0] == reality
+        return drawn == (reality, world_seed(r.seed))
+
     seeds = set(range(seed, seed + games))
-    records = [r for r in read_records(records_path) if r.seed in seeds and r.agent == agent]
+    records = [r for r in read_records(records_path) if r.seed in seeds and r.agent == agent and same_world(r)]
     todo = sorted(seeds - {r.seed for r in records})
-    jobs = [(agent, s, max_moves) for s in todo]
+    jobs = [(agent, s, max_moves, reality, world_seed(s)) for s in todo]
     bar = tqdm(total=games, initial=games - len(todo), desc=f"robot {agent}", unit="game",
                disable=not progress, file=sys.stderr)
     with RecordSink(records_path) as sink, mp.get_context("spawn").Pool(max(1, workers)) as pool:
@@ -96,12 +117,29 @@ def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: i
     return records
 
 
+def localization_figures(figures: list[dict]) -> dict:
+    """Per game, the phone's true offset and the errors of its localization (the referee's), and
+    their medians and maxima."""
+    keys = ("true_offset_mm", "position_error_mm", "yaw_error_deg", "height_error_mm")
+    per_game = []
+    for f in figures:
+        phone = (f.get("reality") or {}).get("phone") or {}
+        if "position_error_mm" in phone:
+            per_game.append({"seed": f["reality"]["seed"], **{k: phone[k] for k in keys}})
+    out: dict = {"games": per_game}
+    for k in keys:
+        values = [g[k] for g in per_game]
+        out[k] = {"median": float(np.median(values)), "max": float(np.max(values))} if values else None
+    return out
+
+
 def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
-             records_path: str | None = None) -> dict:
+             records_path: str | None = None, reality: str = "ideal", reality_seed: int | None = None) -> dict:
     """The robot's summary beside the engine's on the same seeds, their difference in percentage
-    points, and the robot's totals (misreads, unsafe touches, failures, retries, worker memory)."""
+    points, and the robot's totals (misreads, unsafe touches, failures, retries, captures per move,
+    worker memory), the reality level and each game's localization errors."""
     sim_summary = engine.evaluate(agent, games, seed, workers, max_moves, progress=progress)
-    records = play_games(agent, games, seed, workers, max_moves, progress, records_path)
+    records = play_games(agent, games, seed, workers, max_moves, progress, records_path, reality, reality_seed)
     robot_summary = summarize(agent + "@robot", seed, [r.to_json() for r in records])
     figures = [r.robot for r in records]
     return {"simulator": sim_summary, "robot": robot_summary,
@@ -111,7 +149,17 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
             "unsafe_touches": sum(f["unsafe_touches"] for f in figures),
             "failures": [f["failure"] for f in figures if f["failure"]],
             "retries": {k: sum(f["retries"][k] for f in figures) for k in ("capture", "swipe")},
+            "captures_per_move": captures_per_move(records),
+            "reality": reality,
+            "localization": localization_figures(figures),
             "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f])}
+
+
+def captures_per_move(records: list[GameRecord]) -> float | None:
+    """Hand-camera captures per applied move, over every game (the per-move records' captures)."""
+    moves = sum(r.moves for r in records)
+    captures = sum(r.robot.get("captures", 0) for r in records)
+    return captures / moves if moves else None
 
 
 def format_table(out: dict) -> str:
@@ -123,7 +171,14 @@ def format_table(out: dict) -> str:
                      f"{out['difference_pp'][k]:>8.2f} {'-' if sm is None else f'{sm:.1f}':>10} "
                      f"{'-' if rm is None else f'{rm:.1f}':>12}")
     lines.append(f"misreads applied {out['misreads_applied']}, unsafe touches {out['unsafe_touches']}, "
-                 f"failures {len(out['failures'])}, retries {out['retries']}")
+                 f"failures {len(out['failures'])}, retries {out['retries']}, captures per move "
+                 f"{out['captures_per_move'] or 0:.2f}")
+    loc = out.get("localization") or {}
+    if loc.get("position_error_mm"):
+        lines.append(f"reality {out['reality']}: phone found to {loc['position_error_mm']['median']:.3f} mm "
+                     f"(max {loc['position_error_mm']['max']:.3f}), yaw {loc['yaw_error_deg']['median']:.3f} deg "
+                     f"(max {loc['yaw_error_deg']['max']:.3f}), height {loc['height_error_mm']['median']:.3f} mm "
+                     f"(max {loc['height_error_mm']['max']:.3f}) over {len(loc['games'])} games")
     for pid, w in out["worker_rss"].items():
         lines.append(f"worker {pid}: {w['games']} games, RSS {w['rss_first_mb']:.0f} MB after its first, "
                      f"{w['rss_last_mb']:.0f} MB after its last ({100 * w['growth']:+.1f} %)")

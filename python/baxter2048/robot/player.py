@@ -127,6 +127,16 @@ class RobotPlayer:
             "distortion": list(fit.distortion), "compute_s": est.compute_s,
             "wall_s": time.perf_counter() - t0, "sim_s": self.body.world.time - s0})
 
+    def prepare(self, plan_swipes: bool = False) -> None:
+        """Finds the phone before the game (play() does it unless this was called), and with
+        plan_swipes plans the four swipes from the viewing pose (play() plans each at its first use)."""
+        with self.body.world.robot_side():
+            self.localize()
+            if plan_swipes:
+                self.view()
+                for action in range(4):
+                    self.body.plan(action)
+
     # ------------------------------------------------------------------ perception
     def look(self) -> tuple[BoardReading, np.ndarray]:
         """(reading, image): one hand-camera picture from where the arm is, read."""
@@ -267,7 +277,8 @@ class RobotPlayer:
         self.agent.reset()
         with self.body.world.robot_side():
             try:
-                self.localize()
+                if self.localizer.estimate is None:
+                    self.localize()
                 reading, _ = self.read_confident()
                 board = reading.values
                 while max_moves < 0 or rep.moves_applied < max_moves:
