@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "control/mujoco/model_data.h"
 #include "control/mujoco/skew.h"
 
 namespace baxter::control {
@@ -18,15 +19,7 @@ ArmIk::ArmIk(const mjModel* model, const std::string& frame, Frame kind, ArmIkSe
                                 frame + "'");
   }
   body_ = camera ? model->cam_bodyid[id_] : id_;
-  const int n = model->nv;
-  lower_ = Eigen::VectorXd::Constant(n, -1e10);
-  upper_ = Eigen::VectorXd::Constant(n, 1e10);
-  for (int j = 0; j < model->njnt; ++j) {
-    if (!model->jnt_limited[j]) continue;
-    const int a = model->jnt_qposadr[j];
-    lower_[a] = model->jnt_range[2 * j] + settings_.limit_margin;
-    upper_[a] = model->jnt_range[2 * j + 1] - settings_.limit_margin;
-  }
+  joint_limits(model, settings_.limit_margin, lower_, upper_);
 }
 
 const mjtNum* ArmIk::frame_position(const mjData* d) const {

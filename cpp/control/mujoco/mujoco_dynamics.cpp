@@ -1,5 +1,6 @@
 #include "control/mujoco/mujoco_dynamics.h"
 
+#include "control/mujoco/model_data.h"
 #include "sim/gravity_compensation.h"
 #include "sim/mujoco_errors.h"
 
@@ -30,14 +31,7 @@ MujocoDynamics::MujocoDynamics(const mjModel* model, int workers, MujocoDynamics
   nu_ = model->nu;
   sim::install_mujoco_handlers();
   sim::install_gravity_compensation();
-  for (int w = 0; w < workers; ++w) {
-    mjData* d = mj_makeData(model);
-    if (!d) {
-      for (mjData* e : data_) mj_deleteData(e);
-      throw std::runtime_error("MujocoDynamics: mj_makeData failed");
-    }
-    data_.push_back(d);
-  }
+  data_ = make_worker_data(model, workers, "MujocoDynamics");
   kin_qpos_.assign(workers, std::vector<mjtNum>(nq_, 0));
   kin_valid_.assign(workers, 0);
   steps_.assign(workers, 0);

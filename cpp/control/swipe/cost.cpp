@@ -1,4 +1,5 @@
 #include "control/swipe/cost.h"
+#include "control/mujoco/model_data.h"
 #include "control/mujoco/skew.h"
 #include "sim/contact_force.h"
 
@@ -54,22 +55,8 @@ SwipeCost::SwipeCost(const mjModel* model, int workers, SwipeReference reference
   tip_body_ = id(mjOBJ_BODY, settings_.tip_body, "body");
   tip_geom_ = id(mjOBJ_GEOM, settings_.tip_geom, "geom");
   screen_geom_ = id(mjOBJ_GEOM, settings_.screen_geom, "geom");
-  lower_ = Eigen::VectorXd::Constant(nq_, -1e10);
-  upper_ = Eigen::VectorXd::Constant(nq_, 1e10);
-  for (int j = 0; j < model->njnt; ++j) {
-    if (!model->jnt_limited[j]) continue;
-    const int a = model->jnt_qposadr[j];
-    lower_[a] = model->jnt_range[2 * j] + settings_.limit_margin;
-    upper_[a] = model->jnt_range[2 * j + 1] - settings_.limit_margin;
-  }
-  for (int w = 0; w < workers; ++w) {
-    mjData* d = mj_makeData(model);
-    if (!d) {
-      for (mjData* e : data_) mj_deleteData(e);
-      throw std::runtime_error("SwipeCost: mj_makeData failed");
-    }
-    data_.push_back(d);
-  }
+  joint_limits(model, settings_.limit_margin, lower_, upper_);
+  data_ = make_worker_data(model, workers, "SwipeCost");
 }
 
 SwipeCost::~SwipeCost() {
