@@ -33,12 +33,6 @@ void check_options(const ExtractorOptions& o) {
 
 }  // namespace
 
-Channels parse_channels(const std::string& name) {
-  if (name == "bgr") return Channels::kBgr;
-  if (name == "rgb") return Channels::kRgb;
-  throw std::invalid_argument("channels must be \"bgr\" or \"rgb\", got \"" + name + "\"");
-}
-
 BoardExtractor::BoardExtractor(const ExtractorOptions& options, const BoardLayout& layout)
     : options_((check_options(options), options)),
       layout_(layout),
@@ -111,7 +105,7 @@ bool BoardExtractor::detect(const cv::Mat& image, const cv::Mat& small, int fact
   for (Quad q : candidates_) {
     // Small pixel i covers full-resolution pixels factor*i .. factor*i + factor - 1.
     for (auto& p : q) p = p * static_cast<float>(factor) + cv::Point2f(0.5f, 0.5f) * static_cast<float>(factor - 1);
-    if (!refiner_.refine(image, radius, q)) continue;
+    if (!refiner_.refine(image, radius, q, channels)) continue;
     if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
       reason = "refined outline is not a plausible square";
       continue;

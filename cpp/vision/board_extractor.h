@@ -7,11 +7,10 @@
 //   margin, resized to tile_size^2 (area averaging) -> adaptive Gaussian normalisation.
 //
 // Detection does not depend on the channel order or on hue (a change of light changes both): edges
-// and the refinement use a brightness that weighs red and blue alike (as luminance would, with their
-// mean weight), and the verification looks at structure, not colour. When the
-// first pass finds no board, a second one looks for fainter edges (a washed-out frame). Only the
-// tiles need the channel order, to weigh the channels as luminance (the classifier's input):
-// `channels` says which it is.
+// are found on a brightness that weighs red and blue alike (as luminance would, with their mean
+// weight), and the verification looks at structure, not colour. When the first pass finds no board,
+// a second one looks for fainter edges (a washed-out frame). The channel order (`channels`) only
+// weighs the luminance on which the corners are refined and the tiles cut (the classifier's input).
 //
 // Not finding the board is an answer, not an error: `found` is false and `reason` says why. Bad
 // input (empty, wrong type) throws std::invalid_argument. Every image buffer (grey, edges, the
@@ -26,6 +25,7 @@
 #include <opencv2/core.hpp>
 
 #include "vision/board_layout.h"
+#include "vision/channels.h"
 #include "vision/board_verifier.h"
 #include "vision/edge_refiner.h"
 #include "vision/extractor_options.h"
@@ -34,12 +34,6 @@
 #include "vision/tile_normalizer.h"
 
 namespace baxter::vision {
-
-// The order of an image's three channels.
-enum class Channels { kBgr, kRgb };
-
-// "bgr" or "rgb" (as Python passes it); std::invalid_argument naming the value otherwise.
-Channels parse_channels(const std::string& name);
 
 struct Extraction {
   bool found = false;

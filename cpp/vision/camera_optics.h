@@ -19,7 +19,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "vision/board_extractor.h"  // Channels
+#include "vision/channels.h"
 
 namespace baxter::vision {
 

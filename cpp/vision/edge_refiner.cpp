@@ -8,11 +8,10 @@
 namespace baxter::vision {
 namespace {
 
-// Bilinear brightness at (x, y) of an 8-bit grey or 3-channel image; the caller keeps (x, y) at least
-// 1 px inside the image. Colour is weighed like luminance but with red and blue alike (their mean
-// weight), so that BGR and RGB give the same edges; sampling the colour image directly spares
-// converting the whole frame.
-float sample(const cv::Mat& image, float x, float y) {
+// Bilinear luminance at (x, y) of an 8-bit grey or 3-channel image (weights w for its channel
+// order); the caller keeps (x, y) at least 1 px inside the image. Sampling the colour image directly
+// spares converting the whole frame.
+float sample(const cv::Mat& image, float x, float y, const LumaWeights& w) {
   const int x0 = static_cast<int>(std::floor(x));
   const int y0 = static_cast<int>(std::floor(y));
   const float fx = x - x0, fy = y - y0;
@@ -23,7 +22,7 @@ float sample(const cv::Mat& image, float x, float y) {
     const float bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
     return top + fy * (bottom - top);
   }
-  auto grey = [](const uchar* p) { return 0.2065f * (p[0] + p[2]) + 0.587f * p[1]; };
+  auto grey = [&w](const uchar* p) { return w.c0 * p[0] + w.c1 * p[1] + w.c2 * p[2]; };
   const int c0 = 3 * x0, c1 = 3 * (x0 + 1);
   const float top = grey(r0 + c0) + fx * (grey(r0 + c1) - grey(r0 + c0));
   const float bottom = grey(r1 + c0) + fx * (grey(r1 + c1) - grey(r1 + c0));
@@ -61,7 +60,7 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
     }
     if (first == count) first = i;
     last = i;
-    profile_[i] = sample(grey, x, y);
+    profile_[i] = sample(grey, x, y, weights_);
   }
   if (last - first < 8) return false;
   // Central difference over +-1 px (2 samples each side), per px, signed: positive = brighter
@@ -116,8 +115,9 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
   return true;
 }
 
-bool EdgeRefiner::refine(const cv::Mat& image, double search_radius_px, Quad& quad) {
+bool EdgeRefiner::refine(const cv::Mat& image, double search_radius_px, Quad& quad, Channels channels) {
   CV_Assert(image.type() == CV_8UC1 || image.type() == CV_8UC3);
+  weights_ = luma_weights(channels);
   double shortest = 1e300;
   for (int i = 0; i < 4; ++i) shortest = std::min(shortest, cv::norm(quad[(i + 1) % 4] - quad[i]));
   Quad q = quad;

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "vision/channels.h"
 #include "vision/quad.h"
 
 namespace baxter::vision {
@@ -20,7 +21,8 @@ class EdgeRefiner {
 
   // Refines `quad` in place on the 8-bit grey (CV_8UC1) or colour (CV_8UC3, any channel order) image. Returns false (quad unchanged) when a side has
   // too few clear edge points or neighbouring lines are (nearly) parallel.
-  bool refine(const cv::Mat& image, double search_radius_px, Quad& quad);
+  // A colour image is sampled as luminance for its channel order.
+  bool refine(const cv::Mat& image, double search_radius_px, Quad& quad, Channels channels = Channels::kBgr);
 
  private:
   // One pass: edge points within search_radius_px of each side, a line per side, the corners.
@@ -32,6 +34,7 @@ class EdgeRefiner {
   int samples_per_side_;
   std::vector<cv::Point2f> points_;  // reused: no allocation per call in steady state
   std::vector<float> profile_, magnitude_;
+  LumaWeights weights_ = luma_weights(Channels::kBgr);
 };
 
 }  // namespace baxter::vision

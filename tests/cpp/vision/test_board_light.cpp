@@ -83,7 +83,8 @@ struct Perturbation {
 
 std::vector<Perturbation> perturbations() {
   return {
-      {"channels swapped", [](const cv::Mat& m, const bv::Quad&) { return swap_channels(m); }, 0.05},
+      // Not declared: found all the same; the corners, refined on luminance weighed for BGR, move a little.
+      {"channels swapped", [](const cv::Mat& m, const bv::Quad&) { return swap_channels(m); }, 1.0},
       {"x1.4", [](const cv::Mat& m, const bv::Quad&) { return gains(m, 1.4, 1.4, 1.4); }, 2.0},
       {"x0.6", [](const cv::Mat& m, const bv::Quad&) { return gains(m, 0.6, 0.6, 0.6); }, 1.5},
       {"white balance 0.7/0.95/1.25 (BGR)", [](const cv::Mat& m, const bv::Quad&) { return gains(m, 1.25, 0.95, 0.7); }, 1.5},
