@@ -3,6 +3,7 @@
 #include <string>
 
 #include "common.h"
+#include "game/batch.h"
 #include "game/direction.h"
 #include "game/expectimax.h"
 #include "game/game.h"
@@ -52,6 +53,43 @@ py::dict record_dict(const GameRecord& r) {
 }
 
 using BitsIn = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>;
+
+// A GameBatch step's outputs as numpy arrays, and the BatchOut that points into them.
+struct BatchArrays {
+  explicit BatchArrays(py::ssize_t n)
+      : exponents({n, py::ssize_t{4}, py::ssize_t{4}}), reward(n), terminated(n), truncated(n),
+        action_mask({n, py::ssize_t{4}}), score(n), moves(n), max_tile(n), moved(n), started(n) {
+    out.exponents = exponents.mutable_data();
+    out.reward = reward.mutable_data();
+    out.terminated = terminated.mutable_data();
+    out.truncated = truncated.mutable_data();
+    out.action_mask = action_mask.mutable_data();
+    out.score = score.mutable_data();
+    out.moves = moves.mutable_data();
+    out.max_tile = max_tile.mutable_data();
+    out.moved = moved.mutable_data();
+    out.started = started.mutable_data();
+  }
+  py::tuple as_tuple() const {
+    return py::make_tuple(exponents, reward, terminated, truncated, action_mask, score, moves, max_tile, moved,
+                          started);
+  }
+  py::array_t<uint8_t> exponents;
+  py::array_t<double> reward;
+  py::array_t<bool> terminated, truncated;
+  py::array_t<int8_t> action_mask;
+  py::array_t<int64_t> score, moves, max_tile;
+  py::array_t<bool> moved, started;
+  BatchOut out;
+};
+
+void check_batch_input(const py::array& a, const GameBatch& batch, const char* what) {
+  if (a.ndim() != 1 || a.shape(0) != batch.size()) {
+    throw std::invalid_argument(std::string("GameBatch: ") + what + " must be a 1-D array of " +
+                                std::to_string(batch.size()) + " entries (one a game), got " +
+                                std::to_string(a.ndim()) + "-D of " + std::to_string(a.size()));
+  }
+}
 
 }  // namespace
 
@@ -180,6 +218,35 @@ void bind_game(py::module_& m) {
         return py::make_tuple(s[0], s[1], s[2], s[3]);
       }, [](Game& g, std::array<uint64_t, 4> s) { g.rng().set_state(s); })
       .def("copy", [](const Game& g) { return Game(g); });
+
+  py::class_<GameBatch>(m, "GameBatch",
+                        "n games stepped together in one call (the vector environment's engine); game i is "
+                        "Game(seed) exactly, and a game that ended is started again by the next step from the "
+                        "seed given then. Each call returns (exponents n x 4 x 4 uint8, reward, terminated, "
+                        "truncated, action_mask n x 4 int8, score, moves, max_tile, moved, started).")
+      .def(py::init<int, int>(), py::arg("n"), py::arg("max_steps") = -1)
+      .def_property_readonly("size", &GameBatch::size)
+      .def_property_readonly("max_steps", &GameBatch::max_steps)
+      .def("reset", [](GameBatch& b, BitsIn seeds) {
+        check_batch_input(seeds, b, "seeds");
+        BatchArrays out(b.size());
+        const uint64_t* s = seeds.data();
+        for (int i = 0; i < b.size(); ++i) b.reset(i, s[i], out.out);
+        return out.as_tuple();
+      }, py::arg("seeds"), "Starts every game i as Game(seeds[i]).")
+      .def("step", [](GameBatch& b, py::array_t<int64_t, py::array::c_style | py::array::forcecast> actions,
+                      BitsIn seeds) {
+        check_batch_input(actions, b, "actions");
+        check_batch_input(seeds, b, "seeds");
+        BatchArrays out(b.size());
+        {
+          py::gil_scoped_release release;
+          b.step(actions.data(), seeds.data(), out.out);
+        }
+        return out.as_tuple();
+      }, py::arg("actions"), py::arg("seeds"),
+         "One step of every game; a game that ended on its last step starts as Game(seeds[i]) instead.")
+      .def("game", &GameBatch::game, py::arg("i"), py::return_value_policy::copy, "A copy of game i.");
 
   py::class_<ExpectimaxSettings>(m, "ExpectimaxSettings")
       .def(py::init<>())

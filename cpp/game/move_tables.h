@@ -45,11 +45,29 @@ inline Board slide(Board b, int action, uint32_t* gain) {
 }
 
 inline bool is_legal(Board b, int action) { return slide(b, action) != b; }
-// Bit a of the result is set when action a changes the board.
-inline int legal_mask(const MoveTables& t, Board b) {
-  int mask = 0;
-  for (int a = 0; a < 4; ++a) mask |= (slide(t, b, a) != b) << a;
-  return mask;
+// Bit a of the result is set when action a changes the board. Without the tables (a handful of bit
+// operations, no memory): a move changes the board exactly when two neighbours along its axis are
+// equal tiles below 32768 (two 32768s do not merge: a nibble holds no more), or one is empty and the
+// other, on the side the tiles come from, is not.
+inline int legal_mask(const MoveTables&, Board b) {
+  constexpr Board kLow = 0x1111111111111111ULL;         // one bit a cell
+  constexpr Board kRowPairs = 0x0111011101110111ULL;    // cell i with i + 1 beside it: columns 0..2
+  constexpr Board kColumnPairs = 0x0000111111111111ULL; // cell i with i + 4 below it: rows 0..2
+  const auto nonzero = [](Board x) {
+    x |= x >> 1;
+    x |= x >> 2;
+    return x & kLow;
+  };
+  const Board full = nonzero(b);
+  const Board mergeable = full & ~(b & (b >> 1) & (b >> 2) & (b >> 3));  // a tile, not 32768
+  const Board equal_h = ~nonzero(b ^ (b >> 4)) & mergeable & kRowPairs;
+  const Board equal_v = ~nonzero(b ^ (b >> 16)) & mergeable & kColumnPairs;
+  const Board next_h = full >> 4, next_v = full >> 16;  // the neighbour to the right / below
+  const bool up = ((~full & next_v) | equal_v) & kColumnPairs;
+  const bool down = ((full & ~next_v) & kColumnPairs) | equal_v;
+  const bool left = ((~full & next_h) | equal_h) & kRowPairs;
+  const bool right = ((full & ~next_h) & kRowPairs) | equal_h;
+  return up << kUp | right << kRight | down << kDown | left << kLeft;
 }
 inline int legal_mask(Board b) { return legal_mask(move_tables(), b); }
 inline bool is_over(Board b) { return legal_mask(b) == 0; }

@@ -19,6 +19,21 @@ Board random_board(std::mt19937_64& rng) {
 }
 }  // namespace
 
+TEST(MoveTables, LegalMaskIsEveryMoveThatChangesTheBoard) {
+  std::mt19937_64 rng(11);
+  int masks_seen = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Board b = random_board(rng);
+    if (n % 4 == 0) b &= rng();  // sparser boards too
+    if (n % 4 == 1) b = rng();   // every exponent up to 15
+    int expected = 0;
+    for (int a = 0; a < 4; ++a) expected |= (slide(b, a) != b) << a;
+    ASSERT_EQ(legal_mask(b), expected) << std::hex << b;
+    masks_seen |= 1 << expected;
+  }
+  EXPECT_GT(__builtin_popcount(masks_seen), 8);  // the boards exercised many different masks
+}
+
 TEST(MoveTables, RowRulesOfTheOriginal) {
   auto row = [](int a, int b, int c, int d) { return static_cast<Row>(a | b << 4 | c << 8 | d << 12); };
   uint32_t gain = 0;
