@@ -144,6 +144,12 @@ void bind_sim(py::module_& m) {
         const double* s = w.model()->geom_size + 3 * w.touchscreen().screen_geom();
         return py::make_tuple(s[0], s[1], s[2]);
       }, "Half sizes (m) of the glass box: x = screen right, y = screen up, z = out of the glass.")
+      .def("geom_size", [](const World& w, const std::string& geom) {
+        const int id = mj_name2id(w.model(), mjOBJ_GEOM, geom.c_str());
+        if (id < 0) throw std::invalid_argument("no geom named '" + geom + "' in " + w.scene_path());
+        const double* s = w.model()->geom_size + 3 * id;
+        return Eigen::Vector3d(s[0], s[1], s[2]);
+      }, py::arg("geom"), "The geom's size parameters (a box: its half extents along its own axes, m).")
       .def_property_readonly("screen_frame", &World::screen_frame, "The screen's true frame now (a ScreenFrame).")
       .def_property_readonly("servo_gains", [](const World& w) {
         const mjModel* m = w.model();

@@ -11,6 +11,13 @@ each new touch to `apply_touches` (and so does anything else that steps the C++ 
 control.SwipeController.execute), and the screen texture is redrawn whenever the game changes.
 MuJoCo warnings (instability, bad numbers, full contact buffers) raise `MujocoError` with MuJoCo's text.
 
+A `reality.Reality` (None: the ideal world, exactly as without one) makes the world differ from what
+the robot believes: the phone lies at its drawn offset (`phone_pose`), the hand camera sits at its true
+mount, `hand_image()` is the pinhole render seen through the true camera and light
+(camera_optics.CameraModel: intrinsics, distortion, light, glare, blur, exposure, noise), the ambient
+light and the screen's brightness are the drawn ones, and the app (app.PhoneApp) animates its moves and
+shows banners; the screen texture is redrawn at render time when the app's picture has changed.
+
 The ground-truth fence: inside `with world.robot_side():` whatever a real Baxter could not know -- the
 game, the phone's and the screen's poses, the screen's frame, the touch log, the camera poses and the
 drawn reality -- raises `GroundTruthError`; stepping, gestures reaching the game, the display and the
@@ -21,13 +28,16 @@ world raises `ConcurrentUseError` (never a crash).
 
 from __future__ import annotations
 
+import math
 import os
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from baxter2048 import _core, display, game
+from baxter2048 import _core, camera_optics, display, game
+from baxter2048 import app as app_mod
+from baxter2048 import reality as reality_mod
 
 _sim = _core.sim
 MujocoError = _sim.MujocoError
@@ -70,6 +80,59 @@ class _Sealed(list):
     __hash__ = None
 
 
+def phone_pose(nominal, centre, bottom_edge, x_mm: float = 0.0, y_mm: float = 0.0, yaw_deg: float = 0.0,
+               tilt_deg: float = 0.0) -> np.ndarray:
+    """The phone's pose (4x4, world) moved from `nominal` (its pose lying on the table; its x = screen
+    right, z out of the screen): tilted up by tilt_deg about its bottom edge (`bottom_edge`: a point, in
+    the phone's frame, of the edge where its underside meets the table at the screen's bottom, so that
+    it rests on the table, on a stand), turned by yaw_deg about the vertical through `centre` (the
+    nominal screen centre, world), and shifted by (x_mm, y_mm) along the world's x and y."""
+    pose = np.array(nominal, dtype=np.float64)
+    if tilt_deg:
+        t, p = math.radians(tilt_deg), np.asarray(bottom_edge, np.float64)
+        tilt = np.eye(4)
+        tilt[1:3, 1:3] = [[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]]
+        tilt[:3, 3] = p - tilt[:3, :3] @ p
+        pose = pose @ tilt
+    if yaw_deg:
+        a, c = math.radians(yaw_deg), np.asarray(centre, np.float64)
+        rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+        pose[:3, :3] = rz @ pose[:3, :3]
+        pose[:3, 3] = c + rz @ (pose[:3, 3] - c)
+    pose[0, 3] += x_mm / 1000.0
+    pose[1, 3] += y_mm / 1000.0
+    return pose
+
+
+def mount_offset(x_mm=0.0, y_mm=0.0, z_mm=0.0, roll_deg=0.0, pitch_deg=0.0, yaw_deg=0.0) -> np.ndarray:
+    """4x4 offset of the camera from its believed mount, in the camera's (MuJoCo) frame: x image right,
+    y image up, z out of the back of the lens; roll about z (the optical axis), pitch about x, yaw about
+    y. True mount = believed mount @ offset."""
+    r, p, y = (math.radians(v) for v in (roll_deg, pitch_deg, yaw_deg))
+    rz = np.array([[math.cos(r), -math.sin(r), 0], [math.sin(r), math.cos(r), 0], [0, 0, 1]])
+    rx = np.array([[1, 0, 0], [0, math.cos(p), -math.sin(p)], [0, math.sin(p), math.cos(p)]])
+    ry = np.array([[math.cos(y), 0, math.sin(y)], [0, 1, 0], [-math.sin(y), 0, math.cos(y)]])
+    t = np.eye(4)
+    t[:3, :3] = rz @ rx @ ry
+    t[:3, 3] = np.array([x_mm, y_mm, z_mm]) / 1000.0
+    return t
+
+
+def brightness_lut(brightness: float) -> np.ndarray | None:
+    """uint8 -> uint8 table scaling a display's emitted light by `brightness` in linear light (sRGB
+    values in and out); None at 1 (the picture is left as it is)."""
+    if brightness == 1.0:
+        return None
+    v = np.arange(256) / 255.0
+    lin = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4) * brightness
+    out = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * np.power(np.maximum(lin, 0), 1 / 2.4) - 0.055)
+    return np.clip(np.round(out * 255.0), 0, 255).astype(np.uint8)
+
+
+# Fields CameraModel applies; the world passes renders through it only when one differs from ideal.
+_OPTICS = tuple((f.group, f.name, f.ideal) for f in reality_mod.FIELDS if f.applied_by == "camera_optics")
+
+
 def scene_path(scene=None) -> Path:
     """The scene file: `scene`, else $BAXTER2048_SCENE, else the project's urdf/scene.xml."""
     p = Path(scene) if scene is not None else Path(os.environ.get("BAXTER2048_SCENE", SCENE))
@@ -94,7 +157,34 @@ class World:
         self._game = None
         self._moves: list[tuple[int, int, bool, int]] = []  # (touch index, action, moved, gain)
         self._applied = 0  # touches [0, _applied) have been offered to the game
+        self._app = app_mod.PhoneApp.from_reality(reality, layout)
+        self._pinned = False  # set_screen's picture stays until show_game() or a move
+        self._shown = None    # the app's picture_key on the texture now
+        self._lut = brightness_lut(reality.light.screen_brightness) if reality is not None else None
+        self._optics = reality is not None and any(reality.group(g)[n] != v for g, n, v in _OPTICS)
+        self._cameras: dict[tuple[int, int], camera_optics.CameraModel] = {}
+        if reality is not None:
+            self._apply_placement(reality)
         self.attach_game(game)
+
+    def _apply_placement(self, r) -> None:
+        """The true phone pose, camera mount and ambient light; nothing is touched where the drawn
+        values are the ideal ones, so an ideal reality leaves the model bit for bit as it was."""
+        ph, cam = r.phone, r.camera
+        if any((ph.x_mm, ph.y_mm, ph.yaw_deg, ph.tilt_deg)):
+            nominal = self._w.body_pose("phone")
+            body = self._w.geom_pose("phone_body")
+            local = np.linalg.solve(nominal, body)  # the phone's body box in the phone's frame
+            half = self._w.geom_size("phone_body")
+            edge = (local @ np.array([0.0, -half[1], -half[2], 1.0]))[:3]
+            self._w.set_body_pose("phone", phone_pose(nominal, self._w.screen_frame.center, edge, ph.x_mm,
+                                                      ph.y_mm, ph.yaw_deg, ph.tilt_deg))
+        offsets = (cam.mount_x_mm, cam.mount_y_mm, cam.mount_z_mm, cam.mount_roll_deg, cam.mount_pitch_deg,
+                   cam.mount_yaw_deg)
+        if any(offsets):
+            self._w.set_camera_mount(HAND_CAMERA, self._w.camera_mount(HAND_CAMERA) @ mount_offset(*offsets))
+        if r.light.ambient != 1.0:
+            self._w.ambient_light = np.asarray(self._w.ambient_light) * r.light.ambient
 
     @property
     def core(self):
@@ -156,18 +246,39 @@ class World:
         """Show `game` (a baxter2048.game.Game, or None for a blank game screen) on the phone."""
         self._game = game
         self._applied = self._w.touch_count
-        self.show_game()
+        board, score, over = (game.board, game.score, game.over) if game is not None else (np.zeros((4, 4), np.int64),
+                                                                                          0, False)
+        self._app.show(board, score, over)
+        self._pinned, self._shown = False, None
 
     def show_game(self) -> None:
-        """Redraws the screen texture from the game (an empty board if there is none)."""
-        if self._game is None:
-            self.set_screen(display.draw(np.zeros((4, 4), np.int64), 0, layout=self.layout))
-        else:
-            self.set_screen(display.draw_game(self._game, layout=self.layout))
+        """The screen shows the app again (after set_screen); a game changed other than by gestures is
+        shown as it is now, settled (an empty board if there is none). Drawn at the next render."""
+        g = self._game
+        board, score, over = (g.board, g.score, g.over) if g is not None else (np.zeros((4, 4), np.int64), 0, False)
+        if not self._app.showing(board, score, over):
+            self._app.show(board, score, over)
+        self._pinned, self._shown = False, None
 
     def set_screen(self, rgb) -> None:
-        """Replace the screen image (H x W x 3 uint8 at the screen's pixel size)."""
-        self._w.set_screen_texture(np.ascontiguousarray(rgb, dtype=np.uint8))
+        """Shows this picture (H x W x 3 uint8 at the screen's pixel size) instead of the app's until
+        show_game() or the next move."""
+        self._upload(rgb)
+        self._pinned = True
+
+    def _upload(self, rgb) -> None:
+        rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+        self._w.set_screen_texture(rgb if self._lut is None else self._lut[rgb])
+
+    def _refresh_screen(self) -> None:
+        """Before a render: the app's picture at the world's time, uploaded only when it changed."""
+        if self._pinned:
+            return
+        t = self._w.time
+        key = self._app.picture_key(t)
+        if key != self._shown:
+            self._upload(self._app.draw(t))
+            self._shown = key
 
     def apply_gesture(self, touch: Touch) -> tuple[bool, int] | None:
         """Offers the next registered touch to the game: its gesture (if any) steps the game and the
@@ -184,10 +295,13 @@ class World:
             return None
         if self._game.over:
             return (False, 0)
+        before = self._game.board
         moved, gain = self._game.step(touch.gesture)
         self._moves.append((touch.index, touch.gesture, bool(moved), int(gain)))
         if moved:
-            self.show_game()
+            g = self._game
+            self._app.move(touch.time_up, before, touch.gesture, g.board, g.score, g.over)
+            self._pinned = False
         return bool(moved), int(gain)
 
     def apply_touches(self) -> list[Touch]:
@@ -321,11 +435,36 @@ class World:
         """H x W x 3 uint8 RGB image from a camera (row 0 at the top): the simulator's pinhole render.
         Inside robot_side() only hand_image() is the robot's (a third-person view is ground truth)."""
         self._truth(f"render({camera!r})")
+        self._refresh_screen()
         return self._w.render(camera, int(width), int(height))
 
     def hand_image(self, width: int = HAND_CAMERA_SIZE[0], height: int = HAND_CAMERA_SIZE[1]) -> np.ndarray:
-        """What the hand camera records (H x W x 3 uint8 RGB)."""
-        return self._w.render(HAND_CAMERA, int(width), int(height))
+        """What the hand camera records (H x W x 3 uint8 RGB): the pinhole render, through the true
+        camera and light of the world's reality (the principal point offsets are in pixels of the size
+        asked for)."""
+        width, height = int(width), int(height)
+        self._refresh_screen()
+        rgb = self._w.render(HAND_CAMERA, width, height)
+        if not self._optics:
+            return rgb
+        cam = self._cameras.get((width, height))
+        if cam is None:
+            k = self._w.camera_intrinsics(HAND_CAMERA, width, height)
+            cam = self._cameras[(width, height)] = camera_optics.CameraModel(self._reality, k, (width, height))
+        pose, screen = self._w.camera_pose(HAND_CAMERA), self._w.screen_frame
+        return cam.see(rgb, camera_pose=pose, screen=screen,
+                       image_velocity_px_s=self._image_velocity(cam.k, pose, screen.center))
+
+    def _image_velocity(self, k, pose, point) -> tuple[float, float]:
+        """px/s at which `point` (the screen's centre) moves across the hand camera's image now."""
+        v = np.asarray(self._w.camera_velocity(HAND_CAMERA))
+        r = pose[:3, :3] @ camera_optics.MUJOCO_TO_OPENCV[:3, :3]  # OpenCV's camera axes in the world
+        d = np.asarray(point) - pose[:3, 3]
+        p, dp = r.T @ d, -r.T @ (np.cross(v[3:], d) + v[:3])
+        if p[2] <= 1e-6:
+            return (0.0, 0.0)
+        return (float(k[0, 0] * (dp[0] * p[2] - p[0] * dp[2]) / p[2] ** 2),
+                float(k[1, 1] * (dp[1] * p[2] - p[1] * dp[2]) / p[2] ** 2))
 
     @property
     def render_backend(self) -> str:
