@@ -1,12 +1,22 @@
-"""Board-reading latency: `vision.read_board` (C++ extraction + MLP, CPU, batch of one) on hand-camera
-renders at the viewing pose (640 x 400), at the camera's native 1280 x 800, and on a web2048
-screenshot; the C++ extractor alone (benchmarks/cpp/bench_vision); and, as the baseline measured in
-the same run, the same tile cut + normalisation written with numpy and Pillow (the way it would be
-done without the C++ core), against the C++ `extract_at`. Medians of thread CPU time per call (the
-figure means the same on a shared machine) and of wall time."""
+"""The reader at the robot's viewing pose under a level of the reality distribution, and its latency.
+
+`viewing_pose` (vision.viewing_pose.measure): over 200 boards of random play with tiles up to 4096
+(40 with --quick), each rendered at sim.VIEWING_Q and seen through its own draw of the level's camera
+and light, the fractions of tiles read right, of boards read confidently and of boards found, by the
+reader alone (no game rules); the same boards as rendered (the `ideal` world, what the robot
+believes) are the baseline measured in the same run, and `--baseline-weights` adds another model's
+figures on the same images.
+
+Latency: `vision.read_board` (C++ extraction + MLP, CPU, batch of one) on hand-camera renders at the
+viewing pose (640 x 400), at the camera's native 1280 x 800, and on a web2048 screenshot; the C++
+extractor alone (benchmarks/cpp/bench_vision); and, as the baseline measured in the same run, the
+same tile cut + normalisation written with numpy and Pillow (the way it would be done without the C++
+core), against the C++ `extract_at`. Medians of thread CPU time per call (the figure means the same
+on a shared machine) and of wall time."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import pathlib
 import subprocess
@@ -17,6 +27,7 @@ import torch
 from baxter2048 import vision
 from baxter2048.vision.hand_camera import HAND_CAMERA, HandCameraSource
 from baxter2048.vision.screen_camera import render_screen
+from baxter2048.vision.viewing_pose import measure
 from baxter2048.vision.views import random_board
 from PIL import Image
 
@@ -75,15 +86,27 @@ def _camera_images() -> dict[str, np.ndarray]:
     return out
 
 
-def run_benchmark(quick: bool = False) -> dict:
+def run_benchmark(quick: bool = False, reality: str = "nominal", seed: int = 0, boards: int | None = None,
+                  baseline_weights: str | None = None) -> dict:
     torch.set_num_threads(1)
     repeats = 30 if quick else 200
+    boards = boards if boards is not None else (40 if quick else 200)
+    res: dict = {"repeats": repeats, "torch_threads": 1}
+    baseline = vision.BoardReader(baseline_weights) if baseline_weights else None
+    res["viewing_pose"] = measure(vision.BoardReader(), reality, boards, seed, baseline)
+    if baseline_weights:
+        res["viewing_pose"]["baseline_weights_file"] = str(baseline_weights)
+    res.update(_latency(repeats))
+    return res
+
+
+def _latency(repeats: int) -> dict:
     images = _camera_images()
     if WEB.exists():
         images["screenshot_528x741"] = vision.load_bgr(str(WEB))
     reader = vision.BoardReader()
     ex = reader.extractor
-    res: dict = {"repeats": repeats, "torch_threads": 1}
+    res: dict = {}
     for name, image in images.items():
         r = reader.read(image)
         if not r.found:
@@ -108,8 +131,20 @@ def run_benchmark(quick: bool = False) -> dict:
     return res
 
 
+def _figures(r: dict) -> str:
+    return (f"tiles right {r['tiles_right']:.4%}, boards confident {r['boards_confident']:.2%}, "
+            f"found {r['boards_found']:.2%}, confident errors {r['confident_errors']}")
+
+
 def format_result(res: dict) -> str:
-    lines = [f"read_board (extraction + MLP, batch of one, 1 thread), median of {res['repeats']} calls:"]
+    lines = []
+    if "viewing_pose" in res:
+        vp = res["viewing_pose"]
+        lines.append(f"viewing pose, reality {vp['level']} (seed {vp['seed']}, {vp['boards']} boards): {_figures(vp)}")
+        lines.append(f"  the same boards at ideal (baseline): {_figures(vp['ideal_baseline'])}")
+        if "baseline_weights" in vp:
+            lines.append(f"  {vp['baseline_weights_file']} (baseline): {_figures(vp['baseline_weights'])}")
+    lines.append(f"read_board (extraction + MLP, batch of one, 1 thread), median of {res['repeats']} calls:")
     for key, value in res.items():
         if key.startswith("read_board_cpu_ms_"):
             name = key[len("read_board_cpu_ms_") :]
@@ -125,5 +160,15 @@ def format_result(res: dict) -> str:
 
 
 if __name__ == "__main__":
-    r = run_benchmark()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reality", choices=["ideal", "nominal", "hard"], default="nominal")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--boards", type=int, default=None, help="boards at the viewing pose (200; --quick 40)")
+    parser.add_argument("--baseline-weights", default=None, help="another model's figures on the same images")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--json", metavar="PATH")
+    a = parser.parse_args()
+    r = run_benchmark(a.quick, a.reality, a.seed, a.boards, a.baseline_weights)
     print(format_result(r))
+    if a.json:
+        pathlib.Path(a.json).write_text(json.dumps(r, indent=1))

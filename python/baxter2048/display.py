@@ -15,11 +15,12 @@ uploads as the screen texture; `LAYOUT.board_px` is where the touchscreen expect
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image, ImageColor, ImageDraw, ImageFilter, ImageFont
 
 FONT_PATHS = (
     Path("/usr/share/fonts/truetype/clear-sans/ClearSans-Bold.ttf"),  # Debian fonts-clear-sans
@@ -99,6 +100,61 @@ def _font(size_px: int) -> ImageFont.FreeTypeFont:
     return ImageFont.truetype(str(font_path()), size_px)
 
 
+@dataclass(frozen=True)
+class Style:
+    """How tiles are drawn. Font sizes in CSS px for cells of `font_cell` CSS px (they scale with the
+    cell size, as do the glow's): `font_steps` are (largest value, size) from small values up,
+    `font_rest` the size of every larger value."""
+
+    name: str
+    font_steps: tuple[tuple[int, float], ...]
+    font_rest: float
+    font_cell: float
+    glow: bool = False  # the original's box-shadow on 128..2048: a yellow halo and a 1 px inner light line
+
+    def font_css(self, value: int, cell_css: float) -> float:
+        size = next((s for largest, s in self.font_steps if value <= largest), self.font_rest)
+        return size * cell_css / self.font_cell
+
+    def scaled(self, factors) -> Style:
+        """The style with each font size (the steps', then the rest's) times its factor."""
+        factors = [float(f) for f in factors]
+        if len(factors) != len(self.font_steps) + 1:
+            raise ValueError(f"style {self.name}: {len(self.font_steps) + 1} font factors expected, got {len(factors)}")
+        steps = tuple((v, size * f) for (v, size), f in zip(self.font_steps, factors))
+        return replace(self, font_steps=steps, font_rest=self.font_rest * factors[-1])
+
+
+# This project's phone look (the default): the original's wide-screen font sizes (55/45/35/30 px on its
+# 106.25 px cells) by digit count -- 1-2, 3, 4, 5+ digits -- and no glow.
+BAXTER = Style("baxter", ((64, 55.0), (512, 45.0), (8192, 35.0)), 30.0, 106.25)
+# The original game on a small screen (its CSS below 520 px wide, the 280 px board we have): 35 px,
+# 25 px on 128-512, 15 px on 1024 and 2048, 10 px on its `tile-super` (every value above 2048), with
+# the glow.
+ORIGINAL = Style("original", ((64, 35.0), (512, 25.0), (2048, 15.0)), 10.0, 57.5, glow=True)
+# The original on a wide screen: 55/45/35 px and 30 px on `tile-super`, on 106.25 px cells.
+ORIGINAL_DESKTOP = Style("original-desktop", ((64, 55.0), (512, 45.0), (2048, 35.0)), 30.0, 106.25, glow=True)
+STYLES = {s.name: s for s in (BAXTER, ORIGINAL, ORIGINAL_DESKTOP)}
+# The original's wide-screen proportions (a 500 px board with 15 px gaps) at our board's size: with
+# ORIGINAL_DESKTOP it draws the wide page's board, scaled.
+DESKTOP_LAYOUT = Layout(gap=Layout.board_size * 15.0 / 500.0)
+# The glow of tile-128 .. tile-2048: box-shadow 0 0 30px 10px rgba(243, 215, 116, a), inset 0 0 0 1px
+# rgba(255, 255, 255, b); its CSS px scale with the cell size as the style's fonts do (the small screen
+# keeps the same px on its smaller cells).
+GLOW_RGB = (243, 215, 116)
+GLOW = {128: (0.2381, 0.14286), 256: (0.31746, 0.19048), 512: (0.39683, 0.2381), 1024: (0.47619, 0.28571),
+        2048: (0.55556, 0.33333)}
+GLOW_BLUR_CSS, GLOW_SPREAD_CSS = 30.0, 10.0
+
+
+def style(name: str) -> Style:
+    """The style called `name` (baxter, original, original-desktop)."""
+    try:
+        return STYLES[name]
+    except KeyError:
+        raise ValueError(f"unknown display style {name!r}: the styles are {', '.join(STYLES)}") from None
+
+
 def tile_colors(value: int) -> tuple[str, str]:
     """(background, text) colours of a tile of this value (0 = an empty cell, no text)."""
     if value == 0:
@@ -107,12 +163,9 @@ def tile_colors(value: int) -> tuple[str, str]:
     return bg, DARK_TEXT if value in (2, 4) else LIGHT_TEXT
 
 
-def tile_font_css(value: int, cell_css: float) -> float:
-    """Font size (CSS px) of a tile's number: the original's 55/45/35/30 px on its 106.25 px desktop
-    cells for 1-2 / 3 / 4 / 5+ digits, scaled to the cell size."""
-    digits = len(str(int(value)))
-    base = 55 if digits <= 2 else 45 if digits == 3 else 35 if digits == 4 else 30
-    return base * cell_css / 106.25
+def tile_font_css(value: int, cell_css: float, style: Style = BAXTER) -> float:
+    """Font size (CSS px) of a tile's number in `style`, for cells of cell_css CSS px."""
+    return style.font_css(int(value), cell_css)
 
 
 def _board_values(board) -> np.ndarray:
@@ -128,9 +181,36 @@ def _board_values(board) -> np.ndarray:
     return a.astype(np.int64)
 
 
+def _blend(colour: str, over: tuple[int, int, int], alpha: float) -> tuple[int, int, int]:
+    base = ImageColor.getrgb(colour)
+    return tuple(round(b + alpha * (o - b)) for b, o in zip(base, over))
+
+
+def _draw_glow(img: Image.Image, box, alpha: float, px_per_css: float, radius: float) -> Image.Image:
+    """The original's halo (box-shadow 0 0 30px 10px) around the tile `box` (screen px): the tile
+    grown by the spread, blurred (CSS blur radius = 2 sigma), composited at `alpha` in GLOW_RGB."""
+    spread, sigma = GLOW_SPREAD_CSS * px_per_css, GLOW_BLUR_CSS * px_per_css / 2
+    reach = int(math.ceil(spread + 3 * sigma))
+    x0, y0, x1, y1 = (int(round(v)) for v in box)
+    wx0, wy0 = max(0, x0 - reach), max(0, y0 - reach)
+    wx1, wy1 = min(img.width, x1 + reach), min(img.height, y1 + reach)
+    mask = Image.new("L", (wx1 - wx0, wy1 - wy0), 0)
+    ImageDraw.Draw(mask).rounded_rectangle(
+        (x0 - spread - wx0, y0 - spread - wy0, x1 - 1 + spread - wx0, y1 - 1 + spread - wy0),
+        radius=radius + spread, fill=255)
+    mask = mask.filter(ImageFilter.GaussianBlur(sigma))
+    a = np.asarray(mask, np.float32)[..., None] * (alpha / 255.0)
+    window = np.asarray(img.crop((wx0, wy0, wx1, wy1)), np.float32)
+    window += a * (np.asarray(GLOW_RGB, np.float32) - window)
+    out = img.copy()
+    out.paste(Image.fromarray(np.rint(window).astype(np.uint8)), (wx0, wy0))
+    return out
+
+
 def draw(board, score: int = 0, best: int | None = None, over: bool = False,
-         layout: Layout = LAYOUT) -> np.ndarray:
-    """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB."""
+         layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:
+    """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB, in `style`
+    (BAXTER, the default, is the phone's look; ORIGINAL is the web game's on a small screen)."""
     values = _board_values(board)
     s = layout.pixel_ratio
     w, h = layout.size_px
@@ -154,18 +234,30 @@ def draw(board, score: int = 0, best: int | None = None, over: bool = False,
     d.text((layout.board_left * s, 134 * s), "Swipe to move the tiles.", font=_font(13 * s), fill=DARK_TEXT,
            anchor="ls")
 
-    # The board and its cells.
+    # The board, its empty cells, then the tiles in the original's DOM order (column by column), so
+    # that a later tile's glow lies over an earlier tile as in the browser.
     bx0, by0, bx1, by1 = layout.board_px
     d.rounded_rectangle((bx0, by0, bx1 - 1, by1 - 1), radius=layout.radius_board * s, fill=BOARD)
-    for r in range(4):
-        for c in range(4):
-            v = int(values[r, c])
-            bg, fg = tile_colors(v)
+    cells = [(r, c) for c in range(4) for r in range(4)] if style.glow else [(r, c) for r in range(4) for c in range(4)]
+    if style.glow:
+        for r, c in cells:
             x0, y0, x1, y1 = layout.cell_px(r, c)
-            d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=bg)
-            if v:
-                size = round(tile_font_css(v, layout.cell_size) * s)
-                d.text(((x0 + x1) / 2, (y0 + y1) / 2), str(v), font=_font(size), fill=fg, anchor="mm")
+            d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=EMPTY_CELL)
+    for r, c in cells:
+        v = int(values[r, c])
+        bg, fg = tile_colors(v)
+        x0, y0, x1, y1 = layout.cell_px(r, c)
+        if style.glow and v in GLOW:
+            img = _draw_glow(img, (x0, y0, x1, y1), GLOW[v][0], s * layout.cell_size / style.font_cell,
+                             layout.radius_tile * s)
+            d = ImageDraw.Draw(img)
+        d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=bg)
+        if style.glow and v in GLOW:
+            line = _blend(bg, (255, 255, 255), GLOW[v][1])
+            d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, outline=line, width=s)
+        if v:
+            size = round(style.font_css(v, layout.cell_size) * s)
+            d.text(((x0 + x1) / 2, (y0 + y1) / 2), str(v), font=_font(size), fill=fg, anchor="mm")
 
     d.text((layout.board_left * s, (layout.board_top + layout.board_size + 40) * s),
            "HOW TO PLAY: swipe to move all tiles.", font=_font(12 * s), fill=DARK_TEXT, anchor="ls")
@@ -186,6 +278,6 @@ def draw(board, score: int = 0, best: int | None = None, over: bool = False,
     return np.asarray(img, dtype=np.uint8).copy()
 
 
-def draw_game(game, best: int | None = None, layout: Layout = LAYOUT) -> np.ndarray:
+def draw_game(game, best: int | None = None, layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:
     """The screen for a baxter2048.game.Game (its board, score and game-over state)."""
-    return draw(game.board, int(game.score), best=best, over=bool(game.over), layout=layout)
+    return draw(game.board, int(game.score), best=best, over=bool(game.over), layout=layout, style=style)

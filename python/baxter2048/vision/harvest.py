@@ -2,7 +2,8 @@
 copies cut at jittered corners (small rotations, shifts, scales), and "outlier" tiles -- a stylus-like
 bar or glare over a cell, a grid cut half a cell off, the real stylus over the top row -- labelled
 OUTLIER, to be trained toward the uniform distribution so that they read as low confidence (outlier
-exposure): the robot then looks again instead of acting on a guess."""
+exposure): the robot then looks again instead of acting on a guess. Cells washed out by glare
+(tile_model.washed_out) are left out unless empty: their tile is an empty cell's."""
 
 from __future__ import annotations
 
@@ -14,12 +15,13 @@ import numpy as np
 from baxter2048 import _core
 from baxter2048.vision.hand_camera import stylus_view
 from baxter2048.vision.screen_camera import apply_homography
-from baxter2048.vision.tile_model import TILE_PIXELS, class_indices
+from baxter2048.vision.tile_model import CLASS_INDEX, TILE_PIXELS, class_indices, washed_out
 from baxter2048.vision.views import random_board
 
 _v = _core.vision
 
 OUTLIER = -1  # label of a tile trained toward the uniform distribution
+EMPTY = CLASS_INDEX[0]
 
 
 @dataclass
@@ -106,7 +108,7 @@ def harvest_tiles(
     cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
     was not found, or found in the wrong place, are counted and skipped)."""
     tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
-    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0}
+    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0, "washed_out": 0}
     padding = extractor.padding
     for n, view in enumerate(views):
         stats["images"] += 1
@@ -123,12 +125,11 @@ def harvest_tiles(
             stats["misplaced"] += 1
             continue
         y = class_indices(view.board)
-        tiles.append(e.tiles)
-        labels.append(y)
-        for _ in range(augment):
-            a = extractor.extract_at(image, jitter_corners(e.corners, rng))
-            tiles.append(a.tiles)
-            labels.append(y)
+        for cut in [e] + [extractor.extract_at(image, jitter_corners(e.corners, rng)) for _ in range(augment)]:
+            keep = ~(washed_out(cut.cells, cut.tiles) & (y != EMPTY))  # a washed-out tile looks empty
+            stats["washed_out"] += int((~keep).sum())
+            tiles.append(cut.tiles[keep])
+            labels.append(y[keep])
         # Outliers: occluders or glare over cells; cells covered a lot -> OUTLIER, barely -> their
         # label, in between -> left out (ambiguous).
         k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
@@ -139,8 +140,11 @@ def harvest_tiles(
             o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
             m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
             cover = m.cells.reshape(16, -1).mean(axis=1) / 255.0
+            washed = washed_out(o.cells, o.tiles)
             for i in range(16):
-                if cover[i] > 0.2:
+                if washed[i] and (cover[i] > 0.01 or y[i] != EMPTY):
+                    stats["washed_out"] += 1
+                elif cover[i] > 0.2:
                     tiles.append(o.tiles[i : i + 1])
                     labels.append(np.array([OUTLIER]))
                     stats["outlier_tiles"] += 1
@@ -153,9 +157,10 @@ def harvest_tiles(
             step = (c[1] - c[0]) if rng.random() < 0.5 else (c[3] - c[0])
             shifted = (c + step * rng.choice([-1, 1]) * rng.uniform(0.09, 0.14)).astype(np.float32)
             s = extractor.extract_at(image, shifted)
-            tiles.append(s.tiles)
-            labels.append(np.full(16, OUTLIER))
-            stats["outlier_tiles"] += 16
+            keep = ~washed_out(s.cells, s.tiles)
+            tiles.append(s.tiles[keep])
+            labels.append(np.full(int(keep.sum()), OUTLIER))
+            stats["outlier_tiles"] += int(keep.sum())
         ids.extend([n] * sum(len(y_) for y_ in labels[first:]))
     ts = TileSet(
         np.concatenate(tiles).astype(np.float32) if tiles else np.zeros((0, TILE_PIXELS), np.float32),
@@ -182,9 +187,10 @@ def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generat
             continue
         y = np.where(cover > 0.1, OUTLIER, class_indices(view.board))
         keep = (cover > 0.1) | (cover < 0.005)
-        for t in (e.tiles, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5)).tiles):
-            tiles.append(t[keep])
-            labels.append(y[keep])
+        for cut in (e, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5))):
+            k = keep & ~(washed_out(cut.cells, cut.tiles) & (y != EMPTY))
+            tiles.append(cut.tiles[k])
+            labels.append(y[k])
     if not tiles:
         return np.zeros((0, TILE_PIXELS), np.float32), np.zeros(0, np.int64)
     return np.concatenate(tiles).astype(np.float32), np.concatenate(labels)

@@ -4,7 +4,9 @@
 `found` is False when no board is seen (blank, noise, board cut off by the image border, ...):
 then `values` is all zeros and `confidence` all zeros -- never a guess. A found board's cells whose
 softmax probability is below CONFIDENCE_THRESHOLD should not be trusted (`reading.uncertain`):
-the robot looks again instead of acting on them.
+the robot looks again instead of acting on them. A cell read as empty that glare has washed out
+(tile_model.washed_out: mostly clipped, nothing left in its tile) gets confidence 0: an empty cell
+and a washed-out tile look the same.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from baxter2048 import _core
-from baxter2048.vision.tile_model import CLASS_VALUES, CONFIDENCE_THRESHOLD, load_model, predict
+from baxter2048.vision.tile_model import CLASS_VALUES, CONFIDENCE_THRESHOLD, load_model, predict, washed_out
 
 _v = _core.vision
 
@@ -53,21 +55,40 @@ def _not_found(reason: str) -> BoardReading:
     )
 
 
-def _check_image(image_bgr) -> np.ndarray:
-    a = np.asarray(image_bgr)
+CHANNELS = ("bgr", "rgb")
+
+
+def _check_image(image, channels: str) -> np.ndarray:
+    if channels not in CHANNELS:
+        raise ValueError(f"channels must be 'bgr' or 'rgb', got {channels!r}")
+    a = np.asarray(image)
     if a.dtype != np.uint8:
         raise ValueError(f"image must be a uint8 array, got dtype {a.dtype}")
     if a.ndim != 3 or a.shape[2] != 3:
-        raise ValueError(f"image must be HxWx3 (BGR), got shape {a.shape}")
+        raise ValueError(f"image must be HxWx3 ({channels.upper()}), got shape {a.shape}")
     return np.ascontiguousarray(a)
+
+
+def classify_extraction(model, extraction) -> tuple[np.ndarray, np.ndarray]:
+    """The 16 cells of a found extraction -> (values[16] int64, confidence[16] float32). An "empty"
+    read of a cell washed out by glare gets confidence 0: it may have held any tile."""
+    idx, conf = predict(model, np.ascontiguousarray(extraction.tiles, np.float32))
+    values = CLASS_VALUES[idx]
+    conf = np.where((values == 0) & washed_out(extraction.cells, extraction.tiles), np.float32(0), conf)
+    return values, conf
 
 
 class BoardReader:
     """Extractor + tile classifier. Holds its own buffers: one reader per thread is fastest, but a
     reader is safe to share (the extractor locks)."""
 
-    def __init__(self, weights: str | Path | None = None, options=None, threshold: float = CONFIDENCE_THRESHOLD):
-        self.model, self.checkpoint_meta = load_model(weights)
+    def __init__(self, weights: str | Path | None = None, options=None, threshold: float = CONFIDENCE_THRESHOLD,
+                 model=None):
+        """weights: a checkpoint (default: the shipped one); or `model`, a TileMLP in memory."""
+        if model is not None:
+            self.model, self.checkpoint_meta = model, {}
+        else:
+            self.model, self.checkpoint_meta = load_model(weights)
         self.extractor = _v.BoardExtractor(options if options is not None else _v.ExtractorOptions())
         self.threshold = float(threshold)
 
@@ -76,12 +97,15 @@ class BoardReader:
         idx, conf = predict(self.model, np.ascontiguousarray(tiles, np.float32))
         return CLASS_VALUES[idx], conf
 
-    def read(self, image_bgr) -> BoardReading:
-        image = _check_image(image_bgr)
-        extraction = self.extractor.extract(image)
+    def read(self, image, channels: str = "bgr") -> BoardReading:
+        """Reads an HxWx3 uint8 image whose channels are in the order `channels` ("bgr", as OpenCV and
+        the C++ core give, or "rgb", as the simulator renders and most image libraries load). The
+        board is found the same way in either order; the order weighs the tiles' luminance."""
+        image = _check_image(image, channels)
+        extraction = self.extractor.extract(image, channels)
         if not extraction.found:
             return _not_found(extraction.reason)
-        values, conf = self.classify_tiles(extraction.tiles)
+        values, conf = classify_extraction(self.model, extraction)
         return BoardReading(
             found=True,
             values=values.reshape(4, 4),
@@ -104,6 +128,7 @@ def default_reader() -> BoardReader:
         return _default_reader
 
 
-def read_board(image_bgr) -> BoardReading:
-    """Read the 2048 board in an HxWx3 uint8 BGR image with the shipped model."""
-    return default_reader().read(image_bgr)
+def read_board(image, channels: str = "bgr") -> BoardReading:
+    """Read the 2048 board in an HxWx3 uint8 image (channel order `channels`: "bgr" or "rgb") with the
+    shipped model."""
+    return default_reader().read(image, channels)

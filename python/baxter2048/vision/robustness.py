@@ -8,7 +8,8 @@ import numpy as np
 from baxter2048 import _core
 from baxter2048.vision.hand_camera import HandCameraSource, stylus_view
 from baxter2048.vision.harvest import cell_centres
-from baxter2048.vision.tile_model import CLASS_VALUES, TileMLP, predict
+from baxter2048.vision.reader import classify_extraction
+from baxter2048.vision.tile_model import TileMLP
 from baxter2048.vision.views import TEST_SEED_OFFSET, progress_bar, random_board
 
 _v = _core.vision
@@ -18,8 +19,7 @@ def _read(model, extractor, image):
     e = extractor.extract(np.ascontiguousarray(image))
     if not e.found:
         return None
-    k, c = predict(model, e.tiles)
-    return CLASS_VALUES[k], c
+    return classify_extraction(model, e)
 
 
 def _tile_outcomes(values, conf, board, threshold, mask=None) -> dict:

@@ -20,12 +20,15 @@ _v = _core.vision
 _REPO = Path(__file__).resolve().parents[3]
 WEB2048 = _REPO.parent / "shared" / "reference" / "web2048"
 
-# Font-size variation of the tile numbers, per digit count (factor on display's sizes). The original
-# web game's small-screen layout uses smaller 4- and 5-digit numbers than its desktop proportions,
-# which display.py follows; training on both keeps the reader from depending on one font scale.
-# The original's small screen: 1-2 digits x1.18, 3 digits x1.0, 1024/2048 x0.79, 4096/8192 x0.53 and
-# 5 digits x0.62 of display.py's size.
-FONT_SCALE = {1: (0.9, 1.25), 2: (0.9, 1.25), 3: (0.9, 1.1), 4: (0.5, 1.05), 5: (0.55, 1.05)}
+# The screen's looks in training, with their probabilities: the phone's own (display.BAXTER) and the
+# original web game's on a small and on a wide screen (display.ORIGINAL, ORIGINAL_DESKTOP with the
+# wide page's gaps); each font size varies by FONT_JITTER around the style's.
+STYLE_MIX = (
+    (display.BAXTER, display.LAYOUT, 0.5),
+    (display.ORIGINAL, display.LAYOUT, 0.35),
+    (display.ORIGINAL_DESKTOP, display.DESKTOP_LAYOUT, 0.15),
+)
+FONT_JITTER = (0.88, 1.12)
 
 
 def random_camera_homography(
@@ -90,22 +93,15 @@ def as_camera_sees(
     return camera_effects(warped, rng), apply_homography(hom, corners)
 
 
-def render_screen(board: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def render_screen(board: np.ndarray, rng: np.random.Generator, style_mix=STYLE_MIX) -> tuple[np.ndarray, np.ndarray]:
     """(screen RGB image, board corners in it: TL, TR, BR, BL, continuous pixel coordinates) drawn by
-    baxter2048.display with a random score and random font scales."""
-    scales = {k: rng.uniform(*r) for k, r in FONT_SCALE.items()}
-    original = display.tile_font_css
-
-    def varied(value, cell_css):
-        return original(value, cell_css) * scales[min(len(str(int(value))), 5)]
-
-    display.tile_font_css = varied  # draw() looks the function up by name at call time
-    try:
-        score = int(rng.integers(0, 400_000))
-        screen = display.draw(board, score=score, best=score + int(rng.integers(0, 100_000)))
-    finally:
-        display.tile_font_css = original
-    x0, y0, x1, y1 = display.LAYOUT.board_px
+    baxter2048.display in a style drawn from style_mix, with random font sizes and a random score."""
+    k = rng.choice(len(style_mix), p=[m[2] for m in style_mix])
+    style, layout, _ = style_mix[k]
+    style = style.scaled(rng.uniform(*FONT_JITTER, size=len(style.font_steps) + 1))
+    score = int(rng.integers(0, 400_000))
+    screen = display.draw(board, score=score, best=score + int(rng.integers(0, 100_000)), layout=layout, style=style)
+    x0, y0, x1, y1 = layout.board_px
     return screen, np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.float32)
 
 

@@ -1,5 +1,6 @@
-"""Which images a training or test run uses: the hand camera, the screen through a homography, or a
-mix; `auto` falls back to screens where the MuJoCo world cannot render."""
+"""Which images a training or test run uses: the hand camera, the screen through a homography, either
+of them under the world's reality distribution, or a mix; `auto` falls back to screens where the
+MuJoCo world cannot render."""
 
 from __future__ import annotations
 
@@ -8,40 +9,53 @@ import sys
 import numpy as np
 
 from baxter2048.vision.hand_camera import HandCameraSource
+from baxter2048.vision.reality_camera import RealityHandCameraSource, RealityScreenSource
 from baxter2048.vision.screen_camera import ScreenCameraSource
 from baxter2048.vision.views import View
 
+KINDS = ("camera", "screen", "mixed", "reality")
+
 
 class MixedSource:
-    """Mostly hand-camera renders, a fraction `screen_fraction` of display screens through a random
-    camera-like homography (other perspective, scale and background than the arm's poses give)."""
+    """Each view from one of several sources, drawn with their weights. `camera` is the hand camera
+    they share (for the stylus views)."""
 
-    def __init__(self, screen_fraction: float = 0.25):
-        self.camera = HandCameraSource()
-        self.screen = ScreenCameraSource()
-        self.screen_fraction = screen_fraction
+    def __init__(self, parts, camera: HandCameraSource):
+        self.parts = [p for p, _ in parts]
+        w = np.array([w for _, w in parts], np.float64)
+        self.weights = w / w.sum()
+        self.camera = camera
 
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
-        source = self.screen if rng.random() < self.screen_fraction else self.camera
-        return source.view(board, rng)
+        return self.parts[int(rng.choice(len(self.parts), p=self.weights))].view(board, rng)
 
 
 def make_source(kind: str):
+    """camera: the MuJoCo hand camera with camera effects (blur, noise, gain, tint, gradient);
+    screen: display screens through a random homography with those effects; mixed: 3/4 camera,
+    1/4 screen; reality: half hand-camera renders through a drawn nominal or hard camera and light
+    (RealityHandCameraSource), 0.2 camera, 0.15 screens through a drawn camera and light, 0.15 screen."""
     if kind == "camera":
         return HandCameraSource()
     if kind == "screen":
         return ScreenCameraSource()
     if kind == "mixed":
-        return MixedSource()
-    raise ValueError(f"unknown image source {kind!r} (camera, screen or mixed)")
+        cam = HandCameraSource()
+        return MixedSource([(cam, 0.75), (ScreenCameraSource(), 0.25)], cam)
+    if kind == "reality":
+        cam = HandCameraSource()
+        parts = [(RealityHandCameraSource(cam), 0.5), (cam, 0.2), (RealityScreenSource(), 0.15),
+                 (ScreenCameraSource(), 0.15)]
+        return MixedSource(parts, cam)
+    raise ValueError(f"unknown image source {kind!r} ({', '.join(KINDS)})")
 
 
 def resolve_source(kind: str):
-    """`auto`: training images from the mixed source and test images from the hand camera when the
+    """`auto`: training images from the reality mix and test images from the hand camera when the
     MuJoCo world can render, else both from the screen source. Returns (name, train, test)."""
     if kind == "auto":
         try:
-            return "mixed", make_source("mixed"), make_source("camera")
+            return "reality", make_source("reality"), make_source("camera")
         except (ImportError, RuntimeError) as exc:
             print(f"train-digits: no hand camera ({exc}); using display screens", file=sys.stderr)
             kind = "screen"

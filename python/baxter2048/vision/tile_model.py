@@ -30,6 +30,13 @@ CHECKPOINT_FORMAT = "baxter2048-digits-mlp-1"
 # tiles are read above it; at 0.75 two glared cells were already confidently wrong.
 CONFIDENCE_THRESHOLD = 0.9
 
+# A cell whose grey pixels mostly sit at the sensor's clip level and whose normalised tile is flat
+# shows nothing: a tile washed out by glare gives the same input as an empty cell. Such cells are
+# left out of training unless empty, and the reader does not trust an "empty" read there.
+CLIP_LEVEL = 250  # grey level (the cells before normalisation)
+WASHED_FRACTION = 0.5  # of the cell's pixels at or above CLIP_LEVEL
+FLAT_RMS = 0.1  # RMS of the normalised tile below which it is flat (an empty cell's noise: ~0.02-0.08)
+
 
 class TileMLP(nn.Module):
     """1024 -> 500 ReLU -> 17 logits."""
@@ -41,6 +48,15 @@ class TileMLP(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.out(F.relu(self.hidden(x)))
+
+
+def washed_out(cells: np.ndarray, tiles: np.ndarray) -> np.ndarray:
+    """N bool: cells (N x S x S uint8, before normalisation) mostly clipped whose tiles (N x S*S,
+    normalised) are flat."""
+    n = len(tiles)
+    clipped = (np.asarray(cells).reshape(n, -1) >= CLIP_LEVEL).mean(axis=1) >= WASHED_FRACTION
+    flat = np.sqrt((np.asarray(tiles, np.float32).reshape(n, -1) ** 2).mean(axis=1)) < FLAT_RMS
+    return clipped & flat
 
 
 def class_indices(board: np.ndarray) -> np.ndarray:

@@ -25,7 +25,7 @@ from baxter2048.vision.confusion import accuracy_table, save_confusion_png
 from baxter2048.vision.evaluation import evaluate_all, evaluate_views, summary
 from baxter2048.vision.hand_camera import HandCameraSource
 from baxter2048.vision.harvest import OUTLIER, TileSet, harvest_stylus, harvest_tiles
-from baxter2048.vision.sources import resolve_source
+from baxter2048.vision.sources import KINDS, resolve_source
 from baxter2048.vision.tile_model import (
     CONFIDENCE_THRESHOLD,
     DEFAULT_WEIGHTS,
@@ -187,10 +187,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--test-images", type=int, default=d.test_images, help="held-out images (unseen seeds)")
     parser.add_argument(
         "--source",
-        choices=["auto", "camera", "screen", "mixed"],
+        choices=["auto", *KINDS],
         default=d.source,
         help="camera: MuJoCo hand camera; screen: display image + random homography; mixed: 3/4 camera, "
-        "1/4 screen; auto: mixed for training and camera for testing when the world renders",
+        "1/4 screen; reality: both, half of them through drawn nominal/hard cameras and lights (see "
+        "vision.sources); auto: reality for training and camera for testing when the world renders",
     )
     parser.add_argument("--out", default=str(DEFAULT_WEIGHTS), help="weights file")
     parser.add_argument("--report-dir", default="runs/digits", help="confusion matrix PNG, tables, report.json")
@@ -204,6 +205,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="do not train: measure every figure (held-out camera images, web2048, robustness) of WEIGHTS",
     )
     parser.add_argument("--robustness-images", type=int, default=40, help="images per robustness case")
+    parser.add_argument("--viewing-boards", type=int, default=200,
+                        help="boards per reality level at the viewing pose (--evaluate; 0: none)")
 
 
 def _evaluate(args) -> int:
@@ -218,6 +221,7 @@ def _evaluate(args) -> int:
         Path(args.report_dir),
         not args.no_progress,
         args.robustness_images,
+        args.viewing_boards,
     )
     res["seconds"] = round(time.time() - started, 1)
     res["weights"] = str(args.evaluate)
