@@ -2,7 +2,9 @@
 binary). Baselines measured in the same run: bare mj_step on the same model (for World::step's
 per-step checks) and MuJoCo's bare render path (for World::render), both in the binary, and the
 C++-internal step loop (for the Python per-call overhead of World.step). Physics: process CPU time,
-best of 3; rendering: wall time (OSMesa rasterizes on the calling thread)."""
+best of 3; rendering: wall time (OSMesa rasterizes on the calling thread). hand_image() per reality
+level: the ideal world's is the bare render; nominal and hard add the true camera's optics
+(camera_optics.CameraModel) on top of it. An animated move: one frame of the app's slide, drawn."""
 
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ def _cpp(seconds: float) -> dict | None:
 
 
 def run_benchmark(quick: bool = False) -> dict:
-    from baxter2048 import display, game, sim
+    from baxter2048 import app, display, game, reality, sim
 
     seconds = 0.5 if quick else 1.5
     world = sim.World(game=game.Game(seed=0))
@@ -56,7 +58,23 @@ def run_benchmark(quick: bool = False) -> dict:
         world.render(cam, w, h)
         res[f"python_render_{cam}_{w}x{h}_fps"] = _per_s(lambda c=cam, w=w, h=h: world.render(c, w, h), 1, seconds,
                                                          clock=time.perf_counter)
+    for level in ("ideal", "nominal", "hard"):
+        w = sim.World(game=game.Game(seed=0), reality=reality.Reality.sample(level, 0))
+        w.set_qpos(sim.VIEWING_Q)
+        w.hand_image()
+        res[f"python_hand_image_{level}_fps"] = _per_s(w.hand_image, 1, seconds, clock=time.perf_counter)
     g = game.Game(seed=1)
+    phone = app.PhoneApp(slide_ms=100, pop_ms=200)
+    before, action = g.board, g.legal_actions()[0]
+    g.step(action)
+    frames = iter(range(10**9))
+
+    def animated_frame():  # a new move each time, drawn 50 ms into its slide
+        t = float(next(frames))
+        phone.move(t, before, action, g.board, g.score, g.over)
+        phone.draw(t + 0.05)
+
+    res["app_slide_frame_per_s"] = _per_s(animated_frame, 1, seconds, clock=time.perf_counter)
     res["display_draw_per_s"] = _per_s(lambda: display.draw_game(g), 1, seconds, clock=time.perf_counter)
 
     def redraw_and_render():  # what a game move costs on screen: draw, upload, one hand-camera frame
@@ -94,6 +112,12 @@ def format_result(r: dict) -> str:
     for k, v in r.items():
         if k.startswith("python_render_"):
             lines.append(f"Python render {k[14:-4]:<28} {v:>8.1f} fps")
+    for level in ("ideal", "nominal", "hard"):
+        k = f"python_hand_image_{level}_fps"
+        if k in r:
+            lines.append(f"Python hand_image() 640x400 {level:<8} {r[k]:>8.1f} fps")
+    if "app_slide_frame_per_s" in r:
+        lines.append(f"app: one frame of a slide        {r['app_slide_frame_per_s']:>8.1f} /s")
     lines.append(f"display.draw_game               {r['display_draw_per_s']:>8.1f} /s")
     lines.append(f"redraw + upload + render        {r['redraw_upload_render_per_s']:>8.1f} /s")
     return "\n".join(lines)

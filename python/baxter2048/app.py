@@ -134,6 +134,11 @@ class PhoneApp:
         self._move = None
         self._version += 1
 
+    def settle(self) -> None:
+        """Ends any animation and banner now (the world's clock was set back, e.g. by a reset)."""
+        self.show(self._board, self._score, self._over)
+        self.banners = []
+
     def move(self, time: float, before, action, after, score: int, over: bool) -> None:
         """The game moved at world time `time` from `before` by `action` to `after` (the slid board
         plus the new tile): the tiles slide, the new tile appears, merged tiles pop; maybe a banner."""

@@ -393,9 +393,10 @@ class World:
         self._w.set_qpos(np.asarray(q, dtype=np.float64))
 
     def reset(self) -> None:
-        """Back to t = 0 and q = 0; clears the touch log (the game is kept)."""
+        """Back to t = 0 and q = 0; clears the touch log (the game is kept, its screen settled)."""
         self._w.reset()
         self._applied = 0
+        self._app.settle()
 
     # ---------------------------------------------------------------- poses, cameras, rendering
     def body_pose(self, body: str) -> np.ndarray:

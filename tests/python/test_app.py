@@ -127,3 +127,13 @@ def test_bad_timing_is_refused():
         app.PhoneApp(slide_ms=-1)
     with pytest.raises(ValueError, match="app timing"):
         app.PhoneApp(overlay_min_s=3, overlay_max_s=1)
+
+
+def test_settle_ends_the_animation_and_the_banners():
+    a = app.PhoneApp(slide_ms=100, pop_ms=200, overlay_prob=1.0)
+    before, action, g = moved()
+    a.move(5.0, before, action, g.board, g.score, g.over)
+    assert not a.settled(5.1) and a.banner_on(5.1)
+    a.settle()
+    assert a.settled(0.0) and not a.banner_on(5.1)
+    assert np.array_equal(a.draw(0.0), display.draw_game(g))
