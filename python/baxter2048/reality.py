@@ -18,8 +18,10 @@ overlay appears) comes from `Reality.stream(name)`, seeded apart from the field 
 This is the world side: the robot's loop must not read a Reality (it knows only its nominal model).
 
 `applied_by` says which component makes a field true in the simulated world: "camera_optics" (the
-C++ camera model `baxter2048._core.vision.CameraOptics`, driven by `CameraModel` below). A field with
-an empty `applied_by` -- its doc says "The world does not apply it yet." -- is drawn and recorded but
+C++ camera model `baxter2048._core.vision.CameraOptics`, driven by `camera_optics.CameraModel`, which
+`sim.World.hand_image` uses) or "world" (`sim.World` and its `app.PhoneApp`: the phone's pose, the
+camera's mount, the ambient light, the screen's brightness, the app's timing). A field with an
+empty `applied_by` -- its doc says "The world does not apply it yet." -- is drawn and recorded but
 has no effect so far; `not_applied()` lists them, and a record can carry that list.
 """
 
@@ -71,13 +73,13 @@ _F = Field
 FIELDS: tuple[Field, ...] = (
     # ---------------------------------------------------------------- phone: where it lies on the table
     _F("phone", "x_mm", "mm", 0.0, _sym(40.0), _sym(80.0),
-       "Phone offset from its nominal spot along the base frame's x (away from the robot)." + _NOT_YET),
+       "Phone offset from its nominal spot along the base frame's x (away from the robot).", "world"),
     _F("phone", "y_mm", "mm", 0.0, _sym(40.0), _sym(80.0),
-       "Phone offset from its nominal spot along the base frame's y." + _NOT_YET),
+       "Phone offset from its nominal spot along the base frame's y.", "world"),
     _F("phone", "yaw_deg", "deg", 0.0, _sym(20.0), _sym(45.0),
-       "Phone rotation about the table's normal, about the screen's centre." + _NOT_YET),
+       "Phone rotation about the table's normal, about the screen's centre.", "world"),
     _F("phone", "tilt_deg", "deg", 0.0, _fixed(0.0), (0.0, 15.0),
-       "Phone on a stand: the screen tilted up about its bottom edge (hard only)." + _NOT_YET),
+       "Phone on a stand: the screen tilted up about its bottom edge (hard only).", "world"),
     # ---------------------------------------------------------------- camera: the true hand camera
     # against the calibration the robot believes (pinhole K of the scene, no distortion, the URDF mount).
     _F("camera", "focal_scale", "1", 1.0, (0.98, 1.02), (0.97, 1.03),
@@ -92,17 +94,17 @@ FIELDS: tuple[Field, ...] = (
     _F("camera", "k2", "1", 0.0, _sym(0.01), _sym(0.02),
        "Radial distortion r^4 coefficient; the robot believes 0.", "camera_optics"),
     _F("camera", "mount_x_mm", "mm", 0.0, _sym(2.0), _sym(3.0),
-       "Camera mount offset along the camera frame's x, against the URDF." + _NOT_YET),
+       "Camera mount offset along the camera frame's x, against the URDF.", "world"),
     _F("camera", "mount_y_mm", "mm", 0.0, _sym(2.0), _sym(3.0),
-       "Camera mount offset along the camera frame's y." + _NOT_YET),
+       "Camera mount offset along the camera frame's y.", "world"),
     _F("camera", "mount_z_mm", "mm", 0.0, _sym(2.0), _sym(3.0),
-       "Camera mount offset along the camera frame's z (its optical axis)." + _NOT_YET),
+       "Camera mount offset along the camera frame's z (its optical axis).", "world"),
     _F("camera", "mount_roll_deg", "deg", 0.0, _sym(0.5), _sym(0.75),
-       "Camera mount rotation about its optical axis." + _NOT_YET),
+       "Camera mount rotation about its optical axis.", "world"),
     _F("camera", "mount_pitch_deg", "deg", 0.0, _sym(0.5), _sym(0.75),
-       "Camera mount rotation about its x axis." + _NOT_YET),
+       "Camera mount rotation about its x axis.", "world"),
     _F("camera", "mount_yaw_deg", "deg", 0.0, _sym(0.5), _sym(0.75),
-       "Camera mount rotation about its y axis." + _NOT_YET),
+       "Camera mount rotation about its y axis.", "world"),
     _F("camera", "shot_noise", "DN", 0.0, (0.01, 0.05), (0.03, 0.12),
        "Shot noise: variance = shot_noise * signal, in 8-bit linear-light DN.", "camera_optics"),
     _F("camera", "read_noise", "DN", 0.0, (0.2, 0.8), (0.5, 1.5),
@@ -133,9 +135,9 @@ FIELDS: tuple[Field, ...] = (
     _F("light", "distance_m", "m", 1.5, (1.0, 2.0), (0.6, 2.0),
        "Distance of the main lamp from the screen's centre.", "camera_optics"),
     _F("light", "ambient", "1", 1.0, (0.7, 1.3), (0.4, 1.6),
-       "Ambient light / the scene's (diffuse fill of the table and the phone's body)." + _NOT_YET),
+       "Ambient light / the scene's (diffuse fill of the table and the phone's body).", "world"),
     _F("light", "screen_brightness", "1", 1.0, (0.7, 1.0), (0.5, 1.0),
-       "The phone's screen brightness setting: scales the display's emitted light." + _NOT_YET),
+       "The phone's screen brightness setting: scales the display's emitted light.", "world"),
     _F("light", "glare", "1", 0.0, (0.0, 0.6), (0.3, 1.5),
        "Peak linear light the lamp's specular reflection on the glass adds (1 = full scale); the patch"
        " lies where the lamp mirrors in the glass towards the camera, so it moves with the camera.",
@@ -144,15 +146,14 @@ FIELDS: tuple[Field, ...] = (
        "Radius (Gaussian sigma) of the glare patch on the glass.", "camera_optics"),
     # ---------------------------------------------------------------- app: the original game's timing
     _F("app", "slide_ms", "ms", 0.0, _fixed(100.0), _fixed(100.0),
-       "Tiles slide for this long after a move (the original's 100 ms transition)." + _NOT_YET),
+       "Tiles slide for this long after a move (the original's 100 ms transition).", "world"),
     _F("app", "pop_ms", "ms", 0.0, _fixed(200.0), _fixed(200.0),
-       "The new tile appears after the slide and pops for this long; merged tiles pulse as long."
-       + _NOT_YET),
+       "The new tile appears after the slide and pops for this long; merged tiles pulse as long.", "world"),
     _F("app", "overlay_prob", "1/move", 0.0, _fixed(0.02), _fixed(0.05),
-       "Probability per move that a banner covers the top third of the screen." + _NOT_YET),
+       "Probability per move that a banner covers the top third of the screen.", "world"),
     _F("app", "overlay_min_s", "s", 0.0, _fixed(1.0), _fixed(1.0),
-       "Shortest banner (each banner's duration is drawn uniformly in [min, max])." + _NOT_YET),
-    _F("app", "overlay_max_s", "s", 0.0, _fixed(3.0), _fixed(3.0), "Longest banner." + _NOT_YET),
+       "Shortest banner (each banner's duration is drawn uniformly in [min, max]).", "world"),
+    _F("app", "overlay_max_s", "s", 0.0, _fixed(3.0), _fixed(3.0), "Longest banner.", "world"),
     # ---------------------------------------------------------------- body: the arm against its model
     _F("body", "mass_scale", "1", 1.0, (0.85, 1.15), (0.85, 1.15),
        "Link masses / the URDF's (one factor per game)." + _NOT_YET),
