@@ -70,7 +70,7 @@ def test_pnp_on_a_render_finds_the_glass_where_the_simulator_has_it(world, pose)
     result = loc.locate(np.ascontiguousarray(world.hand_image()), "rgb")
     assert result.found, result.reason
     in_plane, height, yaw, tilt = errors(world, result)
-    # Measured (2025-12-16): at most 0.021 mm in plane, 0.03 mm in height, 0.05 deg yaw, 0.3 deg tilt.
+    # Measured (2026-12-16): at most 0.021 mm in plane, 0.03 mm in height, 0.05 deg yaw, 0.3 deg tilt.
     assert in_plane < 0.2 and abs(height) < 0.2 and abs(yaw) < 0.1 and tilt < 1.0, (in_plane, height, yaw, tilt)
     assert result.rms_px < 0.3
 
