@@ -8,7 +8,8 @@
 
 The game is stepped only by gestures the touchscreen registered from real contacts: `step` hands
 each new touch to `apply_touches` (and so does anything else that steps the C++ world, e.g.
-control.SwipeController.execute), and the screen texture is redrawn whenever the game changes.
+control.SwipeController.execute); the phone's app (app.PhoneApp) shows each move, and the screen
+texture is redrawn at the next render whenever the app's picture has changed.
 MuJoCo warnings (instability, bad numbers, full contact buffers) raise `MujocoError` with MuJoCo's text.
 
 A `reality.Reality` (None: the ideal world, exactly as without one) makes the world differ from what
@@ -142,9 +143,12 @@ def scene_path(scene=None) -> Path:
 
 
 class World:
-    """baxter2048's MuJoCo world (numpy in, numpy out); wraps the C++ World of cpp/sim."""
+    """baxter2048's MuJoCo world (numpy in, numpy out); wraps the C++ World of cpp/sim. `reality`: a
+    reality.Reality the world applies (None: the ideal world)."""
 
     def __init__(self, scene=None, game=None, layout: display.Layout = display.LAYOUT, reality=None):
+        if reality is not None and not isinstance(reality, reality_mod.Reality):
+            raise TypeError(f"reality must be a baxter2048.reality.Reality or None, got {type(reality).__name__}")
         self.scene = scene_path(scene)
         self._reality = reality
         self._w = _sim.World(str(self.scene))

@@ -214,3 +214,8 @@ def test_set_screen_holds_until_show_game():
     assert w.render("phone_top", 32, 24)[12, 16, 2] < 60, "the app does not draw over it"
     w.show_game()
     assert w.render("phone_top", 32, 24)[12, 16, 2] > 150
+
+
+def test_a_reality_must_be_a_reality():
+    with pytest.raises(TypeError, match="reality must be a baxter2048.reality.Reality"):
+        sim.World(reality="nominal")
