@@ -219,3 +219,16 @@ def test_set_screen_holds_until_show_game():
 def test_a_reality_must_be_a_reality():
     with pytest.raises(TypeError, match="reality must be a baxter2048.reality.Reality"):
         sim.World(reality="nominal")
+
+
+def test_a_swipe_on_the_moved_phone_lands_where_its_screen_now_is(ik):
+    """The touchscreen follows the placed phone: a swipe planned on the true screen frame registers at
+    the pixels it was aimed at."""
+    r = custom(**{"phone.x_mm": 30.0, "phone.y_mm": -25.0, "phone.yaw_deg": 15.0})
+    g = game.Game.from_board(np.array([[2, 0, 0, 2], [0, 4, 0, 0], [0, 0, 0, 4], [8, 0, 0, 0]]), seed=1)
+    w = sim.World(game=g, reality=r)
+    touches = swipe_left(w, ik)
+    c = board_center()
+    assert [t.direction for t in touches] == ["left"] and g.moves == 1
+    assert abs(touches[0].x_down - c[0]) < 3 and abs(touches[0].y_down - c[1]) < 3
+    assert abs(touches[0].x_up - (c[0] - 150)) < 6
