@@ -293,6 +293,7 @@ void bind_planner(py::module_& m) {
         const BoardRect board = board_of(*b.world);
         const baxter::sim::ScreenFrame screen = b.screen ? *b.screen : b.world->screen_frame();
         py::gil_scoped_release release;
+        auto use = b.world->claim("SwipePlanner.plan");  // it reads the world's state: one thread at a time
         return b.planner->plan(b.world->data(), d, board, screen);
       }, py::arg("direction"), "Plans a swipe from the world's current state (UnreachableWaypoint if out of reach).")
       .def("replan", [](BoundPlanner& b, const SwipePlan& previous, int knots_elapsed, int max_iterations) {
@@ -300,12 +301,14 @@ void bind_planner(py::module_& m) {
           throw std::invalid_argument("knots_elapsed must be in [0, horizon)");
         }
         py::gil_scoped_release release;
+        auto use = b.world->claim("SwipePlanner.replan");
         return b.planner->replan(b.world->data(), previous, knots_elapsed, max_iterations);
       }, py::arg("previous"), py::arg("knots_elapsed") = 0, py::arg("max_iterations") = 3,
          "Warm re-solve from the world's current state, seeded by `previous` shifted by knots_elapsed.");
 
   m.def("execute", [](World& world, const SwipePlan& plan, bool feedback) {
     py::gil_scoped_release release;
+    auto use = world.claim("control.execute");  // steps the world for 3 s: a second thread must not
     return execute_swipe(world, plan, feedback);
   }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true,
      "Executes a plan in the world with u = u_bar + K (x - x_bar); returns the SwipeExecution.");
