@@ -4,7 +4,8 @@
 - `model`: `RobotModel`, the robot's own nominal world with the phone where it believes it is, and
   `BoardGeometry` (the board on the glass);
 - `localize`: `Localizer`, finding the phone (camera views, `camera_fit`, and `touch`: feeling the glass);
-- `player`: `RobotPlayer`, the read-verify-act loop, and the reading checks (`is_successor`);
+- `player`: `RobotPlayer`, the read-verify-act loop;
+- `reading`: the reading checks of the game's rules (`is_successor`, `repeated_successor`) and `fuse`;
 - `referee`: the one place that reads the world's ground truth, for the report only;
 - `report`: `GameReport` and `MoveRecord`, what `play --json` writes;
 - `video`: `VideoRecorder`;
@@ -15,7 +16,8 @@ from baxter2048.robot.body import Body, min_jerk
 from baxter2048.robot.episode import play_game
 from baxter2048.robot.localize import Localizer, PhoneEstimate
 from baxter2048.robot.model import BoardGeometry, RobotModel
-from baxter2048.robot.player import RobotPlayer, is_successor, legal_successors, terminal_successors
+from baxter2048.robot.player import RobotPlayer
+from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
 from baxter2048.robot.referee import Referee
 from baxter2048.robot.report import GameReport, MoveRecord
 from baxter2048.robot.settings import LocalizeSettings, RobotFailure, RobotSettings, TouchSettings
@@ -23,4 +25,5 @@ from baxter2048.robot.video import VideoRecorder
 
 __all__ = ["Body", "BoardGeometry", "GameReport", "LocalizeSettings", "Localizer", "MoveRecord", "PhoneEstimate",
            "Referee", "RobotFailure", "RobotModel", "RobotPlayer", "RobotSettings", "TouchSettings", "VideoRecorder",
-           "is_successor", "legal_successors", "min_jerk", "play_game", "terminal_successors"]
+           "fuse", "is_successor", "legal_successors", "min_jerk", "play_game", "repeated_successor",
+           "terminal_successors"]

@@ -73,9 +73,12 @@ class Body:
         world.set_qpos(self.home_q)
         world.step(1, ctrl=self.home_q)
         self._stylus_ik = control.stylus_ik(model.world)
-        self.controller = control.SwipeController(model.world, threads=self.settings.planner_threads,
-                                                  max_iterations=self.settings.max_iterations)
+        self.controller = self._make_controller()
         self.plans: dict[int, object] = plans if plans is not None else {}
+
+    def _make_controller(self) -> control.SwipeController:
+        return control.SwipeController(self.model.world, threads=self.settings.planner_threads,
+                                       max_iterations=self.settings.max_iterations)
 
     def _time(self, stage: str, seconds: float) -> None:
         self.timings[stage] = self.timings.get(stage, 0.0) + seconds
@@ -115,15 +118,15 @@ class Body:
         self.view_q = np.asarray(q, dtype=np.float64).copy()
 
     def recapture_q(self) -> np.ndarray:
-        """A viewing pose a few mm and a degree off the viewing pose, solved by IK."""
+        """A viewing pose moved across the board (settings.recapture_shift_m, a random direction in
+        the image plane) and tilted a little (recapture_tilt_rad), solved by IK."""
         s = self.settings
-        shift = self.rng.normal(size=3)
-        shift *= s.recapture_shift_m / np.linalg.norm(shift)
+        angle = self.rng.uniform(0.0, 2.0 * np.pi)
         axis = self.rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         pose = self.camera_arm.fk(self.view_q)
+        pose[:3, 3] += s.recapture_shift_m * (np.cos(angle) * pose[:3, 0] + np.sin(angle) * pose[:3, 1])
         pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
-        pose[:3, 3] += shift
         return self.camera_arm.ik(pose, self.view_q)
 
     def move_to(self, q_target: np.ndarray, duration: float | None = None, settle: float | None = None) -> None:
@@ -152,8 +155,10 @@ class Body:
         return rgb
 
     # ------------------------------------------------------------------ swipes
-    def forget_plans(self) -> None:
-        """The phone was placed anew in the model: plans made for the old place no longer hold."""
+    def phone_placed(self) -> None:
+        """The phone was placed anew in the model: the planner takes a fresh copy of the model (it
+        plans on its own copy, made when it is built) and plans made for the old place are dropped."""
+        self.controller = self._make_controller()
         self.plans.clear()
 
     def plan(self, action: int, fresh: bool = False):
@@ -180,7 +185,7 @@ class Body:
         plan, solve = self.plan(action, fresh)
         self.witness.before_swipe()
         t0 = time.perf_counter()
-        result = control.execute(self.world, plan)
+        result = control.execute(self.world, plan, feedback=self.settings.swipe_feedback)
         self._time("swipe", time.perf_counter() - t0)
         self.witness.swiped(result)
         return result, plan, solve

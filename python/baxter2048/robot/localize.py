@@ -29,6 +29,7 @@ import numpy as np
 
 from baxter2048 import _core, camera_optics
 from baxter2048.robot import camera_fit, touch
+from baxter2048.robot.body import Body
 from baxter2048.robot.settings import LocalizeSettings, RobotFailure
 
 # Calibration views, relative to the viewing pose over the board (the camera straight above the
@@ -251,11 +252,30 @@ class Localizer:
         return fit
 
     def _feel(self, board: np.ndarray) -> list:
+        """The glass felt at TOUCH_POINTS_PX of the board estimate, each point corrected by the touch's
+        own offset (`touch_offset`)."""
         normal = board[:3, 2]
+        offset = self.touch_offset()
         out = []
         for x, y in TOUCH_POINTS_PX:
-            out.append(touch.feel(self.body, self.geometry.point(board, x, y), normal, self.settings.touch))
+            contact = touch.feel(self.body, self.geometry.point(board, x, y), normal, self.settings.touch)
+            contact.point = contact.point - offset * normal
+            out.append(contact)
         return out
+
+    def touch_offset(self) -> float:
+        """How far (m, along the normal) a felt point lies from the glass when the procedure runs on the
+        robot's own model, where it knows the glass exactly: the contact's compliance does not
+        extrapolate to zero force exactly at the surface. Measured once per model, by the same
+        procedure on the model's own arm."""
+        if self.model.touch_offset is None:
+            arm = Body(self.model.world, self.model, self.body.settings)
+            board = self.model.board
+            x, y = TOUCH_POINTS_PX[0]
+            point = self.geometry.point(board, x, y)
+            contact = touch.feel(arm, point, board[:3, 2], self.settings.touch)
+            self.model.touch_offset = float((contact.point - point) @ board[:3, 2])
+        return self.model.touch_offset
 
     # ------------------------------------------------------------------ during the game
     def moved(self, q: np.ndarray, corners: np.ndarray) -> float:

@@ -63,6 +63,7 @@ class RobotModel:
         self.nominal_phone = np.asarray(self.world.body_pose("phone"), dtype=np.float64)
         self._phone_in_board = np.linalg.inv(self.nominal_board) @ self.nominal_phone
         self.board = self.nominal_board.copy()
+        self.touch_offset: float | None = None  # see Localizer.touch_offset
 
     @property
     def screen(self) -> sim.ScreenFrame:

@@ -38,46 +38,12 @@ from baxter2048 import sim
 from baxter2048.robot.body import Body
 from baxter2048.robot.localize import Localizer
 from baxter2048.robot.model import RobotModel
+from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
 from baxter2048.robot.referee import Referee
 from baxter2048.robot.report import GameReport
 from baxter2048.robot.settings import RobotFailure, RobotSettings
 from baxter2048.stats import FirstReach
 from baxter2048.vision import BoardReader, BoardReading, default_reader
-
-
-# ---------------------------------------------------------------------- reading checks (the game's rules)
-def legal_successors(prev: np.ndarray, action: int) -> tuple[np.ndarray, bool]:
-    """(slid board, moved) for a board and an action."""
-    after, _ = game_mod.slide(prev, action)
-    return after, not np.array_equal(after, prev)
-
-
-def terminal_successors(prev: np.ndarray, action: int) -> tuple[int, int]:
-    """(terminal, total): how many of the boards (prev, action) can lead to (any empty cell of the
-    slid board, a 2 or a 4) have no legal move."""
-    after, moved = legal_successors(prev, action)
-    if not moved:
-        return 0, 0
-    terminal = total = 0
-    for r, c in np.argwhere(after == 0):
-        for v in (2, 4):
-            b = after.copy()
-            b[r, c] = v
-            total += 1
-            terminal += not game_mod.legal_actions(b)
-    return terminal, total
-
-
-def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
-    """Is `reading` the board `prev` slid by `action` with one new 2 or 4 in an empty cell?"""
-    after, moved = legal_successors(prev, action)
-    if not moved:
-        return False
-    diff = reading != after
-    if diff.sum() != 1:
-        return False
-    r, c = np.argwhere(diff)[0]
-    return after[r, c] == 0 and reading[r, c] in (2, 4)
 
 
 class _Relocalize(Exception):
@@ -116,7 +82,7 @@ class RobotPlayer:
         pose over it."""
         t0, s0 = time.perf_counter(), self.body.world.time
         est = self.localizer.locate()
-        self.body.forget_plans()
+        self.body.phone_placed()
         self.body.set_view(self.localizer.view_q(est.board_pose, seed=self.body.view_q))
         self.referee.localized(self.model.screen, self.model.nominal_screen)
         fit = est.fit
@@ -158,9 +124,22 @@ class RobotPlayer:
             if remaining > 0:
                 self.body.hold(remaining)
 
+    def _hidden(self, reading: BoardReading) -> bool:
+        """Does the picture look like something covers the board (a notification banner over the top
+        third of the screen)? No board found; a board whose outline is not where the estimate puts it
+        and which does not read confidently (a quadrilateral cut by the banner's edge); or a board
+        unreadable in its top row only."""
+        if not reading.found:
+            return True
+        if self.localizer.estimate is not None and not reading.confident and \
+                self.localizer.moved(self._last_q, reading.corners) > self.settings.localize.moved_px:
+            return True
+        uncertain = reading.confidence < self.settings.confidence
+        return bool(uncertain[0].any() and not uncertain[1:].any())
+
     def _look_settled(self) -> tuple[BoardReading, int]:
-        """(reading, captures): a picture once the app has settled; while no board is seen, waits in
-        place (a banner over the screen lasts seconds) unless the picture does not change at all."""
+        """(reading, captures): a picture once the app has settled; while the board looks covered,
+        waits in place (a banner lasts seconds) unless the picture does not change at all."""
         s = self.settings
         self._wait_for_app()
         waited = 0.0
@@ -170,7 +149,7 @@ class RobotPlayer:
             reading, rgb = self.look()
             captures += 1
             unchanged = previous is not None and np.array_equal(rgb, previous)
-            if reading.found or waited >= s.overlay_max_wait_s or unchanged:
+            if not self._hidden(reading) or waited >= s.overlay_wait_s * s.overlay_waits or unchanged:
                 return reading, captures
             previous = rgb
             self.report.overlay_waits += 1
@@ -207,6 +186,7 @@ class RobotPlayer:
         captures = 0
         in_place = False  # the next look is from the same pose (the board may have been in motion)
         previous_values = None
+        fused = None
         for attempt in range(s.max_captures):
             if in_place:
                 self.body.hold(s.motion_wait_s)
@@ -219,9 +199,13 @@ class RobotPlayer:
             captures += n
             was_in_place, in_place = in_place, False
             moving = was_in_place and reading.found and not np.array_equal(reading.values, previous_values)
+            previous_values = reading.values if reading.found else previous_values
             if not reading.found:
                 last = f"board not found ({reading.reason})"
                 continue
+            # Every view of the same board adds what it reads confidently (a glare patch that hides
+            # cells in one view lies elsewhere in the next).
+            reading = fused = fuse(fused, reading, s.confidence)
             uncertain = reading.confidence < s.confidence
             if prev is not None and np.array_equal(reading.values, prev) and not uncertain.any():
                 self._check_place(reading)
@@ -248,11 +232,16 @@ class RobotPlayer:
                 self._check_place(reading)
                 rep.wrong_gestures += 1
                 return reading, captures
+            repeats = repeated_successor(prev, action, reading.values)
+            if repeats:
+                # The swipe registered its gesture `repeats` times: the camera is the truth.
+                self._check_place(reading)
+                rep.repeated_gestures += repeats - 1
+                return reading, captures
             last = "reading is not a legal successor of the previous board and move"
             # Confident but impossible: perhaps a board in motion. Look again from here, unless the
             # last two looks from here already differed (then from elsewhere after the wait).
             in_place = not was_in_place or moving
-            previous_values = reading.values
         raise RobotFailure(f"move {rep.moves_applied + 1}: no usable reading after {s.max_captures} "
                            f"captures: {last}")
 

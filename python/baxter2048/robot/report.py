@@ -39,6 +39,7 @@ class GameReport:
     ended: str | None = None       # how the game ended when it did not fail
     model_assisted_reads: int = 0  # readings accepted with low-confidence cells that the rules fix
     wrong_gestures: int = 0        # swipes whose board change was another direction's
+    repeated_gestures: int = 0     # extra registrations of a swipe's gesture (the board moved more than once)
     overlay_waits: int = 0         # looks that saw no board and waited in place (a banner, the app)
     relocalizations: int = 0       # the board moved in the image: the phone was found again
     game_over_inferred_correctly: bool | None = None  # report only: the true game agrees

@@ -46,19 +46,29 @@ class RobotSettings:
     confidence: float = CONFIDENCE_THRESHOLD
     move_time_s: float = 0.45      # joint-space move back to the viewing pose
     settle_s: float = 0.15         # hold at the viewing pose before the picture
-    recapture_shift_m: float = 0.004   # camera offset of a re-capture pose (random direction)
-    recapture_tilt_rad: float = 0.02   # and tilt
+    # A re-capture pose: the camera moved this far across the board (a random direction in the image
+    # plane; the board stays in view) and tilted a little. Far enough that a glare patch on the glass
+    # (where the lamp mirrors towards the camera, which moves with it) leaves the cells it covered.
+    recapture_shift_m: float = 0.02
+    recapture_tilt_rad: float = 0.02
     # Each direction is planned once, from the viewing pose, and reused: the arm starts every swipe
     # from (almost) the same state and the plan's feedback gains absorb the difference. A swipe the
     # camera says was missed is re-planned, warm-started, from the arm's actual state.
     replan_every_move: bool = False
+    # Execute the plan open loop (its joint targets) or with its feedback gains. The gains are made
+    # for the robot's model's contact: where the glass lies 0.01-0.03 mm off the estimate they turn the
+    # difference into presses of 6-470 N; the plan's own targets stay under 1 N (see RESULTS.md).
+    swipe_feedback: bool = False
     planner_threads: int = 2
     max_iterations: int = 15
     # Reading the app honestly: its tiles slide for 100 ms after a move and the new tile pops for 200
     # ms (the original game's transitions); a capture waits this long after the stylus lifts off.
     app_settle_s: float = 0.35
     motion_wait_s: float = 0.15       # a reading the rules reject: look again from here after this
-    overlay_wait_s: float = 0.5       # no board seen: wait this long and look again from here ...
-    overlay_max_wait_s: float = 3.5   # ... for at most this long (a banner lasts up to 3 s)
+    # The board looks covered (a banner over the top third of the screen, 1-3 s): wait this long and
+    # look again from the same pose, this many times a pose; then look from another pose (a glare
+    # patch, which moves with the camera, looks alike), where the waiting starts again.
+    overlay_wait_s: float = 0.5
+    overlay_waits: int = 2
     max_relocalizations: int = 3      # per reading: the board moved in the image
     localize: LocalizeSettings = field(default_factory=LocalizeSettings)
