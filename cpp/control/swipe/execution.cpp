@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "control/ilqr/feedback_policy.h"
 #include "control/mujoco/mujoco_dynamics.h"
@@ -38,6 +40,16 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
   if (tip_body < 0) throw std::invalid_argument("execute_swipe: the world has no body 'stylus_tip'");
   const int substeps = plan.substeps;
   if (substeps < 1) throw std::invalid_argument("execute_swipe: plan.substeps must be >= 1");
+  for (int i = 0; i < nq; ++i) {
+    const double off = std::abs(d->qpos[i] - plan.ilqr.x[0][i]);
+    if (!(off <= kMaxStartJointError)) {  // NaN too
+      const char* joint = i < m->njnt ? mj_id2name(m, mjOBJ_JOINT, i) : nullptr;
+      throw std::invalid_argument("execute_swipe: the arm is " + std::to_string(off) + " rad from the plan's start "
+                                  "on joint " + (joint ? std::string(joint) : std::to_string(i)) + " (at most " +
+                                  std::to_string(kMaxStartJointError) +
+                                  "): plan from the arm's current state (SwipeController.replan)");
+    }
+  }
   const size_t touches_before = world.touchscreen().touches().size();
 
   const FeedbackPolicy policy(plan.ilqr.x, plan.ilqr.u, plan.ilqr.K);

@@ -38,6 +38,11 @@ struct SwipeExecution {
 
 // Runs the plan from the world's current state (which should be the plan's x0). feedback = false
 // plays the nominal controls open loop (for comparison).
+// A plan is a correction around its own start: executed from an arm this far (rad, on any joint) from the
+// plan's first state it would drag the arm across the workspace, so execute_swipe refuses it
+// (std::invalid_argument naming the joint) instead. The robot's re-capture poses lie within 0.05 rad.
+constexpr double kMaxStartJointError = 0.25;
+
 SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true);
 
 }  // namespace baxter::control

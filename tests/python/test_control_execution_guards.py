@@ -49,3 +49,23 @@ def test_a_second_thread_cannot_step_a_world_while_a_swipe_executes():
     # The whole execution holds the world (not just each of its physics steps).
     assert "control.execute" in outcome["inside"], outcome["inside"]
     assert np.isfinite(execution.peak_force)
+
+
+def test_a_plan_is_refused_from_an_arm_far_from_its_start():
+    """Executing a plan from another start pose used to drag the arm across the workspace into the
+    phone; now it is a ValueError naming the joint, and the world is untouched."""
+    world = sim.World()
+    world.set_qpos(sim.VIEWING_Q)
+    plan = control.SwipeController(world, max_iterations=1).plan("up")
+    far = np.asarray(sim.VIEWING_Q, dtype=np.float64).copy()
+    far[1] += 0.6
+    world.set_qpos(far)
+    t0 = world.time
+    try:
+        _core.control.execute(world.core, plan, True)
+    except ValueError as e:
+        assert "from the plan's start on joint right_s1" in str(e), str(e)
+    else:
+        raise AssertionError("a plan from 0.6 rad away was executed")
+    assert world.time == t0
+    assert np.allclose(world.qpos[:7], far)
