@@ -4,6 +4,12 @@ world, run randomized trials, and report (the paper's actuation; its Fig. 3 with
 Randomized trials perturb the start joints by U(-0.02, 0.02) rad each and the phone's pose by
 U(-5, 5) mm along each world axis and U(-3, 3) degrees about each; the planner sees the perturbed
 world (as the robot would after locating the phone) and plans from the perturbed arm state.
+
+With --reality nominal|hard the swipes are the robot's: each (the four nominal swipes: the world drawn
+from --reality-seed; trial i: from --reality-seed + 1 + i) in a world drawn at that level, the phone
+found by the robot (robot.Localizer, inside the world's ground-truth fence), the swipe planned on the
+robot's own model from its viewing pose (trials: its joints perturbed as above) and executed in the
+world as the robot executes it; the record adds each swipe's localization errors.
 """
 
 from __future__ import annotations
@@ -77,6 +83,45 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ilqr", action="append", default=[], metavar="KEY=VALUE",
                         help="an IlqrSettings field for the planner, e.g. --ilqr mu_min=1 (repeatable; "
                              "line_search_steps takes a comma list)")
+    from baxter2048.play import add_reality_arguments
+
+    add_reality_arguments(parser)
+
+
+class RobotSwipe:
+    """One swipe as the robot makes it, in a world drawn at a reality level: the phone found, the
+    plan made on the robot's model from its viewing pose (plus dq), executed in the world."""
+
+    def __init__(self, scene, level: str, seed: int, threads: int, max_iterations: int, ilqr: dict):
+        from baxter2048 import control, robot, sim
+        from baxter2048.reality import Reality
+        from baxter2048.robot.referee import phone_errors
+
+        self.world = sim.World(scene, reality=Reality.sample(level, seed))
+        self.model = robot.RobotModel(scene=self.world.scene)
+        settings = robot.RobotSettings(planner_threads=threads, max_iterations=max_iterations)
+        self.body = robot.Body(self.world, self.model, settings)
+        self.feedback = settings.swipe_feedback
+        self.localizer = robot.Localizer(self.body, self.model, settings.localize)
+        with self.world.robot_side():
+            self.localizer.locate()
+        with self.world.referee():
+            self.localization = phone_errors(self.model.screen, self.world.screen_frame, self.model.nominal_screen)
+        # Made after the phone is placed in the model: the planner plans on its own copy of the model.
+        self.controller = control.SwipeController(self.model.world, threads=threads, max_iterations=max_iterations,
+                                                  ilqr=ilqr)
+
+    def swipe(self, direction, dq=None):
+        from baxter2048 import control
+
+        with self.world.robot_side():
+            q_view = self.localizer.view_q(self.model.board)
+            self.body.move_to(q_view if dq is None else q_view + dq)
+            q, qdot = self.body.joints()
+            self.model.sync_arm(q, qdot, self.world.ctrl)
+            plan = self.controller.plan(direction)
+            result = control.execute(self.world, plan, feedback=self.feedback)
+        return plan, result
 
 
 # ------------------------------------------------------------------------------------------ scenes
@@ -151,7 +196,9 @@ def run(args) -> int:
         print("--trials must be >= 0", file=sys.stderr)
         return 2
     scene = sim.scene_path(args.scene)
-    report: dict = {"directions": {}, "scene": str(scene)}
+    report: dict = {"directions": {}, "scene": str(scene), "reality": args.reality}
+    if args.reality != "ideal":
+        return _run_robot_swipes(args, directions, scene, report)
 
     # The four nominal swipes from the viewing pose (kept for the plot).
     nominal = {}
@@ -227,6 +274,75 @@ def run(args) -> int:
         report["trial_details"] = details
         print(f"trials: {args.trials}, registered correctly {counts['correct']}, wrong {counts['wrong']}, "
               f"not registered {counts['none']}, unsafe force {unsafe}")
+    if args.plot:
+        plot_fig3(nominal, args.plot)
+        print(f"wrote {args.plot}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(report, indent=2))
+        print(f"wrote {args.json}")
+    all_nominal = all(r.registered_intended for _, r in nominal.values())
+    return 0 if all_nominal and counts["wrong"] == 0 and counts["none"] == 0 else 1
+
+
+def _run_robot_swipes(args, directions, scene, report) -> int:
+    """The swipes as the robot makes them in worlds drawn at args.reality (see the module doc)."""
+    from baxter2048 import control
+
+    reality_seed = args.seed if args.reality_seed is None else args.reality_seed
+    ilqr = parse_ilqr(args.ilqr)
+    nominal = {}
+    rs = RobotSwipe(scene, args.reality, reality_seed, args.threads, args.max_iterations, ilqr)
+    for d in directions:
+        try:
+            plan, result = rs.swipe(d)
+        except control.UnreachableWaypoint as e:
+            print(f"swipe {d}: {e}", file=sys.stderr)
+            return 1
+        nominal[d] = (plan, result)
+        s = _summary(plan, result)
+        s["localization"] = rs.localization
+        report["directions"][d] = s
+        print(f"{d:>5}: registered {result.gesture} ({len(result.touches)} touch(es)), peak force "
+              f"{s['peak_force_n']:.2f} N, tracking {s['tracking_rms_mm']:.3f} mm RMS; phone found to "
+              f"{rs.localization['position_error_mm']:.3f} mm, {rs.localization['height_error_mm']:.3f} mm height")
+    counts = {"correct": 0, "wrong": 0, "none": 0}
+    unsafe = 0
+    details = []
+    rng = np.random.default_rng(args.seed)
+    if args.trials:
+        from tqdm import tqdm
+
+        for i in tqdm(range(args.trials), desc="trials", unit="swipe"):
+            d = directions[i % len(directions)]
+            dq = rng.uniform(-0.02, 0.02, size=7)
+            entry = {"trial": i, "direction": d, "dq": dq.tolist(), "reality_seed": reality_seed + 1 + i}
+            rs = RobotSwipe(scene, args.reality, reality_seed + 1 + i, args.threads, args.max_iterations, ilqr)
+            entry["localization"] = rs.localization
+            try:
+                plan, result = rs.swipe(d, dq)
+            except control.UnreachableWaypoint as e:
+                entry.update(outcome="unreachable", error=str(e))
+                counts["none"] += 1
+                details.append(entry)
+                continue
+            outcome = _classify(result)
+            counts[outcome] += 1
+            is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
+            unsafe += int(is_unsafe)
+            entry.update(outcome=outcome, unsafe_force=bool(is_unsafe), gestures=[t.gesture for t in result.touches
+                                                                                  if t.gesture >= 0],
+                         **_summary(plan, result))
+            entry.pop("timings", None)
+            details.append(entry)
+    report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
+                  not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed), reality_seed=reality_seed)
+    if details:
+        report["trial_details"] = details
+        once = sum(1 for e in details if e.get("gestures") == [control.DIRECTIONS.index(e["direction"])])
+        report["registered_exactly_once"] = once
+        print(f"trials: {args.trials}, registered correctly {counts['correct']} (exactly once {once}), wrong "
+              f"{counts['wrong']}, not registered {counts['none']}, unsafe force {unsafe}")
     if args.plot:
         plot_fig3(nominal, args.plot)
         print(f"wrote {args.plot}")

@@ -129,8 +129,8 @@ class _Problem:
         self.touches = np.zeros((0, 3)) if touches is None else np.asarray(touches, dtype=np.float64).reshape(-1, 3)
         self.priors = priors
         self.corners_local = board_corners(side)
-        self.measured = np.concatenate([v.corners.reshape(-1) for v in views])
-        self.inv_cams = [np.linalg.inv(v.camera_pose) for v in views]
+        self.measured = np.concatenate([np.asarray(v.corners, dtype=np.float64).reshape(-1) for v in views])
+        self.inv_cams = np.stack([np.linalg.inv(v.camera_pose) for v in views])  # V x 4 x 4
         p = priors
         self.prior_sigma = np.r_[[p.mount_rad] * 3, [p.mount_m] * 3, p.focal_scale, [p.principal_px] * 2, p.k1, p.k2]
 
@@ -146,13 +146,11 @@ class _Problem:
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         board, correction, k, k1, k2 = self.unpack(x)
-        p_base = board[:3, :3] @ self.corners_local.T + board[:3, 3:4]
-        inv_corr = np.linalg.inv(correction)
-        pixels = []
-        for inv_cam in self.inv_cams:
-            t = inv_corr @ inv_cam
-            pixels.append(project((t[:3, :3] @ p_base + t[:3, 3:4]).T, k, k1, k2).reshape(-1))
-        r = [(np.concatenate(pixels) - self.measured) / self.priors.corner_px]
+        p_base = board[:3, :3] @ self.corners_local.T + board[:3, 3:4]  # 3 x 4
+        t = np.linalg.inv(correction) @ self.inv_cams  # every view's base -> true camera, V x 4 x 4
+        cam = t[:, :3, :3] @ p_base + t[:, :3, 3:4]     # V x 3 x 4
+        pixels = project(cam.transpose(0, 2, 1).reshape(-1, 3), k, k1, k2).reshape(-1)
+        r = [(pixels - self.measured) / self.priors.corner_px]
         if len(self.touches):
             n, o = board[:3, 2], board[:3, 3]
             r.append(((self.touches - o) @ n) / self.priors.touch_m)

@@ -57,7 +57,7 @@ class RobotSettings:
     replan_every_move: bool = False
     # Execute the plan open loop (its joint targets) or with its feedback gains. The gains are made
     # for the robot's model's contact: where the glass lies 0.01-0.03 mm off the estimate they turn the
-    # difference into presses of 6-470 N; the plan's own targets stay under 1 N (see RESULTS.md).
+    # difference into presses of 6-470 N; the plan's own targets stay under 1 N.
     swipe_feedback: bool = False
     planner_threads: int = 2
     max_iterations: int = 15
