@@ -148,3 +148,51 @@ def test_cli_rejects_too_few_tiles(capsys):
     parser = argparse.ArgumentParser()
     train.add_arguments(parser)
     assert train.run(parser.parse_args(["--tiles", "3"])) == 2
+
+
+def test_boards_of_random_play_reach_4096_and_never_beyond():
+    from baxter2048.vision.viewing_pose import play_board
+
+    boards = [play_board(np.random.default_rng([3, i])) for i in range(60)]
+    largest = [int(b.max()) for b in boards]
+    assert max(largest) == 4096 and min(largest) <= 64
+    assert all(set(np.unique(b)) <= set(vision.CLASSES) for b in boards)
+    np.testing.assert_array_equal(play_board(np.random.default_rng([3, 7])), boards[7])
+
+
+def test_flat_images_through_a_drawn_camera_keep_their_board_where_the_truth_says():
+    from baxter2048.reality import Reality
+    from baxter2048.vision.reality_camera import RealityScreenSource, optics_on_flat
+
+    ex = vision.BoardExtractor()
+    source = RealityScreenSource()
+    for i in range(4):
+        rng = np.random.default_rng([98, i])
+        view = source.view(random_board(rng), rng)
+        e = ex.extract(view.image_bgr)
+        assert e.found, e.reason
+        assert np.abs(e.corners - view.corners).max() < 2.5
+    # At ideal the camera changes nothing.
+    image = np.random.default_rng(1).integers(0, 256, (60, 80, 3), dtype=np.uint8)
+    corners = np.array([[10, 10], [60, 10], [60, 50], [10, 50]], np.float32)
+    out, c = optics_on_flat(image, corners, Reality.sample("ideal", 0), np.random.default_rng(2))
+    np.testing.assert_array_equal(out, image)
+    np.testing.assert_allclose(c, corners, atol=1e-4)
+
+
+def test_harvest_leaves_out_tiles_washed_out_to_look_empty(screen_source):
+    ex = vision.BoardExtractor()
+    rng = np.random.default_rng([97, 0])
+    board = np.full((4, 4), 64)
+    view = screen_source.view(board, rng)
+    e = ex.extract(view.image_bgr)
+    washed = view.image_bgr.copy()
+    c = harvest.cell_centres(e.corners, ex.padding)[5]  # cell (1, 1) clipped white
+    side = np.linalg.norm(e.corners[1] - e.corners[0]) * 0.13
+    washed[int(c[1] - side):int(c[1] + side), int(c[0] - side):int(c[0] + side)] = 255
+    view.image_bgr = washed
+    tiles, stats = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
+    assert stats["washed_out"] == 3  # the cell, in the detection and in both jittered cuts
+    assert len(tiles.labels) == 3 * 15
+    assert tile_model.washed_out(np.full((1, 32, 32), 255, np.uint8), np.zeros((1, 1024), np.float32)).all()
+    assert not tile_model.washed_out(np.full((1, 32, 32), 200, np.uint8), np.zeros((1, 1024), np.float32)).any()

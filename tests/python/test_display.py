@@ -94,3 +94,58 @@ def test_bad_boards_are_value_errors(board):
 
 def test_uses_clear_sans_bold():
     assert display.font_path().name == "ClearSans-Bold.ttf"
+
+
+def test_the_default_style_is_the_phones_own_look():
+    assert np.array_equal(display.draw(BOARD, 7), display.draw(BOARD, 7, style=display.BAXTER))
+    assert display.style("original") is display.ORIGINAL
+    with pytest.raises(ValueError, match="original-desktop"):
+        display.style("retro")
+
+
+@pytest.mark.parametrize("value, css", [(2, 35), (64, 35), (128, 25), (512, 25), (1024, 15), (2048, 15), (4096, 10),
+                                        (65536, 10)])
+def test_the_original_style_has_the_small_screen_font_sizes(value, css):
+    # The original's CSS below 520 px: tile 35 px, 128-512 25 px, 1024/2048 15 px, tile-super 10 px.
+    assert display.tile_font_css(value, 57.5, display.ORIGINAL) == pytest.approx(css)
+    assert display.tile_font_css(value, 106.25, display.ORIGINAL_DESKTOP) == pytest.approx(
+        {35: 55, 25: 45, 15: 35, 10: 30}[css])
+
+
+def test_the_original_glows_around_128_to_2048_and_not_around_super_tiles():
+    def gap_colour(value, style):
+        board = np.zeros((4, 4), np.int64)
+        board[0, 0] = value
+        img = display.draw(board, 0, style=style)
+        x0, y0, x1, y1 = (int(v) for v in L.cell_px(0, 0))
+        return img[(y0 + y1) // 2, x1 + 8].astype(int)  # in the gap right of the tile
+
+    plain = gap_colour(2048, display.BAXTER)
+    assert tuple(plain) == hex_rgb(display.BOARD)
+    glow = gap_colour(2048, display.ORIGINAL)
+    assert glow[0] > plain[0] + 10 and glow[1] > plain[1] + 10  # towards rgb(243, 215, 116)
+    assert tuple(gap_colour(4096, display.ORIGINAL)) == tuple(plain)  # tile-super has no box-shadow
+    assert tuple(gap_colour(64, display.ORIGINAL)) == tuple(plain)
+
+
+def test_super_tiles_are_dark_with_small_numbers_in_the_original_style():
+    def ink_height(value, style):
+        img = display.draw(np.full((4, 4), value), 0, style=style)
+        x0, y0, x1, y1 = (int(v) for v in L.cell_px(0, 0))
+        m = (x1 - x0) // 8
+        cell = img[y0 + m:y1 - m, x0 + m:x1 - m].astype(int)
+        bg = np.array(hex_rgb(display.TILE_COLORS.get(value, display.SUPER_TILE)))
+        rows = np.where((np.abs(cell - bg).sum(2) > 60).any(1))[0]
+        return rows.max() - rows.min()
+
+    assert ink_height(4096, display.ORIGINAL) < 0.75 * ink_height(4096, display.BAXTER)
+    assert ink_height(8, display.ORIGINAL) > ink_height(128, display.ORIGINAL) > ink_height(1024, display.ORIGINAL)
+    assert ink_height(1024, display.ORIGINAL) > ink_height(4096, display.ORIGINAL)
+
+
+def test_scaled_styles_change_only_the_font_sizes():
+    s = display.ORIGINAL.scaled([1, 1, 2, 1])
+    assert s.font_css(1024, 57.5) == pytest.approx(30) and s.font_css(4096, 57.5) == pytest.approx(10)
+    assert s.glow and s.name == "original"
+    with pytest.raises(ValueError, match="4 font factors"):
+        display.ORIGINAL.scaled([1, 1])

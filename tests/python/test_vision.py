@@ -118,7 +118,38 @@ def test_a_bar_over_a_tile_is_never_read_confidently_wrong(web2048, reader):
         assert r.uncertain[1, 2] or r.values[1, 2] == truth[1, 2]
 
 
+def test_an_rgb_image_reads_as_its_bgr_copy(web2048, reader):
+    d, labels, _ = web2048
+    for name in ("0003.png", "0009.png", "0048.png"):
+        bgr = vision.load_bgr(str(d / name))
+        a = reader.read(bgr)
+        b = reader.read(np.ascontiguousarray(bgr[..., ::-1]), channels="rgb")
+        c = vision.read_board(np.ascontiguousarray(bgr[..., ::-1]), "rgb")
+        assert a.found and b.found and c.found
+        np.testing.assert_array_equal(a.values, b.values)
+        np.testing.assert_array_equal(b.values, c.values)
+        np.testing.assert_allclose(a.confidence, b.confidence, atol=1e-6)
+        np.testing.assert_allclose(a.corners, b.corners, atol=1e-3)
+
+
+def test_an_empty_read_of_a_cell_washed_out_by_glare_is_not_trusted(web2048, reader):
+    d, labels, meta = web2048
+    name = "0009.png"  # a 4096 at row 1, column 1
+    image = vision.load_bgr(str(d / name)).copy()
+    x, y, w, h = meta[name]["board_bbox_px"]
+    cell = w * (1 - 5 * 0.03) / 4
+    x0, y0 = int(x + w * 0.03 * 2 + cell), int(y + w * 0.03 * 2 + cell)
+    image[y0 - 4:y0 + int(cell) + 4, x0 - 4:x0 + int(cell) + 4] = 255  # the tile clipped white
+    r = reader.read(image)
+    assert r.found
+    assert labels[name][1][1] == 4096
+    assert r.uncertain[1, 1] and r.confidence[1, 1] == 0.0 and r.values[1, 1] == 0
+    assert not r.uncertain[0, 0]
+
+
 def test_bad_images_are_value_errors():
+    with pytest.raises(ValueError, match="'bgr' or 'rgb'"):
+        vision.read_board(np.zeros((100, 100, 3), np.uint8), channels="bgra")
     with pytest.raises(ValueError, match="uint8"):
         vision.read_board(np.zeros((100, 100, 3), np.float32))
     with pytest.raises(ValueError, match="HxWx3"):
@@ -189,3 +220,19 @@ def test_importing_the_reader_loads_neither_the_trainer_nor_the_image_sources():
     code = "import sys, baxter2048.vision; print(sorted(m for m in sys.modules if m.startswith('baxter2048.vision.')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "['baxter2048.vision.reader', 'baxter2048.vision.tile_model']"
+
+
+def test_the_viewing_pose_figures_are_fractions_beside_an_ideal_baseline(reader):
+    from baxter2048.vision.viewing_pose import measure
+
+    try:
+        res = measure(reader, "nominal", count=3, seed=5)
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo hand camera here: {exc}")
+    for r in (res, res["ideal_baseline"]):
+        assert r["boards"] == 3
+        assert 0 <= r["tiles_right"] <= 1 and 0 <= r["boards_confident"] <= r["boards_found"] <= 1
+    assert res["ideal_baseline"]["boards_found"] == 1.0 and res["ideal_baseline"]["tiles_right"] == 1.0
+    assert res["level"] == "nominal" and sum(res["largest_tiles"].values()) == 3
+    with pytest.raises(ValueError, match="levels"):
+        measure(reader, "extreme", count=1)

@@ -1,17 +1,21 @@
 """Reading the 2048 board from a camera image, and the tile classifier behind it.
 
     from baxter2048 import vision
-    reading = vision.read_board(image_bgr)      # HxWx3 uint8, BGR (what the hand camera gives)
+    reading = vision.read_board(image)          # HxWx3 uint8, BGR (OpenCV's order, the default)
+    reading = vision.read_board(rgb, "rgb")     # or RGB (what the simulator renders)
     if reading.found and reading.confident:
         board = reading.values                  # 4x4 int64, 0 = empty, row 0 at the top
 
 Modules, along the data flow:
-  tile_model    classes, the MLP, checkpoints, predict, CONFIDENCE_THRESHOLD
+  tile_model    classes, the MLP, checkpoints, predict, CONFIDENCE_THRESHOLD, washed_out
   reader        BoardReading, BoardReader, read_board (C++ extractor + MLP)
   views         a View (image + truth), random boards, the seeds of training and test images
-  screen_camera the phone screen (display) seen through a random camera-like homography; web2048 views
+  screen_camera the phone screen (display, in a drawn style) through a random camera-like homography;
+                web2048 views
   hand_camera   the MuJoCo hand camera at random poses around the viewing pose; the stylus in view
-  sources       choosing among the sources (camera, screen, mixed, auto)
+  reality_camera  both of them through a drawn nominal/hard camera and light (reality, camera_optics)
+  sources       choosing among the sources (camera, screen, mixed, reality, auto)
+  viewing_pose  the reader alone at the robot's viewing pose under a reality level (bench vision)
   harvest       labelled tiles from views: augmentation and outlier tiles
   evaluation    scores of a model on views; every figure of MODELS.md (evaluate_all)
   robustness    no board, a board cut off, glare, the stylus over tiles

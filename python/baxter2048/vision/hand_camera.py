@@ -42,6 +42,17 @@ def _rotation(axis_angle: np.ndarray) -> np.ndarray:
     return np.eye(3) + math.sin(a) * kx + (1 - math.cos(a)) * kx @ kx
 
 
+def project(world, points_world: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Nx3 world points -> Nx2 pixels of the hand camera's pinhole render (a C++ sim.World's camera at
+    its current pose)."""
+    t = world.camera_pose(HAND_CAMERA)
+    k = world.camera_intrinsics(HAND_CAMERA, width, height)
+    pc = (np.asarray(points_world) - t[:3, 3]) @ t[:3, :3]  # camera frame: x right, y up, looking along -z
+    x = k[0, 0] * pc[:, 0] / -pc[:, 2] + k[0, 2]
+    y = k[1, 2] - k[1, 1] * pc[:, 1] / -pc[:, 2]
+    return np.c_[x, y].astype(np.float32) - 0.5  # pixel centres at integer coordinates
+
+
 class HandCameraSource:
     """The MuJoCo world's hand camera looking at the phone from random arm poses around the viewing
     pose (camera straight above the screen centre), with camera noise, blur and lighting changes.
@@ -70,8 +81,9 @@ class HandCameraSource:
     # (size, distance range in metres, probability)
     poses = (((640, 400), (0.15, 0.19), 0.5), ((640, 400), (0.08, 0.15), 0.25), ((1280, 800), (0.09, 0.22), 0.25))
 
-    def random_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, tuple[int, int]]:
-        """(joint angles, render size) of a random camera pose around the viewing pose."""
+    def random_target(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+        """(camera position, camera orientation 3x3, render size) of a random camera pose around the
+        viewing pose, over the phone at its nominal spot."""
         k = rng.choice(len(self.poses), p=[p[2] for p in self.poses])
         size, distances, _ = self.poses[k]
         d = rng.uniform(*distances)
@@ -80,16 +92,16 @@ class HandCameraSource:
         tilt[2] = 0
         tilt *= math.radians(rng.uniform(0, 8)) / max(np.linalg.norm(tilt), 1e-9)
         r = _rotation(tilt) @ LOOK_DOWN @ _rotation(np.r_[0, 0, math.radians(rng.uniform(-6, 6))])
+        return p, r, size
+
+    def random_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, tuple[int, int]]:
+        """(joint angles, render size) of a random camera pose around the viewing pose."""
+        p, r, size = self.random_target(rng)
         return self.solve_pose(self.q_view, p, r), size
 
     def project(self, points_world: np.ndarray, width: int, height: int) -> np.ndarray:
         """Nx3 world points -> Nx2 image pixels of the hand camera at the world's current pose."""
-        t = self.world.camera_pose(HAND_CAMERA)
-        k = self.world.camera_intrinsics(HAND_CAMERA, width, height)
-        pc = (points_world - t[:3, 3]) @ t[:3, :3]  # camera frame: x right, y up, looking along -z
-        x = k[0, 0] * pc[:, 0] / -pc[:, 2] + k[0, 2]
-        y = k[1, 2] - k[1, 1] * pc[:, 1] / -pc[:, 2]
-        return np.c_[x, y].astype(np.float32) - 0.5  # pixel centres at integer coordinates
+        return project(self.world, points_world, width, height)
 
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
         screen_rgb, corners_px = render_screen(board, rng)

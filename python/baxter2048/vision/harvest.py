@@ -15,7 +15,7 @@ import numpy as np
 from baxter2048 import _core
 from baxter2048.vision.hand_camera import stylus_view
 from baxter2048.vision.screen_camera import apply_homography
-from baxter2048.vision.tile_model import CLASS_INDEX, TILE_PIXELS, class_indices, washed_out
+from baxter2048.vision.tile_model import CLASS_INDEX, TILE_PIXELS, class_indices, flat_tiles, washed_out
 from baxter2048.vision.views import random_board
 
 _v = _core.vision
@@ -140,10 +140,15 @@ def harvest_tiles(
             o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
             m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
             cover = m.cells.reshape(16, -1).mean(axis=1) / 255.0
-            washed = washed_out(o.cells, o.tiles)
+            washed, flat = washed_out(o.cells, o.tiles), flat_tiles(o.tiles)
             for i in range(16):
                 if washed[i] and (cover[i] > 0.01 or y[i] != EMPTY):
                     stats["washed_out"] += 1
+                elif flat[i] and cover[i] > 0.01:
+                    # Glare over a cell that leaves nothing to see: an empty cell stays one.
+                    if y[i] == EMPTY:
+                        tiles.append(o.tiles[i : i + 1])
+                        labels.append(y[i : i + 1])
                 elif cover[i] > 0.2:
                     tiles.append(o.tiles[i : i + 1])
                     labels.append(np.array([OUTLIER]))

@@ -2,9 +2,9 @@
 `nominal` or `hard`, applied by camera_optics.CameraModel and the C++ CameraOptics) on the hand
 camera's renders and on flat screen images put into a camera frame.
 
-The phone stays at its nominal spot (the world does not move it yet): the camera's random poses
-around the viewing pose stand in for the phone's offsets, the drawn camera and light are the
-reality's own. True board corners are carried through the optics (CameraOptics.project), so the
+The hand camera's views come from the world under the drawn reality (the phone placed, the camera
+at its true mount); the camera poses are the robot's: solved on its own model for a pose over where
+the phone lies. True board corners are carried through the optics (CameraOptics.project), so the
 harvest can check where the extractor found the board.
 """
 
@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 
-from baxter2048 import _core
+from baxter2048 import _core, sim
 from baxter2048.camera_optics import CameraModel
 from baxter2048.reality import Reality
-from baxter2048.vision.hand_camera import HAND_CAMERA, HandCameraSource
+from baxter2048.vision.hand_camera import HAND_CAMERA, HandCameraSource, project
 from baxter2048.vision.screen_camera import apply_homography, random_camera_homography, render_screen, web2048_views
 from baxter2048.vision.views import View
 
@@ -60,10 +60,36 @@ class _Optics:
         return self._by_size[key]
 
 
+def screen_pose(frame) -> np.ndarray:
+    """4x4 pose of a sim.ScreenFrame: its right, up and normal axes, its centre."""
+    t = np.eye(4)
+    t[:3, 0], t[:3, 1], t[:3, 2], t[:3, 3] = frame.right, frame.up, frame.normal, frame.center
+    return t
+
+
+def camera_over_phone(cam: HandCameraSource, world: sim.World, position, rotation):
+    """The arm's joints for a camera pose given over the phone at its nominal spot, carried to where
+    the phone of `world` lies (its true placement), solved on the robot's own model (the believed
+    camera mount): a few chained IK solves. Returns (q, converged)."""
+    move = screen_pose(world.core.screen_frame) @ np.linalg.inv(screen_pose(cam.screen))
+    p = move[:3, :3] @ np.asarray(position) + move[:3, 3]
+    r = move[:3, :3] @ np.asarray(rotation)
+    q = cam.q_view
+    for _ in range(4):
+        result = cam.ik.solve_pose(p, r, np.asarray(q, np.float64))
+        q = np.asarray(result.q)
+        if result.converged:
+            break
+    return q, bool(result.converged)
+
+
 class RealityHandCameraSource:
-    """The hand camera at random poses around the viewing pose (HandCameraSource), its render seen
-    through the camera and light of a reality drawn per view (glare placed by the true camera pose
-    and the glass)."""
+    """The world under a reality drawn per view (sim.World(reality=...): the phone at its drawn
+    offset, yaw and tilt, the camera at its true mount, the drawn ambient light and screen brightness)
+    seen by the hand camera from a random pose around the viewing pose over where the phone lies
+    (HandCameraSource.random_target, carried to the phone, solved on the robot's own model), through
+    the drawn camera and light (camera_optics.CameraModel; the arm at rest: no motion blur beyond
+    the shake)."""
 
     def __init__(self, camera: HandCameraSource | None = None, levels=LEVELS):
         self.camera = camera if camera is not None else HandCameraSource()
@@ -72,15 +98,18 @@ class RealityHandCameraSource:
 
     def view(self, board: np.ndarray, rng: np.random.Generator) -> View:
         cam = self.camera
+        reality = draw_reality(rng, self.levels)
+        world = sim.World(reality=reality)
         screen_rgb, corners_px = render_screen(board, rng)
-        cam.world.set_screen_texture(np.ascontiguousarray(screen_rgb))
-        q, (width, height) = cam.random_pose(rng)
-        cam.world.set_qpos(q)
-        render = cam.world.render(HAND_CAMERA, width, height)
-        corners = cam.project(cam.screen.pixel_to_world(np.asarray(corners_px, np.float64)), width, height)
-        model = CameraModel(draw_reality(rng, self.levels), cam.world.camera_intrinsics(HAND_CAMERA, width, height),
-                            (width, height))
-        rgb = model.see(render, camera_pose=cam.world.camera_pose(HAND_CAMERA), screen=cam.world.screen_frame)
+        position, rotation, (width, height) = cam.random_target(rng)
+        q, _ = camera_over_phone(cam, world, position, rotation)
+        world.set_qpos(q)
+        world.set_screen(screen_rgb)
+        core = world.core
+        render = core.render(HAND_CAMERA, width, height)
+        corners = project(core, core.screen_frame.pixel_to_world(np.asarray(corners_px, np.float64)), width, height)
+        model = CameraModel(reality, core.camera_intrinsics(HAND_CAMERA, width, height), (width, height))
+        rgb = model.see(render, camera_pose=core.camera_pose(HAND_CAMERA), screen=core.screen_frame)
         optics = self._optics.get(model.k, (width, height))
         corners = optics.project(np.asarray(corners, np.float64), model.last_settings).astype(np.float32)
         return View(np.ascontiguousarray(rgb[..., ::-1]), board, corners)

@@ -30,11 +30,13 @@ CHECKPOINT_FORMAT = "baxter2048-digits-mlp-1"
 # tiles are read above it; at 0.75 two glared cells were already confidently wrong.
 CONFIDENCE_THRESHOLD = 0.9
 
-# A cell whose grey pixels mostly sit at the sensor's clip level and whose normalised tile is flat
-# shows nothing: a tile washed out by glare gives the same input as an empty cell. Such cells are
-# left out of training unless empty, and the reader does not trust an "empty" read there.
-CLIP_LEVEL = 250  # grey level (the cells before normalisation)
-WASHED_FRACTION = 0.5  # of the cell's pixels at or above CLIP_LEVEL
+# A cell whose grey pixels mostly sit near the sensor's clip level and whose normalised tile is flat
+# shows nothing: a tile washed out by glare gives the same input as an empty cell (measured on drawn
+# hard cameras and lights: every non-empty cell with a flat tile had at least half its pixels at 235
+# or above, and 2 % of the empty cells, those under the glare, did). Such cells are left out of
+# training unless empty, and the reader does not trust an "empty" read there.
+BRIGHT_LEVEL = 235  # grey level (the cells before normalisation)
+WASHED_FRACTION = 0.5  # of the cell's pixels at or above BRIGHT_LEVEL
 FLAT_RMS = 0.1  # RMS of the normalised tile below which it is flat (an empty cell's noise: ~0.02-0.08)
 
 
@@ -50,13 +52,17 @@ class TileMLP(nn.Module):
         return self.out(F.relu(self.hidden(x)))
 
 
+def flat_tiles(tiles: np.ndarray) -> np.ndarray:
+    """N bool: normalised tiles (N x S*S) with nothing in them (RMS below FLAT_RMS)."""
+    t = np.asarray(tiles, np.float32).reshape(len(tiles), -1)
+    return np.sqrt((t**2).mean(axis=1)) < FLAT_RMS
+
+
 def washed_out(cells: np.ndarray, tiles: np.ndarray) -> np.ndarray:
-    """N bool: cells (N x S x S uint8, before normalisation) mostly clipped whose tiles (N x S*S,
-    normalised) are flat."""
-    n = len(tiles)
-    clipped = (np.asarray(cells).reshape(n, -1) >= CLIP_LEVEL).mean(axis=1) >= WASHED_FRACTION
-    flat = np.sqrt((np.asarray(tiles, np.float32).reshape(n, -1) ** 2).mean(axis=1)) < FLAT_RMS
-    return clipped & flat
+    """N bool: cells (N x S x S uint8, before normalisation) mostly near the clip level whose tiles
+    (N x S*S, normalised) are flat."""
+    bright = (np.asarray(cells).reshape(len(tiles), -1) >= BRIGHT_LEVEL).mean(axis=1) >= WASHED_FRACTION
+    return bright & flat_tiles(tiles)
 
 
 def class_indices(board: np.ndarray) -> np.ndarray:

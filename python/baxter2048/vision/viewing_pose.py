@@ -1,10 +1,11 @@
 """The reader alone at the robot's viewing pose, under a level of the reality distribution: boards of
-random play shown on the phone (the phone's own look), rendered by the hand camera at sim.VIEWING_Q,
-each seen through its own drawn camera and light (camera_optics.CameraModel), read by a BoardReader
-without the game's rules. The figures of `baxter2048 bench vision --reality LEVEL`.
+random play shown on the phone (the phone's own look), each in its own drawn world (sim.World(reality=
+...): the phone placed, the camera at its true mount, the light, the true camera's optics), seen by
+the hand camera from the viewing pose over where the phone lies, read by a BoardReader without the
+game's rules. The figures of `baxter2048 bench vision --reality LEVEL`.
 
-The phone lies at its nominal spot: the world does not place it by the reality yet, so only the
-drawn camera and light differ from the robot's beliefs.
+The viewing pose is placed over the phone's true pose (the robot's localization finds it to about a
+millimetre): this measures the reader, not the localization.
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from baxter2048 import display, game, sim
-from baxter2048.camera_optics import CameraModel
 from baxter2048.reality import Reality
+from baxter2048.vision.hand_camera import HAND_CAMERA, HandCameraSource
+from baxter2048.vision.reality_camera import camera_over_phone
 
 LARGEST = 4096
 # A descending chain laid along a snake from one corner: where the large tiles of a played game lie.
@@ -53,24 +55,32 @@ def play_board(rng: np.random.Generator) -> np.ndarray:
 
 
 class ViewingPose:
-    """The world with the arm at the viewing pose and the phone at its nominal spot."""
+    """The world under a drawn reality with the arm at the viewing pose over where the phone lies: the
+    nominal viewing pose (sim.VIEWING_Q: the camera 17 cm above the screen's centre, looking straight
+    down) carried to the phone's true placement and solved on the robot's own model, as the robot
+    would once it has found the phone."""
 
     def __init__(self):
-        self.world = sim.World()
-        self.world.set_qpos(sim.VIEWING_Q)
-        self.k = self.world.camera_intrinsics()
-        self.camera_pose = self.world.camera_pose()
-        self.screen = self.world.screen_frame
+        self.camera = HandCameraSource()  # the robot's own model (no reality): its IK
+        self.camera.world.set_qpos(sim.VIEWING_Q)
+        t = self.camera.world.camera_pose(HAND_CAMERA)
+        self.target = (t[:3, 3].copy(), t[:3, :3].copy())
+        self.ideal = sim.World()
+        self.ideal.set_qpos(sim.VIEWING_Q)
 
-    def render(self, board: np.ndarray, score: int) -> np.ndarray:
-        """The pinhole render (RGB) of the phone showing `board`."""
-        self.world.set_screen(display.draw(board, score=score))
-        return self.world.hand_image()
+    def see(self, board: np.ndarray, score: int, reality: Reality) -> tuple[np.ndarray, bool]:
+        """(the hand camera's RGB image of the phone showing `board` in the world of `reality`, whether
+        the viewing pose was reached)."""
+        world = sim.World(reality=reality)
+        q, converged = camera_over_phone(self.camera, world, *self.target)
+        world.set_qpos(q)
+        world.set_screen(display.draw(board, score=score))
+        return world.hand_image(), converged
 
-    def see(self, render_rgb: np.ndarray, reality: Reality) -> np.ndarray:
-        """The render through the reality's camera and light (RGB)."""
-        cam = CameraModel(reality, self.k)
-        return cam.see(render_rgb, camera_pose=self.camera_pose, screen=self.screen)
+    def see_ideal(self, board: np.ndarray, score: int) -> np.ndarray:
+        """The same board in the ideal world (what the robot believes), at sim.VIEWING_Q."""
+        self.ideal.set_screen(display.draw(board, score=score))
+        return self.ideal.hand_image()
 
 
 def score_readings(readings, boards) -> dict:
@@ -93,21 +103,24 @@ def score_readings(readings, boards) -> dict:
 
 def measure(reader, level: str, count: int = 200, seed: int = 0, baseline_reader=None) -> dict:
     """The viewing-pose figures at `level` over `count` boards (board i from generator (seed, i), its
-    reality Reality.sample(level, seed * 100_003 + i)); the same boards at `ideal` (the render as the
-    robot believes it) as the baseline, and with `baseline_reader` under the same draws if given."""
+    world Reality.sample(level, seed * 100_003 + i)); the same boards in the ideal world as the
+    baseline, and with `baseline_reader` on the same images if given. `unreached`: boards whose
+    viewing pose the arm's IK did not reach to its tolerance (their images count all the same)."""
+    realities = [Reality.sample(level, seed * 100_003 + i) for i in range(count)]  # a bad level fails first
     pose = ViewingPose()
-    boards, seen, ideal, base = [], [], [], []
+    boards, seen, ideal, base, unreached = [], [], [], [], 0
     for i in range(count):
         rng = np.random.default_rng([seed, i])
         board = play_board(rng)
-        render = pose.render(board, int(rng.integers(0, 100_000)))
-        image = pose.see(render, Reality.sample(level, seed * 100_003 + i))
+        score = int(rng.integers(0, 100_000))
+        image, reached = pose.see(board, score, realities[i])
+        unreached += not reached
         boards.append(board)
         seen.append(reader.read(image, "rgb"))
-        ideal.append(reader.read(render, "rgb"))
+        ideal.append(reader.read(pose.see_ideal(board, score), "rgb"))
         if baseline_reader is not None:
             base.append(baseline_reader.read(image, "rgb"))
-    out = {"level": level, "seed": seed, **score_readings(seen, boards),
+    out = {"level": level, "seed": seed, **score_readings(seen, boards), "unreached": unreached,
            "ideal_baseline": score_readings(ideal, boards)}
     if baseline_reader is not None:
         out["baseline_weights"] = score_readings(base, boards)
