@@ -4,14 +4,18 @@
   (uint8, 0 = empty, 1 = 2, ..., 15 = 32768); action: Discrete(4) (0 up, 1 right, 2 down, 3 left);
   reward: the score gained by the move; terminated when no move changes the board. A move that does
   not change the board is a no-op (reward 0, info["moved"] False); info["action_mask"] says which
-  moves are legal. `OneHotBoard` turns the observation into the DQN's 17 x 16 one-hot.
+  moves are legal. render_mode "rgb_array" draws the phone's screen (`baxter2048.display`), "ansi"
+  the board as text. `OneHotBoard` turns the observation into the DQN's 17 x 16 one-hot.
+  Its vector form, `gymnasium.make_vec(GAME_ENV_ID, num_envs=N, vectorization_mode="vector_entry_point")`,
+  is `baxter2048.vector_env.Game2048VectorEnv`: the same games, all N stepped in one C++ call.
 - "baxter2048/Baxter2048-v0": the robot end to end (camera, recognition, swipes), in
-  `baxter2048.robot_env`. It is registered by its entry point's name only, so importing this module
-  (or making Game2048-v0) never imports the simulator.
+  `baxter2048.robot_env`.
 
-Importing this module registers both (`register_envs()` is idempotent). Gymnasium 1.x no longer reads
-the "gymnasium.envs" entry point that pyproject declares, so a user either imports baxter2048.envs
-first or names the module in the id: gymnasium.make("baxter2048.envs:baxter2048/Game2048-v0").
+`import baxter2048` registers both ids (`baxter2048.registration`), so the Gymnasium idiom works:
+
+    import gymnasium as gym, baxter2048
+    gym.register_envs(baxter2048)
+    env = gym.make("baxter2048/Game2048-v0", render_mode="rgb_array")
 """
 
 from __future__ import annotations
@@ -21,18 +25,17 @@ import numpy as np
 from gymnasium import spaces
 
 from baxter2048 import game
+from baxter2048.registration import BAXTER_ENV_ENTRY_POINT, BAXTER_ENV_ID, GAME_ENV_ID, register_envs
 
-GAME_ENV_ID = "baxter2048/Game2048-v0"
-BAXTER_ENV_ID = "baxter2048/Baxter2048-v0"
-# A string entry point: gymnasium.make imports the module, registering does not.
-BAXTER_ENV_ENTRY_POINT = "baxter2048.robot_env:Baxter2048Env"
+__all__ = ["BAXTER_ENV_ENTRY_POINT", "BAXTER_ENV_ID", "GAME_ENV_ID", "Game2048Env", "OneHotBoard", "register_envs"]
+
 MAX_EXPONENT = 16  # 65536: the observation space's bound (the engine itself stops at 32768)
 
 
 class Game2048Env(gym.Env):
     """2048 on the C++ engine; the episode's game is seeded from the env's np_random (reset(seed=...))."""
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
 
     def __init__(self, render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -73,9 +76,14 @@ class Game2048Env(gym.Env):
         return self._observation(), float(gain), terminated, False, self._info(moved)
 
     def render(self):
-        if self.render_mode == "ansi" and self._game is not None:
+        """"rgb_array": the phone's screen, H x W x 3 uint8 RGB; "ansi": the board as text."""
+        if self._game is None or self.render_mode is None:
+            return None
+        if self.render_mode == "ansi":
             return game.render_text(self._game.board, self._game.score)
-        return None
+        from baxter2048 import display  # PIL and the font: only for rendering
+
+        return display.draw_game(self._game)
 
 
 class OneHotBoard(gym.ObservationWrapper):
@@ -90,14 +98,3 @@ class OneHotBoard(gym.ObservationWrapper):
         out = np.zeros((self.num_values, 16), np.float32)
         out[observation.reshape(16).astype(np.int64), np.arange(16)] = 1.0
         return out
-
-
-def register_envs() -> None:
-    """Registers the environments with gymnasium (once; later calls do nothing)."""
-    if GAME_ENV_ID not in gym.registry:
-        gym.register(id=GAME_ENV_ID, entry_point=Game2048Env)
-    if BAXTER_ENV_ID not in gym.registry:
-        gym.register(id=BAXTER_ENV_ID, entry_point=BAXTER_ENV_ENTRY_POINT)
-
-
-register_envs()

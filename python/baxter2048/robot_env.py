@@ -5,6 +5,13 @@ Discrete(4), the swipe direction (0 up, 1 right, 2 down, 3 left), executed as an
 simulated arm; only the touchscreen's gesture changes the game. Reward: the score gained. `info`:
 the true board, the board read from the image, the registered gesture, the peak touch force.
 The episode ends when the true game is over (terminated) or after `max_moves` swipes (truncated).
+
+In subprocesses, one world each:
+
+    gymnasium.make_vec("baxter2048/Baxter2048-v0", num_envs=4, vectorization_mode="async",
+                       vector_kwargs={"context": "spawn"})
+
+("spawn" or "forkserver": a process that has rendered holds GL state that a forked child cannot use.)
 """
 
 from __future__ import annotations

@@ -20,6 +20,31 @@ def test_registered_and_passes_the_env_checker():
     env.close()
 
 
+def test_rgb_array_renders_the_phone_screen_and_passes_the_env_checker():
+    from baxter2048 import display
+
+    env = gym.make(envs.GAME_ENV_ID, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    env.reset(seed=4)
+    frame = env.render()
+    w, h = display.LAYOUT.size_px
+    assert frame.shape == (h, w, 3) and frame.dtype == np.uint8
+    assert np.array_equal(frame, display.draw_game(env.unwrapped._game))
+
+
+def test_importing_the_package_registers_both_ids_and_loads_nothing_heavy():
+    # The Gymnasium idiom (ALE, Gymnasium-Robotics): import the package, register_envs(package), make.
+    code = ("import sys, gymnasium as gym, baxter2048; gym.register_envs(baxter2048); "
+            "ids = [i for i in ('baxter2048/Game2048-v0', 'baxter2048/Baxter2048-v0') if i in gym.registry]; "
+            "heavy = [m for m in ('baxter2048._core', 'baxter2048.envs', 'torch', 'cv2', 'PIL', 'matplotlib') "
+            "if m in sys.modules]; "
+            "print(len(ids), heavy, type(gym.make('baxter2048/Game2048-v0').unwrapped).__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "2 [] Game2048Env"
+
+
 def test_make_by_module_name_registers_without_a_prior_import():
     env = gym.make("baxter2048.envs:baxter2048/Game2048-v0")
     assert isinstance(env.unwrapped, envs.Game2048Env)
