@@ -22,7 +22,10 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageColor, ImageDraw, ImageFilter, ImageFont
 
+from baxter2048 import _paths
+
 FONT_PATHS = (
+    _paths.font("ClearSans-Bold.ttf"),  # shipped in the package (assets/fonts/)
     Path("/usr/share/fonts/truetype/clear-sans/ClearSans-Bold.ttf"),  # Debian fonts-clear-sans
 )
 

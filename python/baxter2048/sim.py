@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter2048 import _core, camera_optics, display, game
+from baxter2048 import _core, _paths, camera_optics, display, game
 from baxter2048 import app as app_mod
 from baxter2048 import reality as reality_mod
 
@@ -48,7 +48,7 @@ Touch = _sim.Touch  # one touch: index (in the touch log), time_down/up, x/y_dow
 TouchscreenConfig = _sim.TouchscreenConfig
 ScreenFrame = _sim.ScreenFrame
 
-SCENE = Path(__file__).resolve().parents[2] / "urdf" / "scene.xml"
+SCENE = _paths.scene()  # the package data in a wheel, urdf/ in a checkout
 ARM_JOINTS = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
 GESTURES = game.ACTIONS  # a touch's gesture g >= 0 is the direction GESTURES[g]
 HAND_CAMERA = "right_hand_camera"
