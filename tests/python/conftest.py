@@ -2,12 +2,10 @@ import pathlib
 
 import pytest
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-SHARED = REPO.parent / "shared"
+DATA = pathlib.Path(__file__).resolve().parents[1] / "data"
 
 
 @pytest.fixture(scope="session")
-def shared_dir():
-    if not (SHARED / "reference").is_dir():
-        pytest.skip(f"reference data not found at {SHARED} (the project's ../shared folder)")
-    return SHARED
+def data_dir():
+    """tests/data: the reference traces and web-game screenshots the tests read (see its README)."""
+    return DATA

@@ -7,8 +7,8 @@ import numpy as np
 from baxter2048 import game
 
 
-def test_every_recorded_move_matches_the_original(shared_dir):
-    path = shared_dir / "reference" / "original_2048_traces.jsonl.gz"
+def test_every_recorded_move_matches_the_original(data_dir):
+    path = data_dir / "original_2048_traces.jsonl.gz"
     records = [json.loads(line) for line in gzip.open(path, "rt")]
     assert len(records) == 24085
     checked = ignored_after_win = 0

@@ -15,8 +15,8 @@ torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="module")
-def web2048(shared_dir):
-    d = shared_dir / "reference" / "web2048"
+def web2048(data_dir):
+    d = data_dir / "web2048"
     labels = json.loads((d / "labels.json").read_text())
     meta = json.loads((d / "meta.json").read_text())
     return d, labels, meta
