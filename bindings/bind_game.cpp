@@ -10,6 +10,7 @@
 #include "game/heuristics.h"
 #include "game/move_tables.h"
 #include "game/play.h"
+#include "game/transition_batch.h"
 #include "game/values.h"
 
 using namespace baxter::game;
@@ -90,6 +91,23 @@ void check_batch_input(const py::array& a, const GameBatch& batch, const char* w
                                 std::to_string(a.ndim()) + "-D of " + std::to_string(a.size()));
   }
 }
+
+
+// A TransitionBatch step's outputs as numpy arrays (bound as TransitionArrays), and the TransitionOut into them.
+struct TransitionArrays {
+  explicit TransitionArrays(py::ssize_t n)
+      : bits(n), gain(n), moved(n), legal({n, py::ssize_t{4}}), features_before({n, py::ssize_t{kNumFeatures}}),
+        features_after({n, py::ssize_t{kNumFeatures}}), score(n), moves(n) {
+    out = {bits.mutable_data(), gain.mutable_data(), moved.mutable_data(), legal.mutable_data(),
+           features_before.mutable_data(), features_after.mutable_data(), score.mutable_data(), moves.mutable_data()};
+  }
+  py::array_t<uint64_t> bits;
+  py::array_t<int64_t> gain;
+  py::array_t<bool> moved, legal;
+  py::array_t<double> features_before, features_after;
+  py::array_t<int64_t> score, moves;
+  TransitionOut out;
+};
 
 }  // namespace
 
@@ -247,6 +265,34 @@ void bind_game(py::module_& m) {
       }, py::arg("actions"), py::arg("seeds"),
          "One step of every game; a game that ended on its last step starts as Game(seeds[i]) instead.")
       .def("game", &GameBatch::game, py::arg("i"), py::return_value_policy::copy, "A copy of game i.");
+
+  py::class_<TransitionArrays>(m, "TransitionArrays", "One TransitionBatch step, a row a game.")
+      .def_readonly("bits", &TransitionArrays::bits, "uint64: the board after the move and its new tile")
+      .def_readonly("gain", &TransitionArrays::gain, "int64: the score the move gained")
+      .def_readonly("moved", &TransitionArrays::moved, "bool: the move changed the board")
+      .def_readonly("legal", &TransitionArrays::legal, "bool n x 4: the moves that change the board after")
+      .def_readonly("features_before", &TransitionArrays::features_before,
+                    "float64 n x 4: monotonicity, smoothness, free tiles, max value of the board before")
+      .def_readonly("features_after", &TransitionArrays::features_after, "float64 n x 4: the same after")
+      .def_readonly("score", &TransitionArrays::score)
+      .def_readonly("moves", &TransitionArrays::moves);
+  py::class_<TransitionBatch>(m, "TransitionBatch",
+                              "n games stepped with chosen actions in one call (the DQN trainer's collector); "
+                              "game i is Game(seed) exactly once started; nothing restarts on its own.")
+      .def(py::init<int>(), py::arg("n"))
+      .def_property_readonly("size", &TransitionBatch::size)
+      .def("start", &TransitionBatch::start, py::arg("i"), py::arg("seed"), "Game i becomes Game(seed).")
+      .def("set_game", &TransitionBatch::set_game, py::arg("i"), py::arg("game"), "Game i becomes a copy of game.")
+      .def("game", &TransitionBatch::game, py::arg("i"), py::return_value_policy::copy, "A copy of game i.")
+      .def("step", [](TransitionBatch& b, py::array_t<int64_t, py::array::c_style | py::array::forcecast> actions) {
+        if (actions.ndim() != 1 || actions.shape(0) != b.size()) {
+          throw std::invalid_argument("TransitionBatch.step: actions must be a 1-D array of " +
+                                      std::to_string(b.size()) + " entries (one a game, -1 to sit out)");
+        }
+        TransitionArrays out(b.size());
+        b.step(actions.data(), out.out);
+        return out;
+      }, py::arg("actions"), "Game i makes move actions[i] (0..3; -1: sits the step out). Returns TransitionArrays.");
 
   py::class_<ExpectimaxSettings>(m, "ExpectimaxSettings")
       .def(py::init<>())
