@@ -15,6 +15,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train-dqn": ("baxter2048.policy.train_cli", "train the paper's deep Q-network on the C++ engine"),
     "swipes": ("baxter2048.swipes", "optimize and execute the four iLQR swipes and report"),
     "bench": ("baxter2048.bench", "run the benchmarks and print their figures"),
+    "read": ("baxter2048.read", "print the board read from screenshots or photos of the game"),
 }
 
 
