@@ -126,6 +126,43 @@ void bind_sim(py::module_& m) {
                std::to_string(t.y_up) + ") px, peak " + std::to_string(t.peak_force) + " N)";
       });
 
+  py::class_<TouchPanel>(m, "TouchPanel",
+                         "How the phone's panel reports touches (cpp/sim/touchscreen.h); the default is the model's "
+                         "exact touchscreen.")
+      .def(py::init<>())
+      .def_readwrite("report_hz", &TouchPanel::report_hz, "reports a second; 0: every physics step")
+      .def_readwrite("latency_s", &TouchPanel::latency_s)
+      .def_readwrite("jitter_px", &TouchPanel::jitter_px, "each report's x and y off by up to this (uniform)")
+      .def_readwrite("down_force_scale", &TouchPanel::down_force_scale, "touch-down threshold / down_force")
+      .def_readwrite("drop_prob", &TouchPanel::drop_prob, "probability a touch is lost")
+      .def_readwrite("split_prob", &TouchPanel::split_prob, "probability a touch is reported as two")
+      .def_readwrite("seed", &TouchPanel::seed)
+      .def_property_readonly("exact", &TouchPanel::exact);
+
+  py::class_<JointLoopConfig>(m, "JointLoopConfig",
+                              "Baxter's joint loop between the commands and the servos (cpp/sim/joint_loop.h); the "
+                              "default is the model's exact loop.")
+      .def(py::init<>())
+      .def_readwrite("command_hz", &JointLoopConfig::command_hz, "0: the command reaches the servo every step")
+      .def_readwrite("latency_s", &JointLoopConfig::latency_s)
+      .def_readwrite("backlash_rad", &JointLoopConfig::backlash_rad, "dead band, full width")
+      .def_readwrite("encoder_noise_rad", &JointLoopConfig::encoder_noise_rad, "standard deviation")
+      .def_readwrite("seed", &JointLoopConfig::seed)
+      .def_property_readonly("exact", &JointLoopConfig::exact);
+
+  py::class_<BodyReality>(m, "BodyReality",
+                          "The true arm and glass against the model (cpp/sim/body_reality.h); the default changes "
+                          "nothing.")
+      .def(py::init<>())
+      .def_readwrite("mass_scale", &BodyReality::mass_scale)
+      .def_readwrite("com_offset_m", &BodyReality::com_offset_m)
+      .def_readwrite("com_seed", &BodyReality::com_seed)
+      .def_readwrite("damping_scale", &BodyReality::damping_scale)
+      .def_readwrite("servo_scale", &BodyReality::servo_scale)
+      .def_readwrite("tip_stiffness_scale", &BodyReality::tip_stiffness_scale)
+      .def_readwrite("tip_damping_scale", &BodyReality::tip_damping_scale)
+      .def_readwrite("glass_friction", &BodyReality::glass_friction, "< 0: the model's");
+
   py::class_<World>(m, "World", "The MuJoCo world (see cpp/sim/world.h).")
       .def(py::init<const std::string&>(), py::arg("scene_path"))
       .def_property_readonly("scene_path", &World::scene_path)
@@ -242,5 +279,61 @@ void bind_sim(py::module_& m) {
       .def("clear_touch_log", [](World& w) {
         auto use = w.claim("clear_touch_log");
         w.touchscreen().clear();
-      });
+      })
+      .def_property("touch_panel", [](const World& w) {
+                      auto use = w.claim("touch_panel");
+                      return w.touchscreen().panel();
+                    },
+                    [](World& w, const TouchPanel& p) {
+                      auto use = w.claim("touch_panel");
+                      w.touchscreen().set_panel(p);
+                    },
+                    "The panel's TouchPanel (a copy; assign one to change it: ValueError if out of range).")
+      .def("touch_events", [](const World& w) {
+        auto use = w.claim("touch_events");
+        const TouchEvents& e = w.touchscreen().events();
+        py::dict out;
+        out["dropped"] = e.dropped;
+        out["split"] = e.split;
+        out["fault_dropped"] = e.fault_dropped;
+        return out;
+      }, "{'dropped', 'split', 'fault_dropped'}: what the panel did to touches since the log was cleared.")
+      .def("dropped_touches", [](const World& w) {
+        auto use = w.claim("dropped_touches");
+        return w.touchscreen().dropped();
+      }, "The touches the panel lost (they never reached the log).")
+      .def("drop_next_touch_on_board", [](World& w, int n) {
+        auto use = w.claim("drop_next_touch_on_board");
+        w.touchscreen().drop_next_touch_on_board(n);
+      }, py::arg("n") = 1, "A fault: the next n touches that start on the board are lost.")
+      .def_property_readonly("drops_pending", [](const World& w) {
+        auto use = w.claim("drops_pending");
+        return w.touchscreen().drops_pending();
+      })
+      .def("apply_body_reality", &World::apply_body_reality, py::arg("body"),
+           "Makes this World's arm and glass the true ones (once; the state is kept).")
+      .def_property("joint_loop", &World::joint_loop, &World::set_joint_loop,
+                    "Baxter's joint loop (a JointLoopConfig copy; assign one to change it).")
+      .def_property_readonly("servo_targets", &World::servo_targets,
+                             "What the servos hold now: the commands after the loop's rate and latency.")
+      .def("measured_state", [](const World& w) {
+        WorldState s = w.measured_state();
+        return py::make_tuple(s.time, s.qpos, s.qvel, s.ctrl);
+      }, "(time, qpos, qvel, ctrl) as the joint encoders read them (the loop's noise; ctrl = the command).")
+      .def("stall_next_motion", &World::stall_next_motion, py::arg("torque_fraction"), py::arg("duration_s"),
+           "A fault: the next joint commanded to move keeps torque_fraction of its torque limit for duration_s.")
+      .def_property_readonly("stalls", [](const World& w) {
+        auto use = w.claim("stalls");
+        py::list out;
+        for (const auto& s : w.stalls()) {
+          py::dict d;
+          d["actuator"] = s.actuator;
+          d["start"] = s.start;
+          d["end"] = s.end;
+          d["torque_fraction"] = s.torque_fraction;
+          out.append(d);
+        }
+        return out;
+      }, "The stalls begun: [{'actuator', 'start', 'end', 'torque_fraction'}] (world times).")
+      .def_property_readonly("stalls_pending", &World::stalls_pending);
 }

@@ -1,6 +1,7 @@
 #include "sim/world.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -90,6 +91,7 @@ World::World(const std::string& scene_path) : scene_path_(scene_path), user_("si
     data_ = d;
     screen_texture_ = id_of(mjOBJ_TEXTURE, kScreenTexture, "texture");
     touchscreen_ = std::make_unique<Touchscreen>(model_, kTipGeom, kScreenGeom, screen_width_px(), screen_height_px());
+    loop_.configure(model_, JointLoopConfig{});
     forward();
   } catch (...) {
     if (data_) mj_deleteData(data_);
@@ -100,6 +102,7 @@ World::World(const std::string& scene_path) : scene_path_(scene_path), user_("si
 
 World::~World() {
   renderer_.reset();
+  forget_nominal_masses(model_);
   mj_deleteData(data_);
   mj_deleteModel(model_);
 }
@@ -172,7 +175,24 @@ void World::step(int n) {
   for (int k = 0; k < n; ++k) {
     clear_warnings(d);
     double t = d->time;
-    call_guarded("mj_step", [m, d] { mj_step(m, d); });
+    if (stalling_ || !pending_stalls_.empty()) update_stall(t);
+    if (loop_active_) {
+      // The servos act on the loop's targets for this step; the command is back in ctrl after it.
+      command_.assign(d->ctrl, d->ctrl + m->nu);
+      target_.resize(m->nu);
+      loop_.servo_targets(m, d, t, target_.data());
+      std::copy(target_.begin(), target_.end(), d->ctrl);
+      try {
+        call_guarded("mj_step", [m, d] { mj_step(m, d); });
+      } catch (...) {
+        std::copy(command_.begin(), command_.end(), d->ctrl);
+        throw;
+      }
+      std::copy(command_.begin(), command_.end(), d->ctrl);
+    } else {
+      call_guarded("mj_step", [m, d] { mj_step(m, d); });
+    }
+    ++steps_;
     throw_if_warned(d, "mj_step");
     for (int i = 0; i < m->nq; ++i) {
       if (!std::isfinite(d->qpos[i])) {
@@ -182,6 +202,86 @@ void World::step(int n) {
     }
     touchscreen_->update(m, d, t);
   }
+}
+
+void World::apply_body_reality(const BodyReality& body) {
+  auto use = claim("apply_body_reality");
+  if (body_applied_) throw std::logic_error("apply_body_reality: this World's body was already made the true one");
+  baxter::sim::apply_body_reality(model_, data_, body, touchscreen_->tip_geom(), touchscreen_->screen_geom());
+  body_applied_ = true;
+}
+
+void World::set_joint_loop(const JointLoopConfig& config) {
+  auto use = claim("set_joint_loop");
+  loop_.configure(model_, config);
+  loop_.reset(data_->ctrl, data_->time);
+  loop_active_ = config.command_hz != 0 || config.latency_s != 0 || config.backlash_rad != 0;
+}
+
+Eigen::VectorXd World::servo_targets() const {
+  auto use = claim("servo_targets");
+  if (!loop_active_) return Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu);
+  return loop_.held();
+}
+
+WorldState World::measured_state() const {
+  auto use = claim("measured_state");
+  WorldState s;
+  s.time = data_->time;
+  loop_.read(model_, data_, steps_, &s.qpos, &s.qvel);
+  s.ctrl = Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu);
+  return s;
+}
+
+void World::stall_next_motion(double torque_fraction, double duration_s) {
+  auto use = claim("stall_next_motion");
+  if (!(torque_fraction >= 0 && torque_fraction < 1)) {
+    throw std::invalid_argument("stall_next_motion: torque_fraction must be in [0, 1), got " +
+                                std::to_string(torque_fraction));
+  }
+  if (!(duration_s > 0) || !std::isfinite(duration_s)) {
+    throw std::invalid_argument("stall_next_motion: duration_s must be > 0, got " + std::to_string(duration_s));
+  }
+  for (int i = 0; i < model_->nu; ++i) {
+    if (!model_->actuator_forcelimited[i]) {
+      throw std::invalid_argument(std::string("stall_next_motion: actuator '") +
+                                  mj_id2name(model_, mjOBJ_ACTUATOR, i) + "' has no force limit to cut");
+    }
+  }
+  pending_stalls_.push_back({torque_fraction, duration_s, Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu)});
+}
+
+void World::update_stall(double time) {
+  if (stalling_) {
+    const Stall& s = stalls_.back();
+    if (time >= s.end - 1e-9 || time < s.start - 1e-9) end_stall();  // over, or the clock was set back
+  }
+  if (stalling_ || pending_stalls_.empty()) return;
+  const PendingStall& p = pending_stalls_.front();
+  for (int i = 0; i < model_->nu; ++i) {
+    if (std::abs(data_->ctrl[i] - p.command[i]) <= kStallMotion) continue;
+    Stall s;
+    s.actuator = i;
+    s.start = time;
+    s.end = time + p.duration;
+    s.torque_fraction = p.torque_fraction;
+    saved_range_[0] = model_->actuator_forcerange[2 * i];
+    saved_range_[1] = model_->actuator_forcerange[2 * i + 1];
+    model_->actuator_forcerange[2 * i] *= p.torque_fraction;
+    model_->actuator_forcerange[2 * i + 1] *= p.torque_fraction;
+    stalls_.push_back(s);
+    stalling_ = true;
+    pending_stalls_.erase(pending_stalls_.begin());
+    return;
+  }
+}
+
+void World::end_stall() {
+  if (!stalling_) return;
+  const int i = stalls_.back().actuator;
+  model_->actuator_forcerange[2 * i] = saved_range_[0];
+  model_->actuator_forcerange[2 * i + 1] = saved_range_[1];
+  stalling_ = false;
 }
 
 WorldState World::state() const {
@@ -211,6 +311,7 @@ void World::set_state(const WorldState& s) {
   Eigen::Map<Eigen::VectorXd>(data_->qpos, model_->nq) = s.qpos;
   Eigen::Map<Eigen::VectorXd>(data_->qvel, model_->nv) = s.qvel;
   Eigen::Map<Eigen::VectorXd>(data_->ctrl, model_->nu) = s.ctrl;
+  loop_.reset(data_->ctrl, data_->time);  // a state set is a state at rest in the loop too
   forward();
 }
 
@@ -225,7 +326,9 @@ void World::set_qpos(const Eigen::VectorXd& qpos) {
 void World::reset() {
   auto use = claim("reset");
   mj_resetData(model_, data_);
+  end_stall();
   touchscreen_->clear();
+  loop_.reset(data_->ctrl, data_->time);
   forward();
 }
 

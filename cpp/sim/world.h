@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/body_reality.h"
+#include "sim/joint_loop.h"
 #include "sim/mujoco_errors.h"
 #include "sim/single_user.h"
 #include "sim/touchscreen.h"
@@ -66,7 +68,7 @@ class World {
   WorldState state() const;
   void set_state(const WorldState& s);  // then mj_forward, so poses and renders match the new state
   void set_qpos(const Eigen::VectorXd& qpos);  // qvel = 0, ctrl = qpos (hold still), mj_forward
-  void reset();                                // mj_resetData, clears the touchscreen log
+  void reset();  // mj_resetData, clears the touchscreen log, ends a stall (pending faults stay)
   double time() const { return data_->time; }
 
   // Poses in the world frame (= Baxter's base frame) as 4x4 homogeneous matrices.
@@ -112,10 +114,44 @@ class World {
   Touchscreen& touchscreen() { return *touchscreen_; }
   const Touchscreen& touchscreen() const { return *touchscreen_; }
 
+  // The true arm, when it is not the model (a Reality's body; the robot plans on a World left as
+  // loaded). apply_body_reality edits this World's model once (body_reality.h; std::logic_error the
+  // second time); set_joint_loop puts Baxter's joint loop between the commands (set_ctrl, state().ctrl)
+  // and the servos (joint_loop.h). Both keep the state as it is.
+  void apply_body_reality(const BodyReality& body);
+  void set_joint_loop(const JointLoopConfig& config);
+  const JointLoopConfig& joint_loop() const { return loop_.config(); }
+  // What the servos hold now: the commands after the loop's rate and latency (ground truth).
+  Eigen::VectorXd servo_targets() const;
+  // The joint encoders: the state with the loop's encoder noise on the arm's qpos and qvel (the same
+  // until the next physics step); ctrl is the command.
+  WorldState measured_state() const;
+
+  // A fault: the next joint commanded to move (its command more than kStallMotion rad from where it
+  // was when the stall was asked for) has its torque limit cut to torque_fraction of its force range for
+  // duration_s of world time, then given back. Stalls asked for while one is pending or on queue up.
+  // std::invalid_argument for a fraction outside [0, 1), a duration that is not positive, or an arm
+  // whose servos are not force-limited.
+  struct Stall {
+    int actuator = -1;
+    double start = 0, end = 0;  // world times
+    double torque_fraction = 0;
+  };
+  static constexpr double kStallMotion = 1e-3;
+  void stall_next_motion(double torque_fraction, double duration_s);
+  const std::vector<Stall>& stalls() const { return stalls_; }  // begun (the last may still be on)
+  int stalls_pending() const { return static_cast<int>(pending_stalls_.size()); }
+
  private:
   struct Renderer;
   int id_of(int type, const std::string& name, const char* what) const;
   void forward();
+  void update_stall(double time);
+  void end_stall();
+  struct PendingStall {
+    double torque_fraction, duration;
+    Eigen::VectorXd command;  // when it was asked for
+  };
 
   std::string scene_path_;
   mjModel* model_ = nullptr;
@@ -124,6 +160,15 @@ class World {
   bool texture_dirty_ = false;
   std::unique_ptr<Touchscreen> touchscreen_;
   std::unique_ptr<Renderer> renderer_;
+  JointLoop loop_;
+  bool loop_active_ = false;   // the servos see the loop's targets, not the command
+  bool body_applied_ = false;
+  std::uint64_t steps_ = 0;    // physics steps taken (the encoders' noise is a function of it)
+  std::vector<double> command_, target_;
+  std::vector<PendingStall> pending_stalls_;
+  std::vector<Stall> stalls_;
+  bool stalling_ = false;
+  double saved_range_[2] = {0, 0};
   SingleUser user_;
 };
 

@@ -5,7 +5,8 @@ ease-in-out), then the new tile appears (scale and opacity 0 -> 1) and each merg
 (scale 0 -> 1.2 -> 1) over `pop_ms` (CSS ease), the merged tile on top of the two it came from. A
 capture in that window sees a board in motion. Now and then a notification banner covers the top third
 of the screen: after each move with probability `overlay_prob`, for a duration drawn in
-[overlay_min_s, overlay_max_s].
+[overlay_min_s, overlay_max_s]. A frozen app (`freeze(start, end)`, an injected fault) shows what it
+showed at the freeze's start until its end.
 
     app = PhoneApp.from_reality(reality)          # the app's fields of a reality.Reality
     app.show(game.board, game.score, game.over)   # a settled screen (a new game)
@@ -115,6 +116,7 @@ class PhoneApp:
         self._version = 0  # bumps with every new settled state
         self._move: _Move | None = None
         self.banners: list[tuple[float, float]] = []  # (start, end) world times
+        self._freeze: tuple[float, float] | None = None  # (start, end) world times
 
     @classmethod
     def from_reality(cls, reality, layout: display.Layout = display.LAYOUT) -> PhoneApp:
@@ -135,9 +137,25 @@ class PhoneApp:
         self._version += 1
 
     def settle(self) -> None:
-        """Ends any animation and banner now (the world's clock was set back, e.g. by a reset)."""
+        """Ends any animation, banner and freeze now (the world's clock was set back, e.g. by a reset)."""
         self.show(self._board, self._score, self._over)
         self.banners = []
+        self._freeze = None
+
+    def freeze(self, start: float, end: float) -> None:
+        """The app hangs from world time `start` to `end`: its screen stays as it was at `start` (the
+        world, which owns the gestures, ignores those that come meanwhile)."""
+        if not end >= start:
+            raise ValueError(f"a freeze must end after it starts: {start} .. {end}")
+        self._freeze = (float(start), float(end))
+
+    def frozen(self, time: float) -> bool:
+        f = self._freeze
+        return f is not None and f[0] <= time < f[1]
+
+    def _shown_at(self, time: float) -> float:
+        """The time whose picture the screen shows at `time` (a frozen app's: the freeze's start)."""
+        return self._freeze[0] if self.frozen(time) else time
 
     def move(self, time: float, before, action, after, score: int, over: bool) -> None:
         """The game moved at world time `time` from `before` by `action` to `after` (the slid board
@@ -171,6 +189,7 @@ class PhoneApp:
 
     def picture_key(self, time: float):
         """Equal keys, equal pictures: the state shown, the animation's frame (at FRAME_HZ), the banner."""
+        time = self._shown_at(time)
         return (self._version, None if self.settled(time) else self._frame(time), self.banner_on(time))
 
     def _frame(self, time: float) -> int:
@@ -178,6 +197,7 @@ class PhoneApp:
 
     def draw(self, time: float) -> np.ndarray:
         """The screen at world time `time`: H x W x 3 uint8 RGB."""
+        time = self._shown_at(time)
         if self.settled(time):
             img = display.draw(self._board, self._score, over=self._over, layout=self.layout)
         else:

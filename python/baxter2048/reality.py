@@ -20,7 +20,8 @@ This is the world side: the robot's loop must not read a Reality (it knows only 
 `applied_by` says which component makes a field true in the simulated world: "camera_optics" (the
 C++ camera model `baxter2048._core.vision.CameraOptics`, driven by `camera_optics.CameraModel`, which
 `sim.World.hand_image` uses) or "world" (`sim.World` and its `app.PhoneApp`: the phone's pose, the
-camera's mount, the ambient light, the screen's brightness, the app's timing). A field with an
+camera's mount, the ambient light, the screen's brightness, the app's timing; through `world_body`
+the true arm, glass and touchscreen; through `faults` the injected faults). A field with an
 empty `applied_by` -- its doc says "The world does not apply it yet." -- is drawn and recorded but
 has no effect so far; `not_applied()` lists them, and a record can carry that list.
 """
@@ -36,7 +37,7 @@ import numpy as np
 
 LEVELS = ("ideal", "nominal", "hard")
 # The groups in record order. body, touch and faults describe the arm, the touchscreen and injected
-# faults (drawn and recorded; the world does not apply them yet).
+# faults.
 GROUPS = ("phone", "camera", "light", "app", "body", "touch", "faults")
 
 _NOT_YET = " The world does not apply it yet."
@@ -155,50 +156,75 @@ FIELDS: tuple[Field, ...] = (
        "Shortest banner (each banner's duration is drawn uniformly in [min, max]).", "world"),
     _F("app", "overlay_max_s", "s", 0.0, _fixed(3.0), _fixed(3.0), "Longest banner.", "world"),
     # ---------------------------------------------------------------- body: the arm against its model
+    # (the true world's model only: the robot plans on a World of the scene as it is; world_body.py)
     _F("body", "mass_scale", "1", 1.0, (0.85, 1.15), (0.85, 1.15),
-       "Link masses / the URDF's (one factor per game)." + _NOT_YET),
+       "Link masses (and inertias) / the URDF's, one factor for every moving link; the gravity compensation"
+       " keeps the URDF's figures, so the servos hold the difference.", "world"),
     _F("body", "com_offset_mm", "mm", 0.0, (0.0, 10.0), (0.0, 10.0),
-       "Centre-of-mass offset of each link from the URDF's, in a random direction." + _NOT_YET),
+       "Centre-of-mass offset of each moving link from the URDF's, in a random direction per link (the"
+       " reality's \"body_com\" stream).", "world"),
     _F("body", "damping_scale", "1", 1.0, (0.6, 1.4), (0.6, 1.4),
-       "Joint damping and friction / the model's." + _NOT_YET),
+       "Joint damping and friction loss / the model's (the scene's friction loss is 0: damping only).", "world"),
     _F("body", "servo_scale", "1", 1.0, (0.75, 1.25), (0.75, 1.25),
-       "Joint servo stiffness / the model's." + _NOT_YET),
+       "Joint servo stiffness and damping (the position servos' kp and kv) / the model's; World.servo_gains"
+       " stays the model's.", "world"),
     _F("body", "command_hz", "Hz", 0.0, _fixed(100.0), _fixed(100.0),
-       "Joint command rate (0: every physics step, the model's)." + _NOT_YET),
-    _F("body", "latency_ms", "ms", 0.0, (5.0, 15.0), (5.0, 15.0), "Joint command latency." + _NOT_YET),
+       "Joint command rate: the servos see the command sampled at this rate, each sample held until the"
+       " next (0: every physics step, the model's).", "world"),
+    _F("body", "latency_ms", "ms", 0.0, (5.0, 15.0), (5.0, 15.0),
+       "Joint command latency: a command sample reaches the servos this much later.", "world"),
     _F("body", "encoder_noise_mrad", "mrad", 0.0, (0.0, 0.1), (0.0, 0.2),
-       "Joint encoder noise (standard deviation)." + _NOT_YET),
+       "Joint encoder noise (standard deviation) of the positions the robot reads (World.qpos, get_state"
+       " inside robot_side(); seeded, the same until the next physics step); the velocities carry it"
+       " differenced over a command period.", "world"),
     _F("body", "backlash_mrad", "mrad", 0.0, (0.0, 0.5), (0.0, 1.0),
-       "Joint backlash/compliance dead band." + _NOT_YET),
+       "Joint backlash/compliance dead band (full width): a servo pulls only on its error beyond half"
+       " of it.", "world"),
     _F("body", "tip_stiffness_scale", "1", 1.0, (0.7, 1.3), (0.7, 1.3),
-       "Stylus tip contact stiffness / the model's." + _NOT_YET),
+       "Stylus tip contact stiffness (the stylus-glass pair's direct solref) / the model's.", "world"),
     _F("body", "tip_damping_scale", "1", 1.0, (0.7, 1.3), (0.7, 1.3),
-       "Stylus tip contact damping / the model's." + _NOT_YET),
+       "Stylus tip contact damping / the model's.", "world"),
     _F("body", "glass_friction", "1", 0.3, (0.1, 0.6), (0.1, 0.6),
-       "Friction coefficient of the stylus on the glass (the scene's is 0.3)." + _NOT_YET),
+       "Friction coefficient of the stylus on the glass (the scene's is 0.3).", "world"),
     # ---------------------------------------------------------------- touch: the phone's touchscreen
     _F("touch", "report_hz", "Hz", 0.0, (60.0, 240.0), (60.0, 240.0),
-       "Touch report rate (0: every physics step, the model's)." + _NOT_YET),
-    _F("touch", "latency_ms", "ms", 0.0, (20.0, 80.0), (20.0, 80.0), "Touch report latency." + _NOT_YET),
+       "Touch report rate (0: every physics step, the model's): a touch is timed and placed by its"
+       " reports.", "world"),
+    _F("touch", "latency_ms", "ms", 0.0, (20.0, 80.0), (20.0, 80.0),
+       "Touch report latency: a touch's times include it, and its gesture reaches the game when its"
+       " lift-off report arrives.", "world"),
     _F("touch", "jitter_px", "px", 0.0, _fixed(1.0), _fixed(1.0),
-       "Reported position jitter (uniform, +-)." + _NOT_YET),
+       "Reported position jitter (uniform, +-, on every report).", "world"),
     _F("touch", "down_force_scale", "1", 1.0, (0.7, 1.3), (0.7, 1.3),
-       "Touch-down force threshold / the model's." + _NOT_YET),
+       "Touch-down force threshold / the model's (World.touch_config() keeps the model's).", "world"),
     _F("touch", "drop_prob", "1/touch", 0.0, _fixed(0.0), _fixed(0.005),
-       "Probability a touch is dropped (hard only; a small probability, 0.5 %)." + _NOT_YET),
+       "Probability a touch is lost (hard only, 0.5 %; counted in World.touch_events()).", "world"),
     _F("touch", "split_prob", "1/touch", 0.0, _fixed(0.0), _fixed(0.005),
-       "Probability a touch is split in two (hard only, 0.5 %)." + _NOT_YET),
+       "Probability a touch is reported as two, lifted for a report in its middle half (hard only, 0.5 %;"
+       " counted in World.touch_events()).", "world"),
     # ---------------------------------------------------------------- faults: injected mid-game
+    # (World.between_moves / World.inject; faults.py describes each class's effect)
     _F("faults", "rate", "1/move", 0.0, _fixed(0.0), _fixed(0.0),
-       "Probability per move of an injected fault: 0 at every level, set by --faults RATE." + _NOT_YET),
+       "Probability per move of an injected fault: 0 at every level, set by --faults RATE"
+       " (Reality.with_faults).", "world"),
     _F("faults", "nudge_min_mm", "mm", 0.0, _fixed(5.0), _fixed(5.0),
-       "A nudged phone moves at least this far (each nudge drawn in [min, max])." + _NOT_YET),
-    _F("faults", "nudge_max_mm", "mm", 0.0, _fixed(20.0), _fixed(20.0), "... and at most this far." + _NOT_YET),
+       "A nudged phone moves at least this far (each nudge drawn in [min, max]).", "world"),
+    _F("faults", "nudge_max_mm", "mm", 0.0, _fixed(20.0), _fixed(20.0), "... and at most this far.", "world"),
     _F("faults", "nudge_max_deg", "deg", 0.0, _fixed(3.0), _fixed(3.0),
-       "A nudge turns the phone by up to this much." + _NOT_YET),
+       "A nudge turns the phone by up to this much.", "world"),
     _F("faults", "freeze_min_s", "s", 0.0, _fixed(0.3), _fixed(0.3),
-       "A frozen app stays frozen at least this long (drawn in [min, max])." + _NOT_YET),
-    _F("faults", "freeze_max_s", "s", 0.0, _fixed(1.0), _fixed(1.0), "... and at most this long." + _NOT_YET),
+       "A frozen app stays frozen at least this long (drawn in [min, max]).", "world"),
+    _F("faults", "freeze_max_s", "s", 0.0, _fixed(1.0), _fixed(1.0), "... and at most this long.", "world"),
+    _F("faults", "nudge_leash_mm", "mm", 0.0, _fixed(30.0), _fixed(30.0),
+       "Nudges keep the screen's centre within this of where the game began (a nudge that would leave"
+       " it goes the other way).", "world"),
+    _F("faults", "nudge_leash_deg", "deg", 0.0, _fixed(6.0), _fixed(6.0),
+       "... and the phone's turn within this of its turn when the game began.", "world"),
+    _F("faults", "stall_min_s", "s", 0.0, _fixed(0.1), _fixed(0.1),
+       "A stalled joint is held at least this long (drawn in [min, max]).", "world"),
+    _F("faults", "stall_max_s", "s", 0.0, _fixed(0.3), _fixed(0.3), "... and at most this long.", "world"),
+    _F("faults", "stall_torque", "1", 0.0, _fixed(0.1), _fixed(0.1),
+       "A stalled joint's torque limit / its servo's force range.", "world"),
 )
 
 # The auto-exposure's aim: mean linear luminance of the frame. 0.335 is what the ideal render at the
@@ -288,6 +314,14 @@ class Reality:
     def ideal(cls) -> Reality:
         return cls.sample("ideal", 0)
 
+    def with_faults(self, rate: float) -> Reality:
+        """This reality with faults injected at `rate` per move (faults.rate; --faults RATE). ValueError
+        naming the value when it is not a probability."""
+        rate = check_fault_rate(rate)
+        values = {g: dict(self._groups[g]) for g in GROUPS}
+        values["faults"]["rate"] = rate
+        return Reality(self.level, self.seed, values)
+
     def __getattr__(self, key: str) -> Group:
         if key.startswith("_"):
             raise AttributeError(key)
@@ -316,6 +350,17 @@ class Reality:
 
     def __repr__(self) -> str:
         return f"Reality(level={self.level!r}, seed={self.seed})"
+
+
+def check_fault_rate(rate) -> float:
+    """`rate` as a float if it is a probability per move in [0, 1]; else ValueError naming it."""
+    try:
+        r = float(rate)
+    except (TypeError, ValueError):
+        raise ValueError(f"fault rate {rate!r} is not a number (a probability per move in [0, 1])") from None
+    if not 0.0 <= r <= 1.0:
+        raise ValueError(f"fault rate {rate!r} is outside [0, 1] (a probability per move)")
+    return r
 
 
 def not_applied(fields: tuple[Field, ...] = FIELDS) -> list[str]:

@@ -17,7 +17,16 @@ the robot believes: the phone lies at its drawn offset (`phone_pose`), the hand 
 mount, `hand_image()` is the pinhole render seen through the true camera and light
 (camera_optics.CameraModel: intrinsics, distortion, light, glare, blur, exposure, noise), the ambient
 light and the screen's brightness are the drawn ones, and the app (app.PhoneApp) animates its moves and
-shows banners; the screen texture is redrawn at render time when the app's picture has changed.
+shows banners; the screen texture is redrawn at render time when the app's picture has changed. The
+true arm and glass (world_body: the links' masses and centres of mass, joint damping, servo gains,
+Baxter's 100 Hz joint loop with its latency, backlash and encoder noise, the stylus tip's contact and
+the glass's friction) differ from the model while the gravity compensation and `servo_gains` keep the
+model's figures; the touchscreen reports like a phone's panel (rate, latency, jitter, threshold, lost
+and split touches: `touch_events()`).
+
+Faults (faults.py, `FAULT_CLASSES`): `between_moves()` injects the world's FaultPlan's fault for the
+next move (the reality's faults.rate: Reality.with_faults), `inject(fault_class)` one now;
+`fault_counts()` and `fault_log` are the referee's. A lost frame makes `hand_image()` raise `FrameLost`.
 
 The ground-truth fence: inside `with world.robot_side():` whatever a real Baxter could not know -- the
 game, the phone's and the screen's poses, the screen's frame, the touch log, the camera poses and the
@@ -29,16 +38,22 @@ world raises `ConcurrentUseError` (never a crash).
 
 from __future__ import annotations
 
-import math
 import os
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from baxter2048 import _core, _paths, camera_optics, display, game
+from baxter2048 import _core, _paths, camera_optics, display, game, placement, world_body
 from baxter2048 import app as app_mod
+from baxter2048 import faults as faults_mod
 from baxter2048 import reality as reality_mod
+from baxter2048.faults import FAULT_CLASSES as FAULT_CLASSES  # re-exported: sim.FAULT_CLASSES ...
+from baxter2048.faults import FaultPlan as FaultPlan
+from baxter2048.faults import FrameLost as FrameLost
+from baxter2048.placement import brightness_lut as brightness_lut
+from baxter2048.placement import mount_offset as mount_offset
+from baxter2048.placement import phone_pose as phone_pose
 
 _sim = _core.sim
 MujocoError = _sim.MujocoError
@@ -81,55 +96,6 @@ class _Sealed(list):
     __hash__ = None
 
 
-def phone_pose(nominal, centre, bottom_edge, x_mm: float = 0.0, y_mm: float = 0.0, yaw_deg: float = 0.0,
-               tilt_deg: float = 0.0) -> np.ndarray:
-    """The phone's pose (4x4, world) moved from `nominal` (its pose lying on the table; its x = screen
-    right, z out of the screen): tilted up by tilt_deg about its bottom edge (`bottom_edge`: a point, in
-    the phone's frame, of the edge where its underside meets the table at the screen's bottom, so that
-    it rests on the table, on a stand), turned by yaw_deg about the vertical through `centre` (the
-    nominal screen centre, world), and shifted by (x_mm, y_mm) along the world's x and y."""
-    pose = np.array(nominal, dtype=np.float64)
-    if tilt_deg:
-        t, p = math.radians(tilt_deg), np.asarray(bottom_edge, np.float64)
-        tilt = np.eye(4)
-        tilt[1:3, 1:3] = [[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]]
-        tilt[:3, 3] = p - tilt[:3, :3] @ p
-        pose = pose @ tilt
-    if yaw_deg:
-        a, c = math.radians(yaw_deg), np.asarray(centre, np.float64)
-        rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
-        pose[:3, :3] = rz @ pose[:3, :3]
-        pose[:3, 3] = c + rz @ (pose[:3, 3] - c)
-    pose[0, 3] += x_mm / 1000.0
-    pose[1, 3] += y_mm / 1000.0
-    return pose
-
-
-def mount_offset(x_mm=0.0, y_mm=0.0, z_mm=0.0, roll_deg=0.0, pitch_deg=0.0, yaw_deg=0.0) -> np.ndarray:
-    """4x4 offset of the camera from its believed mount, in the camera's (MuJoCo) frame: x image right,
-    y image up, z out of the back of the lens; roll about z (the optical axis), pitch about x, yaw about
-    y. True mount = believed mount @ offset."""
-    r, p, y = (math.radians(v) for v in (roll_deg, pitch_deg, yaw_deg))
-    rz = np.array([[math.cos(r), -math.sin(r), 0], [math.sin(r), math.cos(r), 0], [0, 0, 1]])
-    rx = np.array([[1, 0, 0], [0, math.cos(p), -math.sin(p)], [0, math.sin(p), math.cos(p)]])
-    ry = np.array([[math.cos(y), 0, math.sin(y)], [0, 1, 0], [-math.sin(y), 0, math.cos(y)]])
-    t = np.eye(4)
-    t[:3, :3] = rz @ rx @ ry
-    t[:3, 3] = np.array([x_mm, y_mm, z_mm]) / 1000.0
-    return t
-
-
-def brightness_lut(brightness: float) -> np.ndarray | None:
-    """uint8 -> uint8 table scaling a display's emitted light by `brightness` in linear light (sRGB
-    values in and out); None at 1 (the picture is left as it is)."""
-    if brightness == 1.0:
-        return None
-    v = np.arange(256) / 255.0
-    lin = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4) * brightness
-    out = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * np.power(np.maximum(lin, 0), 1 / 2.4) - 0.055)
-    return np.clip(np.round(out * 255.0), 0, 255).astype(np.uint8)
-
-
 # Fields CameraModel applies; the world passes renders through it only when one differs from ideal.
 _OPTICS = tuple((f.group, f.name, f.ideal) for f in reality_mod.FIELDS if f.applied_by == "camera_optics")
 
@@ -144,9 +110,11 @@ def scene_path(scene=None) -> Path:
 
 class World:
     """baxter2048's MuJoCo world (numpy in, numpy out); wraps the C++ World of cpp/sim. `reality`: a
-    reality.Reality the world applies (None: the ideal world)."""
+    reality.Reality the world applies (None: the ideal world); `faults`: the FaultPlan of
+    between_moves (None: the reality's, faults.rate a move)."""
 
-    def __init__(self, scene=None, game=None, layout: display.Layout = display.LAYOUT, reality=None):
+    def __init__(self, scene=None, game=None, layout: display.Layout = display.LAYOUT, reality=None,
+                 faults: FaultPlan | None = None):
         if reality is not None and not isinstance(reality, reality_mod.Reality):
             raise TypeError(f"reality must be a baxter2048.reality.Reality or None, got {type(reality).__name__}")
         self.scene = scene_path(scene)
@@ -167,28 +135,12 @@ class World:
         self._lut = brightness_lut(reality.light.screen_brightness) if reality is not None else None
         self._optics = reality is not None and any(reality.group(g)[n] != v for g, n, v in _OPTICS)
         self._cameras: dict[tuple[int, int], camera_optics.CameraModel] = {}
+        self._gains = np.array(self._w.servo_gains)  # the model's, before the true body's
         if reality is not None:
-            self._apply_placement(reality)
+            placement.place(self._w, reality, HAND_CAMERA)
+            world_body.apply(self._w, reality)
+        self._faults = faults_mod.WorldFaults(self._w, self._app, reality, faults)
         self.attach_game(game)
-
-    def _apply_placement(self, r) -> None:
-        """The true phone pose, camera mount and ambient light; nothing is touched where the drawn
-        values are the ideal ones, so an ideal reality leaves the model bit for bit as it was."""
-        ph, cam = r.phone, r.camera
-        if any((ph.x_mm, ph.y_mm, ph.yaw_deg, ph.tilt_deg)):
-            nominal = self._w.body_pose("phone")
-            body = self._w.geom_pose("phone_body")
-            local = np.linalg.solve(nominal, body)  # the phone's body box in the phone's frame
-            half = self._w.geom_size("phone_body")
-            edge = (local @ np.array([0.0, -half[1], -half[2], 1.0]))[:3]
-            self._w.set_body_pose("phone", phone_pose(nominal, self._w.screen_frame.center, edge, ph.x_mm,
-                                                      ph.y_mm, ph.yaw_deg, ph.tilt_deg))
-        offsets = (cam.mount_x_mm, cam.mount_y_mm, cam.mount_z_mm, cam.mount_roll_deg, cam.mount_pitch_deg,
-                   cam.mount_yaw_deg)
-        if any(offsets):
-            self._w.set_camera_mount(HAND_CAMERA, self._w.camera_mount(HAND_CAMERA) @ mount_offset(*offsets))
-        if r.light.ambient != 1.0:
-            self._w.ambient_light = np.asarray(self._w.ambient_light) * r.light.ambient
 
     @property
     def core(self):
@@ -299,6 +251,16 @@ class World:
             return None
         if self._game.over:
             return (False, 0)
+        fault = self._faults.on_gesture(touch.time_up)
+        if fault == "ignore":  # the app is frozen
+            return (False, 0)
+        moved, gain = self._move(touch)
+        if fault == "twice" and not self._game.over:
+            again, more = self._move(touch)
+            moved, gain = moved or again, gain + more
+        return moved, gain
+
+    def _move(self, touch: Touch) -> tuple[bool, int]:
         before = self._game.board
         moved, gain = self._game.step(touch.gesture)
         self._moves.append((touch.index, touch.gesture, bool(moved), int(gain)))
@@ -317,6 +279,8 @@ class World:
         with self.referee():
             for t in new:
                 self.apply_gesture(t)
+        if self._faults.waiting:
+            self._faults.sync()
         return self._touches_out(new)
 
     # ---------------------------------------------------------------- physics
@@ -358,17 +322,23 @@ class World:
     def time(self) -> float:
         return self._w.time
 
+    def _state(self):
+        """(time, qpos, qvel, ctrl): inside robot_side() as the joint encoders read them (the true
+        arm's noise), else the truth; ctrl is the command either way."""
+        return self._w.measured_state() if self._fenced else self._w.get_state()
+
     @property
     def qpos(self) -> np.ndarray:
-        return self._w.get_state()[1]
+        return self._state()[1]
 
     @property
     def qvel(self) -> np.ndarray:
-        return self._w.get_state()[2]
+        return self._state()[2]
 
     @property
     def ctrl(self) -> np.ndarray:
-        return self._w.get_state()[3]
+        """The joint commands (what the servos hold once Baxter's joint loop has passed them on)."""
+        return self._state()[3]
 
     @property
     def ctrl_range(self) -> np.ndarray:
@@ -377,15 +347,17 @@ class World:
 
     @property
     def servo_gains(self) -> np.ndarray:
-        """nu x 2: (kp, kv) of each joint's position servo, torque = kp (ctrl - q) - kv qdot."""
-        return self._w.servo_gains
+        """nu x 2: (kp, kv) of each joint's position servo, torque = kp (ctrl - q) - kv qdot: the model's
+        (the true arm's differ by body.servo_scale: core.servo_gains)."""
+        return self._gains.copy()
 
     @property
     def joint_names(self) -> list[str]:
         return list(self._w.actuator_names)
 
     def get_state(self) -> dict:
-        t, q, v, u = self._w.get_state()
+        """{"time", "qpos", "qvel", "ctrl"} (inside robot_side(): as the encoders read them)."""
+        t, q, v, u = self._state()
         return {"time": t, "qpos": q, "qvel": v, "ctrl": u}
 
     def set_state(self, state: dict) -> None:
@@ -446,8 +418,9 @@ class World:
     def hand_image(self, width: int = HAND_CAMERA_SIZE[0], height: int = HAND_CAMERA_SIZE[1]) -> np.ndarray:
         """What the hand camera records (H x W x 3 uint8 RGB): the pinhole render, through the true
         camera and light of the world's reality (the principal point offsets are in pixels of the size
-        asked for)."""
+        asked for). FrameLost (a RuntimeError) when an injected frame_lost takes this frame."""
         width, height = int(width), int(height)
+        self._faults.take_frame(self._w.time)
         self._refresh_screen()
         rgb = self._w.render(HAND_CAMERA, width, height)
         if not self._optics:
@@ -475,7 +448,45 @@ class World:
     def render_backend(self) -> str:
         return self._w.render_backend
 
+    # ---------------------------------------------------------------- faults
+    def between_moves(self) -> str | None:
+        """Between two moves: the world's FaultPlan draws this move's fault, if any, and injects it.
+        Returns its class or None (inside robot_side(): None always -- what was injected is ground
+        truth)."""
+        c = self._faults.between_moves()
+        return None if self._fenced else c
+
+    def inject(self, fault_class: str, rng: np.random.Generator | None = None) -> dict | None:
+        """Injects a fault of `fault_class` (one of FAULT_CLASSES; ValueError naming another) now, its
+        figures drawn from `rng` (None: the world's "fault_effects" stream). Returns its log entry (None
+        inside robot_side())."""
+        entry = self._faults.inject(fault_class, rng)
+        return None if self._fenced else dict(entry)
+
+    def fault_counts(self) -> dict[str, dict[str, int]]:
+        """{class: {"injected": n, "took_effect": n}} of every class (ground truth)."""
+        self._truth("fault_counts()")
+        return self._faults.counts()
+
+    @property
+    def fault_log(self) -> list[dict]:
+        """One dict a fault injected: class, time, its drawn figures, effect_at (ground truth)."""
+        self._truth("World.fault_log")
+        self._faults.sync()
+        return [dict(e) for e in self._faults.log]
+
     # ---------------------------------------------------------------- the touchscreen
+    def touch_events(self) -> dict[str, int]:
+        """What the panel did to touches since the log was cleared: {"dropped", "split", "fault_dropped"}
+        (ground truth)."""
+        self._truth("touch_events()")
+        return self._w.touch_events()
+
+    def dropped_touches(self) -> list[Touch]:
+        """The touches the panel lost (never in the log; ground truth)."""
+        self._truth("dropped_touches()")
+        return self._w.dropped_touches()
+
     @property
     def screen_size(self) -> tuple[int, int]:
         return tuple(self._w.screen_size)

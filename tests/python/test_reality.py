@@ -100,7 +100,7 @@ def test_unknown_fields_and_groups_are_named():
 
 def test_what_nothing_applies_yet_is_listed_and_said_in_its_doc():
     missing = reality.not_applied()
-    assert "body.mass_scale" in missing and "touch.latency_ms" in missing and "faults.rate" in missing
+    assert not {"body.mass_scale", "touch.latency_ms", "faults.rate"} & set(missing)
     assert "camera.k1" not in missing and "light.colour_temp_k" not in missing and "phone.x_mm" not in missing
     for f in FIELDS:
         assert ("does not apply it yet" in f.doc) == (not f.applied_by), (f.group, f.name)
