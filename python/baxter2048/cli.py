@@ -7,6 +7,8 @@ import argparse
 import importlib
 import sys
 
+from baxter2048 import progress
+
 # name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "play": ("baxter2048.play", "play one game: the robot end to end, or the engine in the terminal"),
@@ -38,6 +40,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    progress.configure()  # before a command's module imports tqdm
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(command if command in COMMANDS else None)
     args = parser.parse_args(argv)
