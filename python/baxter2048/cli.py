@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import sys
 
 from baxter2048 import progress
@@ -28,14 +29,26 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         prog="baxter2048",
         description="A simulated Baxter robot that plays 2048 end to end.",
     )
+    verbose_help = "show what is logged: -v the planner's and the loop's expected outcomes (INFO), -vv DEBUG"
+    parser.add_argument("-v", "--verbose", action="count", default=0, help=verbose_help)
+    # The same flag after the command's name (SUPPRESS: a subcommand without it keeps the one before it).
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS, help=verbose_help)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(name, help=help_text, description=help_text, parents=[common])
         if name == command:
             module = importlib.import_module(module_name)
             module.add_arguments(p)
             p.set_defaults(_run=module.run)
     return parser
+
+
+def configure_logging(verbose: int) -> None:
+    """Quiet by default: expected outcomes (an iLQR solve that stopped short, which the planner and the
+    loop handle) are logged at INFO and shown with -v; warnings and errors always; -vv: DEBUG."""
+    logging.basicConfig(format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    logging.getLogger().setLevel({0: logging.WARNING, 1: logging.INFO}.get(verbose, logging.DEBUG))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(command if command in COMMANDS else None)
     args = parser.parse_args(argv)
+    configure_logging(args.verbose)
     if args.command is None:
         parser.print_help()
         return 2

@@ -13,16 +13,19 @@ Settings are the C++ structs (SwipePlannerSettings and the IlqrSettings, SwipeCo
 it), set field by field; `set_fields` sets them by name. The planner plans on the world's true screen
 frame unless it is given another (`SwipeController.screen`). A phone out of reach raises
 `UnreachableWaypoint` (a ValueError) naming the waypoint; a solve that does not converge returns its
-best trajectory with `plan.warnings` set.
+best trajectory with `plan.warnings` set, each also logged (INFO; the CLI shows it with -v): an
+outcome the planner and the robot loop handle by design, not an alarm.
 """
 
 from __future__ import annotations
 
-import warnings
+import logging
 
 import numpy as np
 
 from baxter2048 import _core, game, sim
+
+log = logging.getLogger(__name__)
 
 _control = _core.control
 UnreachableWaypoint = _control.UnreachableWaypoint
@@ -168,7 +171,7 @@ class SwipeController:
         """iLQR swipe from the arm's current state. UnreachableWaypoint if the phone is out of reach."""
         plan = self._planner.plan(direction)
         for w in plan.warnings:
-            warnings.warn(f"swipe {direction_name(direction)}: {w}", RuntimeWarning, stacklevel=2)
+            log.info("swipe %s: %s", direction_name(direction), w)
         return plan
 
     def replan(self, plan: SwipePlan, knots_elapsed: int = 0, max_iterations: int = 3) -> SwipePlan:
