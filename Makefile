@@ -1,9 +1,13 @@
-# The two commands: `make play` and `make test`. Each does its own set-up first.
+# The two commands: `make play` and `make test`. Each does its own set-up first: the Debian packages
+# (scripts/install-system-deps.sh, the one list), .venv with torch's CPU build (scripts/setup-venv.sh;
+# TORCH=cuda for a CUDA build), then the editable install. Each long step prints a line when it starts
+# and one when it ends, with its time.
 VENV    ?= .venv
 PY      := $(VENV)/bin/python
 PIP     := $(VENV)/bin/pip
 STAMP   := $(VENV)/.deps-stamp
 JOBS    ?= $(shell nproc)
+TIMED   := scripts/timed.sh
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 
 .PHONY: all play test build system-deps venv ctest pytest lint bench clean
@@ -13,19 +17,17 @@ all: build
 system-deps:
 	@bash scripts/install-system-deps.sh
 
-$(STAMP): pyproject.toml | system-deps
-	@test -x $(PY) || python3 -m venv $(VENV)
-	$(PIP) install -q --upgrade pip
-	$(PIP) install -q torch==2.13.0
-	$(PIP) install -q scikit-build-core pybind11 ninja cmake pytest hypothesis ruff
+$(STAMP): pyproject.toml scripts/setup-venv.sh | system-deps
+	@bash scripts/setup-venv.sh $(VENV)
 	@touch $(STAMP)
 
 venv: system-deps $(STAMP)
 
-# Editable install: Python sources stay in python/baxter2048, the C++ build lives in build/ (incremental).
-# flock serialises concurrent builds that share build/.
+# Editable install: Python sources stay in python/baxter2048, the C++ build lives in build/ (incremental;
+# pyproject's override). flock serialises concurrent builds that share build/.
 build: venv
-	flock build.lock $(PIP) install -q --no-build-isolation -e '.[test]'
+	@$(TIMED) "build: C++ core and editable install (build/)" \
+	  flock build.lock $(PIP) install -q --no-build-isolation -e '.[test]'
 
 ctest: build
 	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
@@ -38,13 +40,13 @@ lint: venv
 
 test: build
 	$(VENV)/bin/ruff check python tests benchmarks scripts
-	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
-	$(PY) -m pytest -q
+	@$(TIMED) "ctest" $(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
+	@$(TIMED) "pytest" $(PY) -m pytest -q
 
 # One end-to-end robot game with the shipped DQN; video and JSON record in runs/.
 play: build
 	@mkdir -p runs
-	$(VENV)/bin/baxter2048 play --agent dqn --seed 0 --video runs/play.mp4 --json runs/play.json
+	@$(TIMED) "play" $(VENV)/bin/baxter2048 play --agent dqn --seed 0 --video runs/play.mp4 --json runs/play.json
 
 bench: build
 	$(VENV)/bin/baxter2048 bench all --json benchmarks/latest.json

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The one list of Debian packages baxter2048 needs. Idempotent: installs only what is missing.
+# The one list of Debian packages baxter2048 needs, Python included: on a bare Debian 12 (git, make
+# and ca-certificates only) `make test` needs nothing else. Idempotent: installs only what is missing.
 set -euo pipefail
 PKGS=(
+  python3 python3-venv python3-dev
   build-essential cmake pkg-config
   libeigen3-dev libopencv-dev liborocos-kdl-dev liburdfdom-dev
-  libmujoco-dev libosmesa6-dev libgtest-dev fonts-clear-sans
+  libmujoco-dev libosmesa6-dev libgtest-dev
 )
 missing=()
 for p in "${PKGS[@]}"; do
@@ -16,9 +18,10 @@ if [ ${#missing[@]} -eq 0 ]; then
   echo "install-system-deps: all ${#PKGS[@]} Debian packages present"
   exit 0
 fi
-echo "install-system-deps: installing ${missing[*]}"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+timed="$(dirname "$0")/timed.sh"
+"$timed" "install-system-deps: apt-get update" $SUDO apt-get update -qq
+"$timed" "install-system-deps: apt-get install ${missing[*]}" \
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
