@@ -335,5 +335,21 @@ void bind_sim(py::module_& m) {
         }
         return out;
       }, "The stalls begun: [{'actuator', 'start', 'end', 'torque_fraction'}] (world times).")
-      .def_property_readonly("stalls_pending", &World::stalls_pending);
+      .def_property_readonly("stalls_pending", &World::stalls_pending)
+      .def_property_readonly("stylus_contact", [](const World& w) -> py::object {
+        auto use = w.claim("stylus_contact");
+        const mjModel* m = w.model();
+        const int tip = w.touchscreen().tip_geom(), screen = w.touchscreen().screen_geom();
+        for (int p = 0; p < m->npair; ++p) {
+          if (!((m->pair_geom1[p] == tip && m->pair_geom2[p] == screen) ||
+                (m->pair_geom1[p] == screen && m->pair_geom2[p] == tip))) {
+            continue;
+          }
+          py::dict d;
+          d["solref"] = py::make_tuple(m->pair_solref[mjNREF * p], m->pair_solref[mjNREF * p + 1]);
+          d["friction"] = py::make_tuple(m->pair_friction[5 * p], m->pair_friction[5 * p + 1]);
+          return d;
+        }
+        return py::none();
+      }, "{'solref': (-stiffness, -damping), 'friction': (sliding, sliding)} of the stylus-glass pair, or None.");
 }

@@ -265,10 +265,11 @@ void World::update_stall(double time) {
     s.start = time;
     s.end = time + p.duration;
     s.torque_fraction = p.torque_fraction;
-    saved_range_[0] = model_->actuator_forcerange[2 * i];
-    saved_range_[1] = model_->actuator_forcerange[2 * i + 1];
-    model_->actuator_forcerange[2 * i] *= p.torque_fraction;
-    model_->actuator_forcerange[2 * i + 1] *= p.torque_fraction;
+    const int dof = model_->jnt_dofadr[model_->actuator_trnid[2 * i]];
+    const double limit = std::max(std::abs(model_->actuator_forcerange[2 * i]),
+                                  std::abs(model_->actuator_forcerange[2 * i + 1]));
+    saved_friction_ = model_->dof_frictionloss[dof];
+    model_->dof_frictionloss[dof] = saved_friction_ + (1.0 - p.torque_fraction) * limit;
     stalls_.push_back(s);
     stalling_ = true;
     pending_stalls_.erase(pending_stalls_.begin());
@@ -279,8 +280,7 @@ void World::update_stall(double time) {
 void World::end_stall() {
   if (!stalling_) return;
   const int i = stalls_.back().actuator;
-  model_->actuator_forcerange[2 * i] = saved_range_[0];
-  model_->actuator_forcerange[2 * i + 1] = saved_range_[1];
+  model_->dof_frictionloss[model_->jnt_dofadr[model_->actuator_trnid[2 * i]]] = saved_friction_;
   stalling_ = false;
 }
 

@@ -128,10 +128,12 @@ class World {
   WorldState measured_state() const;
 
   // A fault: the next joint commanded to move (its command more than kStallMotion rad from where it
-  // was when the stall was asked for) has its torque limit cut to torque_fraction of its force range for
-  // duration_s of world time, then given back. Stalls asked for while one is pending or on queue up.
-  // std::invalid_argument for a fraction outside [0, 1), a duration that is not positive, or an arm
-  // whose servos are not force-limited.
+  // was when the stall was asked for) stalls for duration_s of world time: it is held (a friction of
+  // 1 - torque_fraction of its servo's force limit), so its servo moves it only with what is left of
+  // its torque, torque_fraction of the limit, and then only once the error is big enough to saturate
+  // it; then it lets go. Stalls asked for while one is pending or on queue up. std::invalid_argument
+  // for a fraction outside [0, 1), a duration that is not positive, or an arm whose servos are not
+  // force-limited.
   struct Stall {
     int actuator = -1;
     double start = 0, end = 0;  // world times
@@ -168,7 +170,7 @@ class World {
   std::vector<PendingStall> pending_stalls_;
   std::vector<Stall> stalls_;
   bool stalling_ = false;
-  double saved_range_[2] = {0, 0};
+  double saved_friction_ = 0;
   SingleUser user_;
 };
 

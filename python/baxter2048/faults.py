@@ -17,8 +17,9 @@ The classes (`FAULT_CLASSES`) and what each does:
 - frame_lost: the next `hand_image()` raises `FrameLost` (no frame; nothing else changes).
 - app_freeze: the next gesture the app receives is ignored, and from then the app ignores every
   gesture and does not redraw for freeze_min_s..freeze_max_s.
-- joint_stall: the next joint commanded to move keeps stall_torque of its torque limit for
-  stall_min_s..stall_max_s (C++ World.stall_next_motion), then its limit back.
+- joint_stall: the next joint commanded to move is held for stall_min_s..stall_max_s (C++
+  World.stall_next_motion): its servo moves it only with stall_torque of its torque limit, and only
+  once its error is large enough to saturate the servo; then it lets go.
 A fault is counted as injected when it is asked for and as having taken effect when its event comes
 (for a nudge, at once). The figures are the reality's faults group; an ideal reality (or none) takes
 the group's nominal figures (the same at every level), so faults can come on top of any level.
