@@ -5,10 +5,13 @@ evaluation and the agent all keep, and the board's 8 symmetries.
 A state is a 17 x 16 one-hot: row v holds the cells whose tile is 2^v (v = 0: empty), "the same value of
 tiles adjacently mapped" as in the paper's Fig. 2 (b.1); the paper's 12 values (up to 2048) extended to
 17 (up to 65536). The input is [s_t, s_t-1, s_t-2, a_t-1, a_t-2]: a missing state (before the game
-began) is all zeros, which no real board encodes to, and a missing action likewise.
+began) is all zeros, which no real board encodes to, and a missing action likewise. The trainer's
+batch loop reads the same input by the positions of its ones (`active_inputs`): about 50 of 824.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -60,6 +63,53 @@ def encode_boards(
         exponents, actions = symmetric_view(exponents, actions, symmetry)
     return encode_exponents(exponents, boards != 0, actions, num_values)
 
+
+
+class ActiveInputs(NamedTuple):
+    """Rows of the input given by the positions of their ones: row i's ones are at
+    columns[offsets[i]:offsets[i + 1]] (F.embedding_bag's input and offsets); rows[j] is the row of
+    columns[j]."""
+
+    columns: torch.Tensor  # int64[nnz]
+    offsets: torch.Tensor  # int64[N]
+    rows: torch.Tensor  # int64[nnz]
+
+    def __len__(self) -> int:
+        return len(self.offsets)
+
+    def block(self, start: int, stop: int) -> ActiveInputs:
+        """Rows start..stop-1 as their own ActiveInputs."""
+        lo = int(self.offsets[start])
+        hi = int(self.offsets[stop]) if stop < len(self.offsets) else len(self.columns)
+        return ActiveInputs(self.columns[lo:hi], self.offsets[start:stop] - lo, self.rows[lo:hi] - start)
+
+    def dense(self, width: int) -> torch.Tensor:
+        """The rows as encode_boards gives them: float32[N, width]."""
+        x = torch.zeros(len(self.offsets), width)
+        x[self.rows, self.columns] = 1.0
+        return x
+
+
+def active_inputs(
+    boards: np.ndarray, actions: np.ndarray, num_values: int = 17, symmetry: np.ndarray | None = None
+) -> ActiveInputs:
+    """Where encode_boards(boards, actions, num_values, symmetry) is 1, row by row (it is 0 elsewhere)."""
+    n, states = boards.shape
+    exponents = game.exponents_bits(boards.reshape(-1)).reshape(n, states, 16).astype(np.int64)
+    acts = np.asarray(actions, np.int64)
+    if symmetry is not None:
+        exponents, acts = symmetric_view(exponents, acts, symmetry)
+    history = acts.shape[1]
+    block = num_values * 16
+    state_cols = exponents * 16 + np.arange(16) + (np.arange(states) * block)[:, None]  # [N, H+1, 16]
+    action_cols = acts.clip(min=0) + states * block + np.arange(history) * 4
+    cols = np.concatenate([state_cols.reshape(n, -1), action_cols], axis=1)
+    keep = np.concatenate([np.repeat(boards != 0, 16, axis=1), acts >= 0], axis=1)
+    counts = keep.sum(axis=1)
+    offsets = np.zeros(n, np.int64)
+    np.cumsum(counts[:-1], out=offsets[1:])
+    rows = np.repeat(np.arange(n), counts)
+    return ActiveInputs(torch.from_numpy(cols[keep]), torch.from_numpy(offsets), torch.from_numpy(rows))
 
 class History:
     """The current state and the H previous (state, action) pairs of n games, as the network reads them:

@@ -5,18 +5,21 @@ greedy choice, and its files. Everything saved loads with torch.load(..., weight
   default), meta (the config and how the weights were made);
 - a training checkpoint (CHECKPOINT_FORMAT, written by the trainer): architecture, config, the online
   network as "online", and everything else a resumed run needs.
-Either one gives a network.
+Either one gives a network. `OneHotQNetwork` is the same network as the trainer's batch loop holds it:
+the first layer as a table read at the input's ones.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from pathlib import Path
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
-from baxter2048.policy.encoding import input_size
+from baxter2048.policy.encoding import ActiveInputs, input_size
 
 SHIPPED_WEIGHTS = Path(__file__).resolve().parent.parent / "assets" / "dqn.pt"
 WEIGHTS_FORMAT = "baxter2048-dqn-weights"
@@ -37,6 +40,57 @@ class QNetwork(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.layers(x)
+
+    def architecture(self) -> dict:
+        return {"history": self.history, "num_values": self.num_values, "hidden": list(self.hidden)}
+
+
+
+class _RowSum(torch.autograd.Function):
+    """x @ table for a 0/1 matrix x given by the positions of its ones: the rows of the table summed
+    (embedding_bag), and for the gradient x^T @ grad with x made dense, one product (several times faster
+    here than embedding_bag's own backward)."""
+
+    @staticmethod
+    def forward(ctx, table: torch.Tensor, inputs: ActiveInputs) -> torch.Tensor:
+        ctx.inputs, ctx.width = inputs, table.shape[0]
+        return F.embedding_bag(inputs.columns, table, inputs.offsets, mode="sum")
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        return ctx.inputs.dense(ctx.width).t() @ grad, None
+
+
+class OneHotQNetwork(nn.Module):
+    """QNetwork's maths for an input given by its ones (encoding.active_inputs): the first layer held as
+    a table, a row per input (the transpose of QNetwork's first weight), so about 50 rows of 824 are summed
+    instead of an 824-wide product; the other layers are QNetwork's. copy_to() and load_network() convert
+    exactly (a transpose)."""
+
+    def __init__(self, net: QNetwork):
+        """The same network as net, with a copy of its weights."""
+        super().__init__()
+        self.history, self.num_values, self.hidden = net.history, net.num_values, net.hidden
+        self.table = nn.Parameter(net.layers[0].weight.detach().t().contiguous())
+        self.bias = nn.Parameter(net.layers[0].bias.detach().clone())
+        self.rest = copy.deepcopy(net.layers[1:])  # ReLU, Linear, ..., Linear: QNetwork's after its first layer
+
+    def forward(self, inputs: ActiveInputs) -> torch.Tensor:
+        return self.rest(_RowSum.apply(self.table, inputs) + self.bias)
+
+    @torch.no_grad()
+    def load_network(self, net: QNetwork) -> None:
+        self.table.copy_(net.layers[0].weight.t())
+        self.bias.copy_(net.layers[0].bias)
+        self.rest.load_state_dict(net.layers[1:].state_dict())
+
+    @torch.no_grad()
+    def copy_to(self, net: QNetwork) -> QNetwork:
+        """net (of the same architecture) given these weights: what is evaluated and saved."""
+        net.layers[0].weight.copy_(self.table.t())
+        net.layers[0].bias.copy_(self.bias)
+        net.layers[1:].load_state_dict(self.rest.state_dict())
+        return net
 
     def architecture(self) -> dict:
         return {"history": self.history, "num_values": self.num_values, "hidden": list(self.hidden)}

@@ -61,6 +61,28 @@ class ReplayMemory:
         self.next_boards[i], self.next_prev_actions[i] = next_boards, next_prev_actions
         self.next_legal[i], self.done[i], self.discount[i] = next_legal, done, discount
 
+    def add_many(
+        self, boards, prev_actions, action, reward, next_boards, next_prev_actions, next_legal, done, discount
+    ) -> None:
+        """Many transitions (arrays with a row each), into free entries first, then replacing as add does."""
+        k = len(action)
+        slots = np.empty(k, np.int64)
+        free = min(k, self.capacity - self.size)
+        slots[:free] = np.arange(self.size, self.size + free)
+        self.size += free
+        if free:
+            self.next_slot = self.size % self.capacity
+        if k > free:
+            if self.replacement == "random":
+                slots[free:] = self.rng.integers(self.capacity, size=k - free)
+            else:
+                slots[free:] = (self.next_slot + np.arange(k - free)) % self.capacity
+        if k:
+            self.next_slot = int(slots[-1] + 1) % self.capacity
+        values = (boards, prev_actions, action, reward, next_boards, next_prev_actions, next_legal, done, discount)
+        for name, value in zip(self.ARRAYS, values, strict=True):
+            getattr(self, name)[slots] = value
+
     def sample(self, batch_size: int) -> np.ndarray:
         """Indices of a uniform minibatch (with replacement)."""
         return self.rng.integers(self.size, size=batch_size)

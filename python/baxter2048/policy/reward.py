@@ -1,7 +1,8 @@
 """The DQN's reward. The paper: the goal reward "when a tile marked with a goal number comes out", and
 the four heuristics (monotonicity, smoothness, free tiles, max value; the C++ functions) as a guide
 whose reward is "much lower than the ultimate reward". `cfg` is the trainer's DQNConfig (its goal,
-shaping and weight fields)."""
+shaping and weight fields). `step_rewards` is the same for many steps at once (the batch loop).
+"""
 
 from __future__ import annotations
 
@@ -45,3 +46,35 @@ def step_reward(
     if lost:
         r -= cfg.loss_penalty
     return r
+
+
+def heuristic_values(features: np.ndarray, cfg) -> np.ndarray:
+    """phi of many boards from their heuristics, float[N, 4] (monotonicity, smoothness, free tiles, max
+    exponent: game.heuristics_bits' or TransitionBatch's columns)."""
+    mono, smooth, free, max_exp = np.asarray(features, np.float64).T
+    return (
+        cfg.w_monotonicity * mono
+        + cfg.w_smoothness * smooth
+        + cfg.w_free_tiles * np.log(free + 1.0)
+        + cfg.w_max_value * max_exp
+    )
+
+
+def step_rewards(
+    cfg,
+    features_before: np.ndarray,
+    features_after: np.ndarray,
+    gain: np.ndarray,
+    reached_goal: np.ndarray,
+    lost: np.ndarray,
+    terminal: np.ndarray,
+) -> np.ndarray:
+    """step_reward for many steps at once, each from the heuristics of its boards before and after."""
+    r = np.where(reached_goal, cfg.goal_reward, 0.0)
+    if cfg.shaping == "state":
+        r = r + cfg.shaping_scale * heuristic_values(features_after, cfg)
+    elif cfg.shaping == "potential":
+        phi_after = np.where(terminal, 0.0, heuristic_values(features_after, cfg))
+        r = r + cfg.shaping_scale * (cfg.gamma * phi_after - heuristic_values(features_before, cfg))
+    r = r + cfg.score_reward * np.asarray(gain, np.float64) / cfg.target
+    return r - np.where(lost, cfg.loss_penalty, 0.0)

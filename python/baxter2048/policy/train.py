@@ -4,9 +4,15 @@ bottom, like CleanRL's dqn.py:
   1. the hyperparameters: every one a named field of DQNConfig (a `train-dqn --flag`), the paper's
      value as its default where the paper gives one;
   2. exploration: epsilon-greedy with illegal moves masked (they are never executed);
-  3. the Trainer: one environment step at a time into the replay memory (`replay`), rewarded by
-     `reward`, one learning iteration a step; greedy validation (`greedy`), the learning curve
-     (`curves`), resumable checkpoints;
+  3. the Trainer: environment steps into the replay memory (`replay`), rewarded by `reward`, one
+     learning iteration a step; greedy validation (`greedy`), the learning curve (`curves`), resumable
+     checkpoints (`checkpoint`). Two loops run this one algorithm:
+     - batch (the default): num_envs games stepped in one call of the C++ engine (`collect`), their
+       moves from one forward pass; then a learning iteration for each of those steps, the target
+       network's values of all their next states from one forward pass (it changes only at its copies),
+       the first layer read at the input's ones (network.OneHotQNetwork);
+     - single: one game, one step and one dense learning iteration at a time (the loop before the
+       batch loop: `bench dqn`'s baseline);
   4. train(): the whole run.
 What the network reads is `encoding`, the network and its files `network`, the trained player `agent`;
 the command line is `train_cli`.
@@ -33,10 +39,12 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from baxter2048 import game
+from baxter2048.policy import checkpoint
+from baxter2048.policy.collect import BatchCollector
 from baxter2048.policy.curves import plot_learning_curve
-from baxter2048.policy.encoding import ACTION_IMAGE, History, encode_boards
+from baxter2048.policy.encoding import ACTION_IMAGE, History, active_inputs, encode_boards
 from baxter2048.policy.greedy import play_greedy_games, summarize_games
-from baxter2048.policy.network import CHECKPOINT_FORMAT, QNetwork, load_file, masked_argmax, save_weights
+from baxter2048.policy.network import OneHotQNetwork, QNetwork, masked_argmax, save_weights
 from baxter2048.policy.replay import ReplayMemory
 from baxter2048.policy.reward import step_reward
 
@@ -121,6 +129,14 @@ class DQNConfig:
         "(rotations and reflections, actions mapped with them; the rules are invariant under them)",
     )
     # engineering
+    loop: str = _arg(
+        "batch",
+        "'batch': --num-envs games stepped in one engine call, their moves from one forward pass, then their "
+        "learning iterations with the target values from one pass; 'single': one game and one step at a time "
+        "(the loop before; the same algorithm, a different order of the same episodes' steps)",
+        ("batch", "single"),
+    )
+    num_envs: int = _arg(8, "games the batch loop plays together")
     fused_adam: bool = _arg(True, "torch's fused CPU Adam (same maths, ~6x faster step; see benchmarks/bench_dqn.py)")
     eval_every: int = _arg(25_000, "steps between greedy validation evaluations")
     eval_games: int = _arg(200, "validation games (seeds from 2**39) an evaluation")
@@ -140,6 +156,8 @@ class DQNConfig:
     def validate(self) -> None:
         if self.lr_schedule not in ("constant", "linear"):
             raise ValueError(f"lr_schedule must be 'constant' or 'linear', got {self.lr_schedule!r}")
+        if self.loop not in ("batch", "single"):
+            raise ValueError(f"loop must be 'batch' or 'single', got {self.loop!r}")
         if not self.learning_rate_final > 0:
             raise ValueError(f"learning_rate_final must be > 0, got {self.learning_rate_final}")
         if self.target < 4 or self.target & (self.target - 1):
@@ -147,7 +165,7 @@ class DQNConfig:
         if self.target > game.MAX_BITBOARD_TILE:
             raise ValueError(f"target {self.target} is above the engine's largest tile {game.MAX_BITBOARD_TILE}")
         for name in ("steps", "replay_size", "batch_size", "epsilon_decay_every", "target_update_every",
-                     "train_every", "n_step", "eval_every", "eval_games", "checkpoint_every"):
+                     "train_every", "n_step", "eval_every", "eval_games", "checkpoint_every", "num_envs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.history < 0 or self.num_values < 16:
@@ -183,12 +201,17 @@ class Trainer:
         self.online = QNetwork(cfg.history, cfg.num_values, hidden)
         self.target_net = QNetwork(cfg.history, cfg.num_values, hidden)
         self.target_net.load_state_dict(self.online.state_dict())
+        self.evaluated = self.online  # the online network as a QNetwork: what is evaluated and saved
+        if cfg.loop == "batch":  # the same networks, their first layer read at the input's ones
+            self.online, self.target_net = OneHotQNetwork(self.online), OneHotQNetwork(self.target_net)
         self.optimizer = torch.optim.Adam(
             self.online.parameters(), lr=cfg.learning_rate, fused=bool(cfg.fused_adam) or None
         )
         self.memory = ReplayMemory(cfg.replay_size, cfg.history, self.rng, cfg.replay_replacement)
         self.step = 0
         self.learning_iterations = 0
+        self.collector = BatchCollector(cfg, self.memory, self.episode_seed) if cfg.loop == "batch" else None
+        # the single loop's one game
         self.episode = -1
         self.episode_actions: list[int] = []
         self.pending: deque = deque()  # the last n (input, action, reward) of this episode, for n-step
@@ -200,10 +223,86 @@ class Trainer:
         self.wall_s = 0.0
         self.cpu_s = 0.0  # this process's CPU time: the machine is shared, so wall time overstates the cost
 
-    # -- episodes --------------------------------------------------------------------------------------
     def episode_seed(self, episode: int) -> int:
         return TRAIN_SEED_BASE + self.cfg.seed * 10_000_000 + episode
 
+    # -- the batch loop: acting, stepping, learning ----------------------------------------------------
+    @torch.no_grad()
+    def choose_actions(self, m: int) -> np.ndarray:
+        """Epsilon-greedy moves of games 0..m-1 (illegal moves masked), the greedy ones from one pass."""
+        c = self.collector
+        legal = c.legal[:m]
+        explore = self.rng.random(m) < epsilon_at(self.cfg, self.learning_iterations)
+        nth = self.rng.integers(legal.sum(axis=1))  # a uniform choice among each game's legal moves
+        actions = np.argmax(legal.cumsum(axis=1) > nth[:, None], axis=1)
+        if not explore.all():
+            x = active_inputs(c.history.states[:m], c.history.actions[:m], self.cfg.num_values)
+            greedy = masked_argmax(self.online(x), torch.from_numpy(legal)).numpy()
+            actions = np.where(explore, actions, greedy)
+        return actions
+
+    def batch_steps(self) -> None:
+        """num_envs environment steps in one engine call (fewer where a log, an evaluation or a checkpoint
+        falls sooner), then the learning iterations the single loop makes at those steps."""
+        cfg, first = self.cfg, self.step
+        everies = (1000, cfg.eval_every, cfg.checkpoint_every)
+        m = min(cfg.num_envs, cfg.steps - first, *(every - first % every for every in everies))
+        self.collector.step(self.choose_actions(m), first, self.log["episodes"])
+        self.step += m
+        at = [s for s in range(first + 1, first + m + 1) if s >= cfg.learning_starts and s % cfg.train_every == 0]
+        while at:  # the target network changes only at its copies: between two, its values come from one pass
+            to_copy = cfg.target_update_every - self.learning_iterations % cfg.target_update_every
+            for loss in self.learn_iterations(at[:to_copy]):
+                self.loss_sum += loss
+                self.loss_count += 1
+            at = at[to_copy:]
+
+    def learn_iterations(self, at_steps: list[int]) -> list[float]:
+        """learn() for each of these steps, in order, with no target copy in between: every minibatch
+        drawn first, the target network's values of all their next states from one forward pass."""
+        cfg, m, b = self.cfg, self.memory, self.cfg.batch_size
+        idx = m.sample(b * len(at_steps))
+        action, legal_next = m.action[idx].astype(np.int64), m.next_legal[idx]
+        symmetry = None
+        if cfg.symmetry_augment:  # one symmetry a transition: its state, next state, actions and mask
+            symmetry = self.rng.integers(8, size=len(idx))
+            action = ACTION_IMAGE[symmetry, action]
+            legal_next = np.take_along_axis(legal_next, np.argsort(ACTION_IMAGE[symmetry], axis=1), axis=1)
+        x_now = active_inputs(m.boards[idx], m.prev_actions[idx], cfg.num_values, symmetry)
+        x_next = active_inputs(m.next_boards[idx], m.next_prev_actions[idx], cfg.num_values, symmetry)
+        action, legal_next = torch.from_numpy(action), torch.from_numpy(legal_next)
+        alive = torch.from_numpy(~m.done[idx]) & legal_next.any(dim=1)
+        reward, discount = torch.from_numpy(m.reward[idx]), torch.from_numpy(m.discount[idx])
+        with torch.no_grad():
+            q_next = self.target_net(x_next)
+            best = masked_argmax(q_next, legal_next)
+        losses = []
+        for j, step in enumerate(at_steps):
+            rows = slice(j * b, (j + 1) * b)
+            with torch.no_grad():
+                if cfg.double_dqn:  # the online network picks a', the target network values it
+                    best[rows] = masked_argmax(self.online(x_next.block(j * b, (j + 1) * b)), legal_next[rows])
+                v_next = q_next[rows].gather(1, best[rows, None]).squeeze(1)
+                y = reward[rows] + discount[rows] * torch.where(alive[rows], v_next, torch.zeros_like(v_next))
+            self.set_learning_rate(step)
+            q = self.online(x_now.block(j * b, (j + 1) * b)).gather(1, action[rows, None]).squeeze(1)
+            loss = F.mse_loss(q, y) if cfg.loss == "mse" else F.smooth_l1_loss(q, y)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.optimizer.step()
+            self.learning_iterations += 1
+            losses.append(loss.item())
+        if self.learning_iterations % cfg.target_update_every == 0:
+            self.target_net.load_state_dict(self.online.state_dict())
+        return losses
+
+    def set_learning_rate(self, step: int) -> None:
+        if self.cfg.lr_schedule == "linear":  # a function of the step alone, so resuming keeps it
+            cfg, frac = self.cfg, min(1.0, step / max(1, self.cfg.steps))
+            for group in self.optimizer.param_groups:
+                group["lr"] = cfg.learning_rate + frac * (cfg.learning_rate_final - cfg.learning_rate)
+
+    # -- the single loop -------------------------------------------------------------------------------
     def new_episode(self) -> None:
         self.episode += 1
         self.game = game.Game(self.episode_seed(self.episode))
@@ -211,7 +310,6 @@ class Trainer:
         self.pending.clear()
         self.history.start(self.game.bits)
 
-    # -- acting ----------------------------------------------------------------------------------------
     @torch.no_grad()
     def choose_action(self, legal: np.ndarray) -> int:
         epsilon = epsilon_at(self.cfg, self.learning_iterations)
@@ -261,7 +359,6 @@ class Trainer:
         self.memory.add(boards, actions, action, ret, self.history.states[0], self.history.actions[0],
                         next_legal, terminal, discount)
 
-    # -- learning --------------------------------------------------------------------------------------
     def learn(self) -> float:
         cfg, m = self.cfg, self.memory
         idx = m.sample(cfg.batch_size)
@@ -292,10 +389,7 @@ class Trainer:
             y = torch.from_numpy(m.reward[idx]) + torch.from_numpy(m.discount[idx]) * torch.where(
                 alive, v_next, torch.zeros_like(v_next)
             )
-        if cfg.lr_schedule == "linear":  # a function of the step alone, so resuming keeps it
-            frac = min(1.0, self.step / max(1, cfg.steps))
-            for group in self.optimizer.param_groups:
-                group["lr"] = cfg.learning_rate + frac * (cfg.learning_rate_final - cfg.learning_rate)
+        self.set_learning_rate(self.step)
         q = self.online(x_now).gather(1, action[:, None]).squeeze(1)
         loss = F.mse_loss(q, y) if cfg.loss == "mse" else F.smooth_l1_loss(q, y)
         self.optimizer.zero_grad(set_to_none=True)
@@ -310,9 +404,10 @@ class Trainer:
     def evaluate(self) -> dict:
         """Greedy validation games; the best weights so far (by the goal's reach rate) go to `out`."""
         seeds = range(VALIDATION_SEED_BASE, VALIDATION_SEED_BASE + self.cfg.eval_games)
-        self.online.eval()
-        summary = summarize_games(play_greedy_games(self.online, seeds))
-        self.online.train()
+        net = self.online.copy_to(self.evaluated) if self.collector else self.online
+        net.eval()
+        summary = summarize_games(play_greedy_games(net, seeds))
+        net.train()
         entry = {
             "step": self.step,
             "wall_s": round(self.wall_s, 1),
@@ -327,7 +422,7 @@ class Trainer:
         tie_break = sum(entry["reach"].values()) / 100  # more high tiles breaks ties at the goal rate
         if rate + tie_break > self.best_rate:
             self.best_rate = rate + tie_break
-            save_weights(self.out, self.online, self.meta(best_at=entry))
+            save_weights(self.out, net, self.meta(best_at=entry))
         return entry
 
     def meta(self, **extra) -> dict:
@@ -347,77 +442,18 @@ class Trainer:
         return self.run_dir / "checkpoint.pt"
 
     def save_checkpoint(self) -> None:
-        state = {
-            "format": CHECKPOINT_FORMAT,
-            "version": 1,
-            "config": dataclasses.asdict(self.cfg),
-            "architecture": self.online.architecture(),
-            "online": self.online.state_dict(),
-            "target": self.target_net.state_dict(),
-            "optimizer": self.optimizer.state_dict(),
-            "memory": self.memory.state_dict(),
-            "rng": self.rng.bit_generator.state,
-            "step": self.step,
-            "learning_iterations": self.learning_iterations,
-            "episode": self.episode,
-            "episode_actions": list(self.episode_actions),
-            "in_episode": self.game is not None,
-            "history_boards": torch.from_numpy(self.history.states[0].view(np.int64).copy()),
-            "history_actions": torch.from_numpy(self.history.actions[0].copy()),
-            "pending": [
-                (torch.from_numpy(b.view(np.int64).copy()), torch.from_numpy(a.copy()), int(act), float(r))
-                for b, a, act, r in self.pending
-            ],
-            "log": json.dumps(self.log),
-            "best_rate": self.best_rate,
-            "wall_s": self.wall_s,
-            "cpu_s": self.cpu_s,
-        }
-        tmp = self.checkpoint_path().with_name("checkpoint.pt.tmp")
-        torch.save(state, tmp)
-        tmp.replace(self.checkpoint_path())
+        checkpoint.save(self, self.checkpoint_path())
 
     def load_checkpoint(self, path: Path) -> None:
-        state = load_file(path)
-        if state["format"] != CHECKPOINT_FORMAT:
-            raise ValueError(f"{path} holds weights only, not a resumable training checkpoint")
-        saved = DQNConfig(**state["config"])
+        state = checkpoint.read(path)
+        saved = DQNConfig(**{"loop": "single", **state["config"]})  # older checkpoints: the single loop's
         for f in dataclasses.fields(DQNConfig):
             if f.name not in RESUME_MAY_CHANGE and getattr(saved, f.name) != getattr(self.cfg, f.name):
                 raise ValueError(
                     f"--resume {path}: it was trained with {f.name}={getattr(saved, f.name)!r}, "
                     f"this run asks for {getattr(self.cfg, f.name)!r}"
                 )
-        self.online.load_state_dict(state["online"])
-        self.target_net.load_state_dict(state["target"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.memory.load_state_dict(state["memory"])
-        self.rng.bit_generator.state = state["rng"]
-        self.step, self.learning_iterations = int(state["step"]), int(state["learning_iterations"])
-        self.episode = int(state["episode"])
-        self.log, self.best_rate = json.loads(state["log"]), float(state["best_rate"])
-        self.wall_s, self.cpu_s = float(state["wall_s"]), float(state.get("cpu_s", 0.0))
-        self.history.states[0] = state["history_boards"].numpy().view(np.uint64)
-        self.history.actions[0] = state["history_actions"].numpy()
-        self.pending = deque(
-            (b.numpy().view(np.uint64).copy(), a.numpy().copy(), act, r) for b, a, act, r in state["pending"]
-        )
-        self.game = None
-        if state["in_episode"]:  # replay the episode's moves: the engine is deterministic under its seed
-            self.game = game.Game(self.episode_seed(self.episode))
-            for a in state["episode_actions"]:
-                self.game.step(a)
-            self.episode_actions = list(state["episode_actions"])
-            if self.game.bits != int(self.history.states[0, 0]):
-                # Only when the engine's spawn sequence changed since the checkpoint was written (a new
-                # build): the interrupted episode cannot be rebuilt, so it is dropped and the next begins.
-                print(
-                    f"warning: {path}: replaying the interrupted episode did not give the saved board "
-                    "(the game engine changed?); it is dropped and training goes on with a new episode",
-                    file=sys.stderr,
-                )
-                self.game, self.episode_actions = None, []
-                self.pending.clear()
+        checkpoint.restore(self, state, path)
 
     # -- the loop --------------------------------------------------------------------------------------
     def run(self, progress: bool = True) -> dict:
@@ -427,12 +463,16 @@ class Trainer:
         started = time.perf_counter() - self.wall_s
         cpu_started = time.process_time() - self.cpu_s
         while self.step < cfg.steps:
-            self.env_step()
-            self.step += 1
-            if self.step >= cfg.learning_starts and self.step % cfg.train_every == 0:
-                self.loss_sum += self.learn()
-                self.loss_count += 1
-            bar.update(1)
+            before = self.step
+            if self.collector:
+                self.batch_steps()
+            else:
+                self.env_step()
+                self.step += 1
+                if self.step >= cfg.learning_starts and self.step % cfg.train_every == 0:
+                    self.loss_sum += self.learn()
+                    self.loss_count += 1
+            bar.update(self.step - before)
             if self.step % 1000 == 0:
                 self.log["losses"].append({"step": self.step, "loss": self.loss_sum / max(1, self.loss_count)})
                 self.loss_sum, self.loss_count = 0.0, 0
@@ -458,7 +498,7 @@ class Trainer:
             "steps": self.step,
             "wall_s": self.wall_s,
             "cpu_s": self.cpu_s,
-            "episodes": self.episode + 1,
+            "episodes": self.collector.episodes_started if self.collector else self.episode + 1,
             "learning_iterations": self.learning_iterations,
             "evaluations": self.log["evaluations"],
             "best_weights": str(self.out),
