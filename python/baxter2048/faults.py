@@ -10,7 +10,7 @@
 The classes (`FAULT_CLASSES`) and what each does:
 - phone_nudge: the phone moves now, nudge_min_mm..nudge_max_mm in a random direction along the table,
   turned by up to nudge_max_deg about its screen's centre (kept within nudge_leash_mm and
-  nudge_leash_deg of where the game began: a nudge that would leave goes the other way).
+  nudge_leash_deg of where the game began: a nudge that would leave goes back toward the start).
 - swipe_dropped: the next touch that starts on the board is lost by the touchscreen (it never reaches
   the game; taps outside the board go through).
 - double_gesture: the next gesture the app receives is applied twice (the game moves twice).
@@ -149,8 +149,9 @@ class WorldFaults:
         core, f = self._core, self.figures
         centre = np.asarray(core.screen_frame.center, np.float64)
         step = distance_mm * np.array([math.cos(direction), math.sin(direction)])
-        if np.linalg.norm(1000.0 * (centre[:2] - self._start_centre[:2]) + step) > f["nudge_leash_mm"]:
-            step = -step  # back toward where the game began
+        away = 1000.0 * (centre[:2] - self._start_centre[:2])
+        if np.linalg.norm(away + step) > f["nudge_leash_mm"]:
+            step = -distance_mm * away / np.linalg.norm(away)  # straight back toward where the game began
         if abs(self._turned_deg + turn_deg) > f["nudge_leash_deg"]:
             turn_deg = -turn_deg
         self._turned_deg += turn_deg

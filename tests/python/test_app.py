@@ -137,3 +137,20 @@ def test_settle_ends_the_animation_and_the_banners():
     a.settle()
     assert a.settled(0.0) and not a.banner_on(5.1)
     assert np.array_equal(a.draw(0.0), display.draw_game(g))
+
+
+def test_a_frozen_app_shows_the_freezes_first_picture_until_it_ends():
+    a = app.PhoneApp(slide_ms=100, pop_ms=200)
+    before, action, g = moved()
+    a.move(5.0, before, action, g.board, g.score, g.over)
+    mid = a.draw(5.05)  # halfway through the slide
+    a.freeze(5.05, 5.6)
+    assert a.frozen(5.05) and a.frozen(5.59) and not a.frozen(5.6) and not a.frozen(5.0)
+    for t in (5.1, 5.3, 5.55):  # the slide and the pop go on underneath; the screen does not
+        assert a.picture_key(t) == a.picture_key(5.05)
+        assert np.array_equal(a.draw(t), mid)
+    assert np.array_equal(a.draw(5.6), display.draw_game(g))  # thawed: settled by then
+    with pytest.raises(ValueError, match="end after"):
+        a.freeze(2.0, 1.0)
+    a.settle()
+    assert not a.frozen(5.3)
