@@ -23,5 +23,5 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 timed="$(dirname "$0")/timed.sh"
 "$timed" "install-system-deps: apt-get update" $SUDO apt-get update -qq
-"$timed" "install-system-deps: apt-get install ${missing[*]}" \
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+"$timed" --quiet "install-system-deps: apt-get install ${missing[*]}" \
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
