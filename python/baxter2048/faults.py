@@ -105,7 +105,7 @@ class WorldFaults:
         self.plan = plan if plan is not None else FaultPlan.for_reality(reality)
         self.rng = rng if rng is not None else (reality.stream("fault_effects") if reality is not None
                                                 else np.random.default_rng(1))
-        self.log: list[dict] = []  # one dict a fault: class, time, its drawn figures, effect_at
+        self.log: list[dict] = []  # one dict a fault: class, time, its drawn figures, effect_at (_keys: ours)
         self._waiting: dict[str, list[dict]] = {c: [] for c in FAULT_CLASSES}
         self._start_centre = np.asarray(core.screen_frame.center, np.float64).copy()
         self._turned_deg = 0.0
@@ -138,7 +138,7 @@ class WorldFaults:
         elif fault_class == "joint_stall":
             entry["duration_s"] = float(rng.uniform(f["stall_min_s"], f["stall_max_s"]))
             entry["torque_fraction"] = float(f["stall_torque"])
-            entry["stalls_before"] = len(self._core.stalls) + self._core.stalls_pending
+            entry["_stalls_before"] = len(self._core.stalls) + self._core.stalls_pending
             self._core.stall_next_motion(entry["torque_fraction"], entry["duration_s"])
         self.log.append(entry)
         if entry["effect_at"] is None:
@@ -198,9 +198,9 @@ class WorldFaults:
             lost = self._core.dropped_touches()
             self._took_effect("swipe_dropped", lost[-1].time_up if lost else self._core.time)
         stalls = self._core.stalls
-        while self._waiting["joint_stall"] and len(stalls) > self._waiting["joint_stall"][0]["stalls_before"]:
+        while self._waiting["joint_stall"] and len(stalls) > self._waiting["joint_stall"][0]["_stalls_before"]:
             entry = self._waiting["joint_stall"][0]
-            s = stalls[entry["stalls_before"]]
+            s = stalls[entry["_stalls_before"]]
             entry["joint"] = int(s["actuator"])
             self._took_effect("joint_stall", s["start"])
 

@@ -223,9 +223,9 @@ FIELDS: tuple[Field, ...] = (
     _F("faults", "stall_min_s", "s", 0.0, _fixed(0.1), _fixed(0.1),
        "A stalled joint is held at least this long (drawn in [min, max]).", "world"),
     _F("faults", "stall_max_s", "s", 0.0, _fixed(0.3), _fixed(0.3), "... and at most this long.", "world"),
-    _F("faults", "stall_torque", "1", 0.0, _fixed(0.1), _fixed(0.1),
+    _F("faults", "stall_torque", "1", 0.0, _fixed(0.0), _fixed(0.0),
        "A stalled joint is held by a friction of (1 - this) x its servo's force limit: its servo moves it"
-       " with this fraction of its torque, once its error saturates it.", "world"),
+       " with this fraction of its torque, once its error saturates it (0: held still).", "world"),
 )
 
 # The auto-exposure's aim: mean linear luminance of the frame. 0.335 is what the ideal render at the

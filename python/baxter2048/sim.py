@@ -473,7 +473,7 @@ class World:
         """One dict a fault injected: class, time, its drawn figures, effect_at (ground truth)."""
         self._truth("World.fault_log")
         self._faults.sync()
-        return [dict(e) for e in self._faults.log]
+        return [{k: v for k, v in e.items() if not k.startswith("_")} for e in self._faults.log]
 
     # ---------------------------------------------------------------- the touchscreen
     def touch_events(self) -> dict[str, int]:
