@@ -185,6 +185,12 @@ def epsilon_at(cfg: DQNConfig, learning_iterations: int) -> float:
     return max(cfg.epsilon_end, cfg.epsilon_start - stages * cfg.epsilon_decay_step)
 
 
+def value_of_best(picks: torch.Tensor, values: torch.Tensor, legal: torch.Tensor) -> torch.Tensor:
+    """values at each row's best legal action by picks (the target network's values: plain DQN; the
+    online network's picks: double DQN)."""
+    return values.gather(1, masked_argmax(picks, legal)[:, None]).squeeze(1)
+
+
 # --------------------------------------------------------------------------------------------------
 # 3. The trainer.
 # --------------------------------------------------------------------------------------------------
@@ -275,18 +281,18 @@ class Trainer:
         reward, discount = torch.from_numpy(m.reward[idx]), torch.from_numpy(m.discount[idx])
         with torch.no_grad():
             q_next = self.target_net(x_next)
-            best = masked_argmax(q_next, legal_next)
+            y = reward + discount * torch.where(alive, value_of_best(q_next, q_next, legal_next), 0.0)
         losses = []
         for j, step in enumerate(at_steps):
             rows = slice(j * b, (j + 1) * b)
-            with torch.no_grad():
-                if cfg.double_dqn:  # the online network picks a', the target network values it
-                    best[rows] = masked_argmax(self.online(x_next.block(j * b, (j + 1) * b)), legal_next[rows])
-                v_next = q_next[rows].gather(1, best[rows, None]).squeeze(1)
-                y = reward[rows] + discount[rows] * torch.where(alive[rows], v_next, torch.zeros_like(v_next))
+            if cfg.double_dqn:  # the online network picks a', the target network values it
+                with torch.no_grad():
+                    picks = self.online(x_next.block(j * b, (j + 1) * b))
+                    v_next = value_of_best(picks, q_next[rows], legal_next[rows])
+                    y[rows] = reward[rows] + discount[rows] * torch.where(alive[rows], v_next, 0.0)
             self.set_learning_rate(step)
             q = self.online(x_now.block(j * b, (j + 1) * b)).gather(1, action[rows, None]).squeeze(1)
-            loss = F.mse_loss(q, y) if cfg.loss == "mse" else F.smooth_l1_loss(q, y)
+            loss = F.mse_loss(q, y[rows]) if cfg.loss == "mse" else F.smooth_l1_loss(q, y[rows])
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.optimizer.step()
