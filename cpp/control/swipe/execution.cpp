@@ -40,8 +40,9 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
   if (tip_body < 0) throw std::invalid_argument("execute_swipe: the world has no body 'stylus_tip'");
   const int substeps = plan.substeps;
   if (substeps < 1) throw std::invalid_argument("execute_swipe: plan.substeps must be >= 1");
+  const Eigen::VectorXd q_start = world.measured_state().qpos;
   for (int i = 0; i < nq; ++i) {
-    const double off = std::abs(d->qpos[i] - plan.ilqr.x[0][i]);
+    const double off = std::abs(q_start[i] - plan.ilqr.x[0][i]);
     if (!(off <= kMaxStartJointError)) {  // NaN too
       const char* joint = i < m->njnt ? mj_id2name(m, mjOBJ_JOINT, i) : nullptr;
       throw std::invalid_argument("execute_swipe: the arm is " + std::to_string(off) + " rad from the plan's start "
@@ -57,9 +58,9 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
   double sq = 0, sq_plane = 0;
   try {
     for (int t = 0; t < N; ++t) {
-      for (int i = 0; i < nq; ++i) x[i] = d->qpos[i];
-      for (int i = 0; i < nv; ++i) x[nq + i] = d->qvel[i];
-      for (int i = 0; i < nu; ++i) x[nq + nv + i] = d->ctrl[i];
+      // What the arm's encoders say (the world's noise on them, if its reality has any), not the truth.
+      const sim::WorldState measured = world.measured_state();
+      x << measured.qpos, measured.qvel, measured.ctrl;
       if (feedback) {
         policy.control(t, x, u);
       } else {
