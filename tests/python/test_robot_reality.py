@@ -65,7 +65,7 @@ def test_the_robot_finds_a_moved_phone_through_a_mis_mounted_camera_to_a_tenth_o
     mount[:3, :3] = mount[:3, :3] @ camera_fit.rotation(np.radians([0.3, -0.2, 0.4]))
     world.core.set_camera_mount(sim.HAND_CAMERA, mount)
     estimate, model, truth = localize(world)
-    errors = phone_errors(model.screen, truth, model.nominal_screen)
+    errors = phone_errors(model.geometry.screen(estimate.board_pose), truth, model.nominal_screen)
     single = phone_errors(model.geometry.screen(estimate.single_view_pose), truth, model.nominal_screen)
     assert errors["true_offset_mm"] == pytest.approx(np.hypot(30, 25), abs=0.5)
     # Measured: 0.02 mm, 0.01 deg, 0.05 mm; one view's PnP alone is off by millimetres.
@@ -90,6 +90,22 @@ def test_touch_feels_the_glass_where_it_is_not_where_it_was_believed_without_a_g
     with world.referee():
         touches = world.touches()
     assert len(touches) == 3 and all(t.gesture < 0 and not t.unsafe for t in touches)
+
+
+def test_touch_feels_the_glass_through_an_arm_that_sags_against_its_gravity_model():
+    # Nominal seed 1000000's arm is 15 % lighter than its controllers' gravity model, its encoders
+    # noisy (0.08 mrad) and its joints loose (0.17 mrad backlash): the tip lands 2.4 mm above where
+    # it is sent.
+    world = sim.World(reality=Reality.sample("nominal", 1_000_000))
+    model = robot.RobotModel(scene=world.scene)
+    body = robot.Body(world, model, witness=Recorder())
+    with world.referee():
+        board = model.geometry.board_pose(world.screen_frame)
+    point = model.geometry.point(board, 120, 200)
+    with world.robot_side():
+        contact = touch.feel(body, point + 0.0005 * board[:3, 2], board[:3, 2])
+    assert abs((contact.point - point) @ board[:3, 2]) < 1.5e-4  # measured 0.03 mm
+    assert contact.sag @ board[:3, 2] > 0.001
 
 
 def test_touch_that_feels_nothing_fails_saying_where():

@@ -182,6 +182,8 @@ class Body:
     def swipe(self, action: int, fresh: bool = False):
         """(control.SwipeResult, plan, solve seconds): the swipe for `action` executed in the world
         with its feedback gains. The result goes to the witness; the loop may use the plan only."""
+        if np.max(np.abs(np.asarray(self.world.ctrl, dtype=np.float64)[:7] - self.view_q)) > 1e-9:
+            self.move_to(self.view_q)  # plans start at the viewing pose (a picture may have been taken elsewhere)
         plan, solve = self.plan(action, fresh)
         self.witness.before_swipe()
         t0 = time.perf_counter()

@@ -13,7 +13,9 @@ The procedure (`Localizer.locate`):
   4. the stylus feels the glass at three points outside the board (`touch.feel`) and the fit is
      redone with the glass' plane through them: the height and tilt come from touch.
 The estimate places the phone of the robot's own model (`RobotModel.place_phone`), where the swipes
-are planned, and sets the viewing pose over it. During the game `moved` compares each reading's
+are planned -- shifted against the sag the touches felt (the true arm, whose masses its controllers'
+gravity model does not quite know, lands that far from where it is sent) and a little into the glass
+(RobotSettings.press_margin_m) -- and sets the viewing pose over it. During the game `moved` compares each reading's
 board corners with where the estimate says they must be: a board that moved in the image is
 localized again.
 """
@@ -64,6 +66,7 @@ class PhoneEstimate:
     scan_poses: int                        # scan poses tried before the board was seen (0: seen at once)
     compute_s: float                       # seconds of image processing and fitting
     single_view_pose: np.ndarray = field(repr=False, default=None)  # step 2's estimate
+    sag: np.ndarray = field(default_factory=lambda: np.zeros(3))     # the arm's, felt by the touches (m)
 
 
 def _rotation_about(point: np.ndarray, rvec_world: np.ndarray) -> np.ndarray:
@@ -214,8 +217,10 @@ class Localizer:
             contacts = self._feel(fit.board_pose)
             fit = self._fit(views, fit.board_pose, np.array([c.point for c in contacts]))
         self.estimate = PhoneEstimate(board_pose=fit.board_pose, fit=fit, contacts=contacts, views=len(views),
-                                      scan_poses=scanned, compute_s=self.compute_s, single_view_pose=single)
-        self.model.place_phone(fit.board_pose)
+                                      scan_poses=scanned, compute_s=self.compute_s, single_view_pose=single,
+                                      sag=np.mean([c.sag for c in contacts], axis=0) if contacts else np.zeros(3))
+        margin = self.body.settings.press_margin_m * fit.board_pose[:3, 2]
+        self.model.place_phone(fit.board_pose, aim=-self.estimate.sag - margin)
         return self.estimate
 
     def _calibration_views(self, board: np.ndarray, q_view: np.ndarray) -> list[camera_fit.View]:
@@ -270,7 +275,7 @@ class Localizer:
         procedure on the model's own arm."""
         if self.model.touch_offset is None:
             arm = Body(self.model.world, self.model, self.body.settings)
-            board = self.model.board
+            board = self.geometry.board_pose(self.model.screen)
             x, y = TOUCH_POINTS_PX[0]
             point = self.geometry.point(board, x, y)
             contact = touch.feel(arm, point, board[:3, 2], self.settings.touch)

@@ -70,10 +70,14 @@ class RobotModel:
         """The glass where the robot believes it is."""
         return self.world.screen_frame
 
-    def place_phone(self, board_pose: np.ndarray) -> sim.ScreenFrame:
-        """Moves the model's phone so that its board lies at `board_pose`; returns the model's glass."""
+    def place_phone(self, board_pose: np.ndarray, aim=(0.0, 0.0, 0.0)) -> sim.ScreenFrame:
+        """Moves the model's phone so that its board lies at `board_pose` shifted by `aim` (m, base
+        frame: where the model's arm, which goes where it is sent, must aim for the true arm to meet
+        the glass -- minus the true arm's sag, touch.Contact.sag); returns the model's glass."""
         self.board = np.asarray(board_pose, dtype=np.float64).copy()
-        self.world.core.set_body_pose("phone", self.board @ self._phone_in_board)
+        placed = self.board.copy()
+        placed[:3, 3] += np.asarray(aim, dtype=np.float64)
+        self.world.core.set_body_pose("phone", placed @ self._phone_in_board)
         return self.world.screen_frame
 
     def sync_arm(self, q: np.ndarray, qdot: np.ndarray, ctrl: np.ndarray) -> None:

@@ -84,13 +84,13 @@ class RobotPlayer:
         est = self.localizer.locate()
         self.body.phone_placed()
         self.body.set_view(self.localizer.view_q(est.board_pose, seed=self.body.view_q))
-        self.referee.localized(self.model.screen, self.model.nominal_screen)
+        self.referee.localized(self.model.geometry.screen(est.board_pose), self.model.nominal_screen)
         fit = est.fit
         self.report.localizations.append({
             "views": est.views, "scan_poses": est.scan_poses, "touches": len(est.contacts),
             "corner_rms_px": fit.rms_px, "touch_rms_mm": 1e3 * fit.touch_rms_m,
             "focal_scale": fit.focal_scale, "principal_offset_px": fit.principal_offset_px.tolist(),
-            "distortion": list(fit.distortion), "compute_s": est.compute_s,
+            "distortion": list(fit.distortion), "sag_mm": (1e3 * est.sag).tolist(), "compute_s": est.compute_s,
             "wall_s": time.perf_counter() - t0, "sim_s": self.body.world.time - s0})
 
     def prepare(self, plan_swipes: bool = False) -> None:
@@ -128,14 +128,14 @@ class RobotPlayer:
         """Does the picture look like something covers the board (a notification banner over the top
         third of the screen)? No board found; a board whose outline is not where the estimate puts it
         and which does not read confidently (a quadrilateral cut by the banner's edge); or a board
-        unreadable in its top row only."""
+        unreadable across its whole top row and nowhere else (a glare patch covers a cell or two)."""
         if not reading.found:
             return True
         if self.localizer.estimate is not None and not reading.confident and \
                 self.localizer.moved(self._last_q, reading.corners) > self.settings.localize.moved_px:
             return True
         uncertain = reading.confidence < self.settings.confidence
-        return bool(uncertain[0].any() and not uncertain[1:].any())
+        return bool(uncertain[0].all() and not uncertain[1:].any())
 
     def _look_settled(self) -> tuple[BoardReading, int]:
         """(reading, captures): a picture once the app has settled; while the board looks covered,
@@ -231,12 +231,14 @@ class RobotPlayer:
                 # different gesture. The camera is the truth; the report counts it.
                 self._check_place(reading)
                 rep.wrong_gestures += 1
+                self.body.plans.pop(action, None)  # that plan misleads the touchscreen: plan it anew
                 return reading, captures
             repeats = repeated_successor(prev, action, reading.values)
             if repeats:
                 # The swipe registered its gesture `repeats` times: the camera is the truth.
                 self._check_place(reading)
                 rep.repeated_gestures += repeats - 1
+                self.body.plans.pop(action, None)
                 return reading, captures
             last = "reading is not a legal successor of the previous board and move"
             # Confident but impossible: perhaps a board in motion. Look again from here, unless the

@@ -16,13 +16,14 @@ class TouchSettings:
     """How the stylus feels the glass (robot/touch.py)."""
 
     approach_m: float = 0.012      # start above the believed glass
-    start_m: float = 0.0025        # first probing height above the believed glass
+    start_m: float = 0.0018        # first probing height above the believed glass (the first is settling)
     step_m: float = 0.0002         # lowered by this per step
     step_s: float = 0.036          # a step's move (three servo knots) ...
-    hold_s: float = 0.036          # ... and its hold before the joints are read
-    contact_n: float = 0.25        # felt force that says "touching"
-    press_n: float = 0.9           # stop pressing at this force (the screen's unsafe force is 5 N)
-    fit_min_n: float = 0.15        # samples used for the line: felt force in [fit_min_n, press_n]
+    hold_s: float = 0.1            # ... and its hold before the joints are read (Baxter's loop lags)
+    samples: int = 5               # joint readings averaged per step (a knot apart) ...
+    approach_samples: int = 12     # ... and at the approach height (where the sag is measured)
+    free_samples: int = 5          # the first samples (above the believed glass) give the free line
+    press_n: float = 0.8           # stop when the felt force rose this much over it, twice (unsafe: 5 N)
     max_depth_m: float = 0.004     # give up this far below the believed glass
 
 
@@ -59,6 +60,10 @@ class RobotSettings:
     # for the robot's model's contact: where the glass lies 0.01-0.03 mm off the estimate they turn the
     # difference into presses of 6-470 N; the plan's own targets stay under 1 N.
     swipe_feedback: bool = False
+    # The swipes are planned on a glass this much below the estimate, so the stylus presses this much
+    # deeper than the plan's own target (about 0.3 N more): at the plan's depth a true arm and glass a
+    # little unlike the model's make the contact chatter, and one swipe registers two or more gestures.
+    press_margin_m: float = 0.0003
     planner_threads: int = 2
     max_iterations: int = 15
     # Reading the app honestly: its tiles slide for 100 ms after a move and the new tile pops for 200

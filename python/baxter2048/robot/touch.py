@@ -1,13 +1,19 @@
-"""Feeling the glass: the stylus is lowered onto the screen in small steps until the arm feels the
-contact through its own joints, and the surface is where the felt force extrapolates to zero.
+"""Feeling the glass: the stylus is lowered onto the glass in small steps, the arm holding each,
+until the arm feels the contact through its own joints; the surface is where the felt force starts.
 
 Baxter's joints are position servos (torque = kp (target - q) - kv qdot, gravity cancelled by its
-controllers), so a force f on the stylus tip shows as a servo error: at rest, kp (target - q) =
--J(q)^T f. The robot knows its servo gains, its joint targets and its encoders, and J from its own
-kinematics: it estimates the force along the glass' normal from them, never from the touchscreen.
-The tip's height (forward kinematics of the measured joints) falls linearly with the force once the
-stylus presses (the tip's contact is compliant); a line through the pressing samples, taken at zero
-force, is the glass' height under the tip.
+controllers' model of the arm), so a force f on the stylus tip shows as a servo error: at rest,
+target - q = -kp^-1 J(q)^T f + whatever the gravity model misses. The robot knows its servo gains (as
+its model has them), its joint targets and its encoders, and J from its own kinematics: it estimates
+the force along the glass' normal from them, never from the touchscreen. Above the glass the
+estimate is not zero (the arm's weight against the gravity model; it changes slowly along the
+descent); on the glass it grows as the stylus presses. Against the commanded height of the tip
+(noise-free, unlike the encoders) the force is a line that bends where the contact starts.
+
+Where the tip actually is differs from where it is sent -- the arm sags or lifts against its gravity
+model, by millimetres when its masses are off: `Contact.sag`, measured from the encoders while
+nothing touches. The glass lies where the sagging tip meets it; a plan made on the robot's model
+(whose arm goes where it is sent) must aim `sag` away from it to meet it there.
 """
 
 from __future__ import annotations
@@ -21,61 +27,103 @@ from baxter2048.robot.settings import RobotFailure, TouchSettings
 
 @dataclass
 class Contact:
-    """One felt point: `point` is the glass' surface under the stylus (base frame), the tip's height
-    extrapolated to zero force; `forces` and `heights` the samples of the line (N, m above the
-    believed glass)."""
+    """One felt point: `point` is the glass' surface under the stylus (base frame); `sag` the tip's
+    offset from where it was sent (base frame, m); `forces`, `commanded` the samples of the fit (N,
+    commanded tip heights above the believed glass in m)."""
 
     point: np.ndarray
+    sag: np.ndarray
     forces: np.ndarray = field(repr=False)
-    heights: np.ndarray = field(repr=False)
+    commanded: np.ndarray = field(repr=False)
     peak_force_n: float = 0.0
 
 
-def tip_force(jacobian: np.ndarray, kp: np.ndarray, kv: np.ndarray, target: np.ndarray, q: np.ndarray,
-              qdot: np.ndarray) -> np.ndarray:
-    """The force on the tip (base frame, N) that explains the servo torques, least squares over the
-    joints: the servo's torque kp (target - q) - kv qdot balances J^T f."""
-    tau = kp * (target - q) - kv * qdot
+def tip_force(jacobian: np.ndarray, kp: np.ndarray, target: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The force on the tip (base frame, N) that explains the servo errors of an arm at rest, least
+    squares in joint angles: each joint's error is kp^-1 (J^T f), so the stiff shoulder's few
+    microradians count as little as the encoders can read them. (The velocity term of the servo is
+    left out: the arm holds still, and the encoders' velocity is mostly their noise.)"""
     jv = jacobian[:3]
-    f, *_ = np.linalg.lstsq(jv.T, -tau, rcond=None)
+    f, *_ = np.linalg.lstsq((jv / kp[None, :]).T, -(target - q), rcond=None)
     return f
+
+
+def _sense(body, target: np.ndarray, normal: np.ndarray, samples: int) -> tuple[float, np.ndarray]:
+    """(force along `normal`, the tip's offset from where `target` sends it): the joints read
+    `samples` times a knot apart while the arm holds `target`, averaged (the encoders are noisy)."""
+    kp = body.gains[:, 0]
+    sent = body.stylus_tip(target)
+    forces, offsets = [], []
+    for i in range(samples):
+        if i:
+            body.hold(body.knot_s)
+        q, _ = body.joints()
+        forces.append(tip_force(body.stylus_jacobian(q), kp, target, q) @ normal)
+        offsets.append(body.stylus_tip(q) - sent)
+    return float(np.mean(forces)), np.mean(offsets, axis=0)
+
+
+def contact_height(heights: np.ndarray, forces: np.ndarray) -> tuple[float, float]:
+    """(h0, stiffness): the hinge f = a + k max(0, h0 - h) that fits the samples best (least squares,
+    h0 searched on a fine grid between the samples); k is the felt stiffness (N/m). Above the glass
+    the force is taken as constant: over the few millimetres of a descent the arm's weight against
+    its gravity model changes by less than the encoders' noise."""
+    h, f = np.asarray(heights, dtype=np.float64), np.asarray(forces, dtype=np.float64)
+    best = (np.inf, 0.0, 0.0)
+    for h0 in np.arange(h.min(), h.max(), 1e-5):
+        a = np.stack([np.ones_like(h), np.maximum(0.0, h0 - h)], axis=1)
+        coef, *_ = np.linalg.lstsq(a, f, rcond=None)
+        sse = float(np.sum((a @ coef - f) ** 2))
+        if sse < best[0]:
+            best = (sse, float(h0), float(coef[1]))
+    return best[1], best[2]
 
 
 def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | None = None) -> Contact:
     """Lowers the stylus onto the glass at `point` (base frame, on the believed glass) along -normal,
-    until it feels `press_n`, then lifts it back to the approach height. RobotFailure when nothing is
-    felt down to max_depth_m below the believed glass."""
+    the tip from start_m above it, until the felt force has risen press_n over the line of the first
+    samples (above the glass) twice, then lifts it back to the approach height. RobotFailure when
+    nothing is felt down to max_depth_m below the believed glass."""
     s = settings or TouchSettings()
     point = np.asarray(point, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
-    kp, kv = body.gains[:, 0], body.gains[:, 1]
     q_above = body.stylus_q(point + s.approach_m * normal, -normal)
-    body.move_to(q_above)
-    forces, heights = [], []
-    peak = 0.0
+    body.move_to(q_above, settle=0.2)
+    _, sag = _sense(body, q_above, normal, s.approach_samples)
+    # The descent is commanded so that the tip itself (sagging by `sag`) passes the heights wanted.
+    lead = float(sag @ normal)
+    forces, commanded, offsets = [], [], [sag]
     q_seed = q_above
     height = s.start_m
     first = True
+    rise = 0.0
+    pressed = 0
+    settling = True
     while height > -s.max_depth_m:
-        target = body.stylus_q(point + height * normal, -normal, q_seed)
+        target = body.stylus_q(point + (height - lead) * normal, -normal, q_seed)
         q_seed = target
-        body.move_to(target, duration=0.2 if first else s.step_s, settle=s.hold_s)
+        body.move_to(target, duration=0.2 if first else s.step_s, settle=0.2 if first else s.hold_s)
         first = False
-        q, qdot = body.joints()
-        f = tip_force(body.stylus_jacobian(q), kp, kv, target, q, qdot) @ normal
-        peak = max(peak, float(f))
-        tip = body.stylus_tip(q)
-        if f >= s.fit_min_n:
-            forces.append(float(f))
-            heights.append(float((tip - point) @ normal))
-        if f >= s.press_n:
-            break
+        f, offset = _sense(body, target, normal, s.samples)
         height -= s.step_m
+        if settling:  # the first hold after the approach's longer move: the arm is still settling
+            settling = False
+            continue
+        forces.append(f)
+        commanded.append(height + s.step_m - lead)
+        if len(forces) <= s.free_samples:
+            offsets.append(offset)
+        else:
+            rise = f - float(np.mean(forces[:s.free_samples]))
+            pressed = pressed + 1 if rise >= s.press_n else 0
+            if pressed >= 2:
+                break
     body.move_to(q_above)
-    if len(forces) < 3 or peak < s.contact_n:
+    if pressed < 2:
         raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: "
                            f"no contact felt down to {1e3 * s.max_depth_m:.1f} mm below where the glass was "
-                           f"believed to be (peak felt force {peak:.2f} N)")
-    forces_a, heights_a = np.asarray(forces), np.asarray(heights)
-    slope, intercept = np.polyfit(forces_a, heights_a, 1)
-    return Contact(point=point + intercept * normal, forces=forces_a, heights=heights_a, peak_force_n=peak)
+                           f"believed to be (the felt force rose {rise:.2f} N)")
+    h0, _ = contact_height(np.asarray(commanded), np.asarray(forces))
+    sag = np.mean(offsets, axis=0)
+    return Contact(point=point + h0 * normal + sag, sag=sag, forces=np.asarray(forces),
+                   commanded=np.asarray(commanded), peak_force_n=float(rise))
