@@ -23,8 +23,10 @@ def assert_same(a, b, what):
         assert a.dtype == b.dtype and np.array_equal(a, b), f"{what}: {a!r} != {b!r}"
 
 
-@pytest.mark.parametrize("max_episode_steps", [None, 40])
-def test_steps_are_sync_vector_env_of_the_single_env_value_for_value(max_episode_steps):
+@pytest.mark.parametrize("max_episode_steps, seed_block", [(None, None), (40, 2)])
+def test_steps_are_sync_vector_env_of_the_single_env_value_for_value(max_episode_steps, seed_block, monkeypatch):
+    if seed_block:  # each sub-environment's next-game seeds drawn 2 at a time: many refills of the block
+        monkeypatch.setattr(vector_env, "_SEED_BLOCK", seed_block)
     kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
     native, sync = make_pair(6, **kwargs)
     assert isinstance(native.unwrapped, vector_env.Game2048VectorEnv)
