@@ -1,6 +1,7 @@
 """Progress without a terminal: whole lines every few seconds, not carriage-return redraws."""
 
 import io
+import os
 import subprocess
 import sys
 
@@ -11,7 +12,9 @@ def test_tqdm_bars_write_a_line_every_interval_without_a_terminal():
     code = ("from baxter2048 import progress; progress.configure(interval_s=0.2)\n"
             "import time; from tqdm import tqdm\n"
             "for _ in tqdm(range(40), desc='work'): time.sleep(0.025)\n")
-    err = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stderr
+    # Without TQDM_* variables: a CLI run earlier in this process (cli.main) has set them for its children.
+    env = {k: v for k, v in os.environ.items() if not k.startswith("TQDM_")}
+    err = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env).stderr
     lines = [line for line in err.split("\n") if line.strip()]
     assert 3 <= len(lines) <= 12, err  # about one every 0.2 s over 1 s, plus the first and the last
     assert all(line.count("work:") == 1 for line in lines), err  # one bar a line, never redrawn in place
