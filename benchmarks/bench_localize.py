@@ -26,7 +26,8 @@ def _errors(model, board_pose, truth) -> dict:
     return phone_errors(model.geometry.screen(board_pose), truth, model.nominal_screen)
 
 
-def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | None = None, seed: int = 0) -> dict:
+def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | None = None, seed: int = 0,
+                  level: str = "nominal") -> dict:
     from baxter2048 import robot, sim
     from baxter2048.reality import Reality
 
@@ -36,7 +37,7 @@ def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | 
     rows, failures = [], []
     render_s = []
     for i in range(poses):
-        reality = Reality.sample("nominal", seed + i)
+        reality = Reality.sample(level, seed + i)
         world = sim.World(reality=reality)
         model = robot.RobotModel(scene=world.scene)
         settings = robot.RobotSettings()
@@ -75,7 +76,7 @@ def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | 
     vision = [r for r in rows if not r["touched"]] or rows
     touch = [r for r in rows if r["touched"]]
     return {
-        "poses": poses, "found": len(rows), "failures": failures, "seed": seed,
+        "level": level, "poses": poses, "found": len(rows), "failures": failures, "seed": seed,
         "position_error_mm": stat([r["fit"]["position_error_mm"] for r in rows]),
         "yaw_error_deg": stat([r["fit"]["yaw_error_deg"] for r in rows]),
         "height_error_mm_by_vision": stat([r["fit"]["height_error_mm"] for r in vision]),
@@ -102,7 +103,7 @@ def format_result(r: dict) -> str:
         return f"median {s['median']:.3f}, p99 {s['p99']:.3f}" if s else "-"
 
     lines = [
-        f"{r['found']} of {r['poses']} phone poses found at nominal ({r['scanned']} by the scan), "
+        f"{r['found']} of {r['poses']} phone poses found at {r['level']} ({r['scanned']} by the scan), "
         f"true offset up to {r['true_offset_mm']['max']:.1f} mm",
         f"position error mm  {ms(r['position_error_mm'])}   (one view's PnP: {ms(b['single_view_position_error_mm'])})",
         f"yaw error deg      {ms(r['yaw_error_deg'])}   (one view's PnP: {ms(b['single_view_yaw_error_deg'])})",

@@ -51,6 +51,8 @@ ALTERNATIVE_VIEWS = {
     "tilted up": ("tilted down", (0.0, 0.0, 0.0), (-0.25, 0.0, 0.0), 0.0),
     "tilted right": ("tilted left", (0.0, 0.0, 0.0), (0.0, -0.25, 0.0), 0.0),
 }
+# The second look, over the first estimate: the camera's shifts (its own frame, m) tried in turn.
+LOOK_AGAIN_SHIFTS = ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (-0.02, 0.0, 0.0), (0.0, 0.02, 0.0), (0.0, -0.02, 0.0))
 # Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one).
 TOUCH_POINTS_PX = ((120.0, 200.0), (520.0, 200.0), (320.0, 1170.0))
 
@@ -198,15 +200,21 @@ class Localizer:
         self.compute_s = 0.0
         self.estimate = None
         board, scanned = self.find()
-        # The viewing pose over the first estimate, and a second look from there.
-        q_view = self.view_q(board)
-        self.body.move_to(q_view)
-        q, e = self.look()
-        if not e.found:
-            raise RobotFailure(f"phone lost: the board was seen, but not from the viewing pose over it ({e.reason})")
-        board = self.single_view(q, e.corners)
-        if board is None:
-            raise RobotFailure("phone lost: from the viewing pose over it, no board pose explains the corners")
+        # The viewing pose over the first estimate, and a second look from there (or, if the light
+        # hides the board there, from a little beside it).
+        seen = []
+        for shift in LOOK_AGAIN_SHIFTS:
+            q_view = self.view_q(board, shift=shift)
+            self.body.move_to(q_view)
+            q, e = self.look()
+            second = self.single_view(q, e.corners) if e.found else None
+            if second is not None:
+                break
+            seen.append(e.reason if not e.found else "no board pose explains the corners")
+        else:
+            raise RobotFailure(f"phone lost: the board was seen, but not from the viewing pose over it nor beside "
+                               f"it ({'; '.join(seen)})")
+        board = second
         single = board.copy()
         views = [camera_fit.View(self.body.camera_pose(q), camera_fit.order_corners(
             e.corners, camera_fit.predict(board, self.body.camera_pose(q), self.k, self.geometry.side)))]
