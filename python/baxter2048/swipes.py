@@ -106,7 +106,8 @@ class RobotSwipe:
         with self.world.robot_side():
             self.localizer.locate()
         with self.world.referee():
-            self.localization = phone_errors(self.model.screen, self.world.screen_frame, self.model.nominal_screen)
+            self.localization = phone_errors(self.model.geometry.screen(self.model.board), self.world.screen_frame,
+                                             self.model.nominal_screen)
         # Made after the phone is placed in the model: the planner plans on its own copy of the model.
         self.controller = control.SwipeController(self.model.world, threads=threads, max_iterations=max_iterations,
                                                   ilqr=ilqr)

@@ -79,3 +79,14 @@ def test_play_terminal_draws_every_move(capsys):
     rec = play_terminal("expectimax", seed=3, max_moves=5)
     text = capsys.readouterr().out
     assert rec["moves_applied"] == 5 and text.count("move ") == 5 and "+-----" in text
+
+
+def test_evaluate_robot_at_nominal_records_the_level_and_each_games_localization(tmp_path):
+    out = tmp_path / "robot.json"
+    assert cli.main(["evaluate", "--robot", "--reality", "nominal", "--agent", "expectimax", "--games", "1",
+                     "--seed", "3", "--max-moves", "3", "--workers", "1", "--quiet", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["reality"] == "nominal" and r["failures"] == [] and r["misreads_applied"] == 0
+    (game_loc,) = r["localization"]["games"]
+    assert game_loc["seed"] == 3 and game_loc["position_error_mm"] < 1.0 and game_loc["true_offset_mm"] > 0
+    assert r["captures_per_move"] >= 1.0

@@ -57,3 +57,16 @@ def test_ilqr_settings_from_the_command_line():
         swipes.parse_ilqr(["mu=1"])
     with pytest.raises(ValueError, match="true or false"):
         swipes.parse_ilqr(["keep_iterates=maybe"])
+
+
+def test_swipes_at_a_reality_level_are_the_robots_and_record_where_it_found_the_phone(tmp_path):
+    path = tmp_path / "swipes.json"
+    rc = cli.main(["swipes", "--direction", "left", "--trials", "1", "--seed", "2", "--reality", "nominal",
+                   "--json", str(path)])
+    report = json.loads(path.read_text())
+    assert report["reality"] == "nominal" and report["reality_seed"] == 2
+    d = report["directions"]["left"]
+    assert d["localization"]["position_error_mm"] < 1.0 and d["localization"]["height_error_mm"] < 0.3
+    assert report["trial_details"][0]["reality_seed"] == 3 and "localization" in report["trial_details"][0]
+    assert d["registered_intended"] and d["peak_force_n"] < 5.0
+    assert rc == (0 if report["registered_correct"] == 1 else 1)
