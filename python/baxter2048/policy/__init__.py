@@ -2,7 +2,8 @@
 
 - `search`: RandomAgent and Expectimax (no training);
 - `agent`: DQNAgent, the trained Q-network (`encoding` is what it reads, `network` the model and files);
-- `train` (with `replay`, `reward`, `greedy`, `curves`): the `train-dqn` command that makes its weights.
+- `train` (with `collect`, `replay`, `reward`, `greedy`, `curves`, `checkpoint`; `train_cli`): the
+  `train-dqn` command that makes its weights.
 """
 
 from __future__ import annotations
