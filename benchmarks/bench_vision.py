@@ -122,8 +122,8 @@ def _latency(repeats: int) -> dict:
         res[f"tiles_cxx_ms_{name}"] = cxx
         res[f"tiles_numpy_baseline_ms_{name}"] = npy
         res[f"tiles_speedup_{name}"] = npy / cxx
-    tiles = np.zeros((16, 1024), np.float32)
-    res["mlp_cpu_ms"], res["mlp_wall_ms"] = _median_ms(lambda: reader.classify_tiles(tiles), repeats)
+    tiles, cells = np.zeros((16, 1024), np.float32), np.zeros((16, 32, 32), np.uint8)
+    res["mlp_cpu_ms"], res["mlp_wall_ms"] = _median_ms(lambda: reader.classify_tiles(tiles, cells), repeats)
     binary = HERE.parent / "build" / "benchmarks" / "bench_vision"
     if binary.exists():
         out = subprocess.run([str(binary), str(repeats)], capture_output=True, text=True, check=True).stdout

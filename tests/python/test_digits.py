@@ -14,12 +14,34 @@ from baxter2048.vision.views import random_board, render_views
 torch.set_num_threads(1)
 
 
-def test_network_shape_is_1024_500_17():
+def test_network_shape_is_1026_500_17():
     m = tile_model.TileMLP()
-    assert m.hidden.in_features == 1024 and m.hidden.out_features == 500
+    assert m.hidden.in_features == 1026 == tile_model.INPUTS and m.hidden.out_features == 500
     assert m.out.out_features == len(tile_model.CLASSES) == 17
     assert tile_model.CLASSES[0] == 0 and tile_model.CLASSES[-1] == 65536
-    assert m(torch.zeros(3, 1024)).shape == (3, 17)
+    assert m(torch.zeros(3, 1026)).shape == (3, 17)
+
+
+def test_features_are_the_tile_and_how_much_of_its_cell_is_near_the_clip_level():
+    tiles = np.linspace(-1, 1, 2 * 1024, dtype=np.float32).reshape(2, 1024)
+    cells = np.full((2, 32, 32), 100, np.uint8)
+    cells[0, :16] = 240  # half the cell near the clip level, none at it
+    cells[1] = 255
+    x = tile_model.features(tiles, cells)
+    assert x.shape == (2, 1026) and x.dtype == np.float32
+    np.testing.assert_array_equal(x[:, :1024], tiles)
+    np.testing.assert_allclose(x[:, 1024:], [[0.5, 0.0], [1.0, 1.0]])
+    np.testing.assert_array_equal(tile_model.features(tiles, cells, inputs=1024), tiles)  # format 1
+
+
+def test_tile_only_checkpoints_still_load(tmp_path):
+    p = tmp_path / "old.pt"
+    tile_model.save_checkpoint(tile_model.TileMLP(inputs=1024), p, {})
+    model, _ = tile_model.load_model(p)
+    assert model.inputs == 1024
+    reader = vision.BoardReader(p)
+    values, conf = reader.classify_tiles(np.zeros((16, 1024), np.float32), np.zeros((16, 32, 32), np.uint8))
+    assert values.shape == conf.shape == (16,)
 
 
 def test_class_indices_invert_the_class_values():
@@ -36,7 +58,7 @@ def test_checkpoint_round_trip(tmp_path):
     p = tmp_path / "w.pt"
     tile_model.save_checkpoint(m, p, {"note": "test"})
     loaded, meta = tile_model.load_model(p)
-    x = torch.rand(200, 1024) * 2 - 1
+    x = torch.rand(200, 1026) * 2 - 1
     # Stored as float16: outputs agree to float16 precision, decisions exactly.
     torch.testing.assert_close(loaded(x), m(x), atol=2e-3, rtol=2e-3)
     assert torch.equal(loaded(x).argmax(1), m(x).argmax(1))
@@ -69,11 +91,12 @@ def test_shipped_weights_load():
     assert model.hidden.out_features == 500
 
 
-def test_random_boards_cover_every_class_and_follow_the_seed():
+def test_random_boards_cover_every_class_a_quarter_empty_and_follow_the_seed():
     rng = np.random.default_rng(3)
     boards = np.stack([random_board(rng) for _ in range(100)])
     counts = np.array([(boards == v).sum() for v in tile_model.CLASSES])
-    assert counts.min() > 0.5 * counts.mean()
+    assert counts[1:].min() > 0.8 * counts[1:].mean()  # the 16 values alike
+    assert abs(counts[0] / boards.size - 0.25) < 0.04  # a quarter of the cells empty
     again = np.stack([random_board(np.random.default_rng(3)) for _ in range(1)])
     np.testing.assert_array_equal(again[0], boards[0])
 
@@ -106,7 +129,7 @@ def test_harvest_counts_tiles_and_marks_outliers(screen_source):
     views = list(render_views(screen_source, seed=5, count=3))
     tiles, stats = harvest.harvest_tiles(views, ex, np.random.default_rng(0), augment=2, outliers_per_image=2)
     assert stats["images"] == 3 and stats["not_found"] == 0
-    assert tiles.tiles.shape[1] == 1024 and tiles.tiles.dtype == np.float32
+    assert tiles.tiles.shape[1] == tile_model.INPUTS and tiles.tiles.dtype == np.float32
     assert len(tiles.tiles) == len(tiles.labels) == len(tiles.image_ids)
     known = tiles.labels >= 0
     assert known.sum() >= 3 * 16 * 3  # detection + 2 jittered copies of each board, at least
@@ -180,19 +203,17 @@ def test_flat_images_through_a_drawn_camera_keep_their_board_where_the_truth_say
     np.testing.assert_allclose(c, corners, atol=1e-4)
 
 
-def test_harvest_leaves_out_tiles_washed_out_to_look_empty(screen_source):
+def test_a_cell_washed_out_in_a_view_is_harvested_with_its_cell_at_the_clip_level(screen_source):
     ex = vision.BoardExtractor()
     rng = np.random.default_rng([97, 0])
-    board = np.full((4, 4), 64)
-    view = screen_source.view(board, rng)
+    view = screen_source.view(np.full((4, 4), 64), rng)
     e = ex.extract(view.image_bgr)
     washed = view.image_bgr.copy()
     c = harvest.cell_centres(e.corners, ex.padding)[5]  # cell (1, 1) clipped white
     side = np.linalg.norm(e.corners[1] - e.corners[0]) * 0.13
     washed[int(c[1] - side):int(c[1] + side), int(c[0] - side):int(c[0] + side)] = 255
     view.image_bgr = washed
-    tiles, stats = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
-    assert stats["washed_out"] == 3  # the cell, in the detection and in both jittered cuts
-    assert len(tiles.labels) == 3 * 15
-    assert tile_model.washed_out(np.full((1, 32, 32), 255, np.uint8), np.zeros((1, 1024), np.float32)).all()
-    assert not tile_model.washed_out(np.full((1, 32, 32), 200, np.uint8), np.zeros((1, 1024), np.float32)).any()
+    tiles, _ = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
+    assert len(tiles.labels) == 3 * 16 and (tiles.labels == tile_model.CLASS_INDEX[64]).all()
+    near_clip = tiles.tiles[:, 1024].reshape(3, 16)  # the detection and both jittered cuts
+    assert (near_clip[:, 5] > 0.9).all() and (np.delete(near_clip, 5, axis=1) < 0.1).all()

@@ -7,7 +7,7 @@
         board = reading.values                  # 4x4 int64, 0 = empty, row 0 at the top
 
 Modules, along the data flow:
-  tile_model    classes, the MLP, checkpoints, predict, CONFIDENCE_THRESHOLD, washed_out
+  tile_model    classes, the MLP and its input (features), checkpoints, predict, CONFIDENCE_THRESHOLD
   reader        BoardReading, BoardReader, read_board (C++ extractor + MLP)
   views         a View (image + truth), random boards, the seeds of training and test images
   screen_camera the phone screen (display, in a drawn style) through a random camera-like homography;

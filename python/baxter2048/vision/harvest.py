@@ -2,8 +2,8 @@
 copies cut at jittered corners (small rotations, shifts, scales), and "outlier" tiles -- a stylus-like
 bar or glare over a cell, a grid cut half a cell off, the real stylus over the top row -- labelled
 OUTLIER, to be trained toward the uniform distribution so that they read as low confidence (outlier
-exposure): the robot then looks again instead of acting on a guess. Cells washed out by glare
-(tile_model.washed_out) are left out unless empty: their tile is an empty cell's."""
+exposure): the robot then looks again instead of acting on a guess. A tile's training input is
+tile_model.features (the tile and how much of its cell is near the clip level)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import numpy as np
 from baxter2048 import _core
 from baxter2048.vision.hand_camera import stylus_view
 from baxter2048.vision.screen_camera import apply_homography
-from baxter2048.vision.tile_model import CLASS_INDEX, TILE_PIXELS, class_indices, flat_tiles, washed_out
+from baxter2048.vision.tile_model import CLASS_INDEX, INPUTS, bright_fractions, class_indices, features
 from baxter2048.vision.views import random_board
 
 _v = _core.vision
@@ -26,7 +26,7 @@ EMPTY = CLASS_INDEX[0]
 
 @dataclass
 class TileSet:
-    tiles: np.ndarray  # N x 1024 float32
+    tiles: np.ndarray  # N x INPUTS float32: the classifier's input of each tile (tile_model.features)
     labels: np.ndarray  # N int64 class index, or OUTLIER
     image_ids: np.ndarray  # N int64: which image a tile came from (for splits)
 
@@ -108,7 +108,7 @@ def harvest_tiles(
     cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
     was not found, or found in the wrong place, are counted and skipped)."""
     tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
-    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0, "washed_out": 0}
+    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0}
     padding = extractor.padding
     for n, view in enumerate(views):
         stats["images"] += 1
@@ -126,10 +126,8 @@ def harvest_tiles(
             continue
         y = class_indices(view.board)
         for cut in [e] + [extractor.extract_at(image, jitter_corners(e.corners, rng)) for _ in range(augment)]:
-            keep = ~(washed_out(cut.cells, cut.tiles) & (y != EMPTY))  # a washed-out tile looks empty
-            stats["washed_out"] += int((~keep).sum())
-            tiles.append(cut.tiles[keep])
-            labels.append(y[keep])
+            tiles.append(features(cut.tiles, cut.cells))
+            labels.append(y)
         # Outliers: occluders or glare over cells; cells covered a lot -> OUTLIER, barely -> their
         # label, in between -> left out (ambiguous).
         k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
@@ -140,21 +138,21 @@ def harvest_tiles(
             o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
             m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
             cover = m.cells.reshape(16, -1).mean(axis=1) / 255.0
-            washed, flat = washed_out(o.cells, o.tiles), flat_tiles(o.tiles)
+            x, near_clip = features(o.tiles, o.cells), bright_fractions(o.cells)[:, 0]
             for i in range(16):
-                if washed[i] and (cover[i] > 0.01 or y[i] != EMPTY):
-                    stats["washed_out"] += 1
-                elif flat[i] and cover[i] > 0.01:
-                    # Glare over a cell that leaves nothing to see: an empty cell stays one.
-                    if y[i] == EMPTY:
-                        tiles.append(o.tiles[i : i + 1])
+                if kind == "glare" and y[i] == EMPTY and cover[i] > 0.01:
+                    # Glare that clips nothing hides nothing: an empty cell under it stays empty (a
+                    # smooth ramp); where it nears the clip level the cell is left out (it could
+                    # have hidden a number).
+                    if near_clip[i] < 0.1:
+                        tiles.append(x[i : i + 1])
                         labels.append(y[i : i + 1])
                 elif cover[i] > 0.2:
-                    tiles.append(o.tiles[i : i + 1])
+                    tiles.append(x[i : i + 1])
                     labels.append(np.array([OUTLIER]))
                     stats["outlier_tiles"] += 1
                 elif cover[i] < 0.01:
-                    tiles.append(o.tiles[i : i + 1])
+                    tiles.append(x[i : i + 1])
                     labels.append(y[i : i + 1])
         # A grid cut half a cell off: every cell straddles two -> outliers.
         if rng.random() < 0.3 * outliers_per_image:
@@ -162,13 +160,12 @@ def harvest_tiles(
             step = (c[1] - c[0]) if rng.random() < 0.5 else (c[3] - c[0])
             shifted = (c + step * rng.choice([-1, 1]) * rng.uniform(0.09, 0.14)).astype(np.float32)
             s = extractor.extract_at(image, shifted)
-            keep = ~washed_out(s.cells, s.tiles)
-            tiles.append(s.tiles[keep])
-            labels.append(np.full(int(keep.sum()), OUTLIER))
-            stats["outlier_tiles"] += int(keep.sum())
+            tiles.append(features(s.tiles, s.cells))
+            labels.append(np.full(16, OUTLIER))
+            stats["outlier_tiles"] += 16
         ids.extend([n] * sum(len(y_) for y_ in labels[first:]))
     ts = TileSet(
-        np.concatenate(tiles).astype(np.float32) if tiles else np.zeros((0, TILE_PIXELS), np.float32),
+        np.concatenate(tiles).astype(np.float32) if tiles else np.zeros((0, INPUTS), np.float32),
         np.concatenate(labels).astype(np.int64) if labels else np.zeros(0, np.int64),
         np.asarray(ids, np.int64),
     )
@@ -193,9 +190,8 @@ def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generat
         y = np.where(cover > 0.1, OUTLIER, class_indices(view.board))
         keep = (cover > 0.1) | (cover < 0.005)
         for cut in (e, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5))):
-            k = keep & ~(washed_out(cut.cells, cut.tiles) & (y != EMPTY))
-            tiles.append(cut.tiles[k])
-            labels.append(y[k])
+            tiles.append(features(cut.tiles, cut.cells)[keep])
+            labels.append(y[keep])
     if not tiles:
-        return np.zeros((0, TILE_PIXELS), np.float32), np.zeros(0, np.int64)
+        return np.zeros((0, INPUTS), np.float32), np.zeros(0, np.int64)
     return np.concatenate(tiles).astype(np.float32), np.concatenate(labels)

@@ -4,9 +4,8 @@
 `found` is False when no board is seen (blank, noise, board cut off by the image border, ...):
 then `values` is all zeros and `confidence` all zeros -- never a guess. A found board's cells whose
 softmax probability is below CONFIDENCE_THRESHOLD should not be trusted (`reading.uncertain`):
-the robot looks again instead of acting on them. A cell read as empty that glare has washed out
-(tile_model.washed_out: mostly clipped, nothing left in its tile) gets confidence 0: an empty cell
-and a washed-out tile look the same.
+the robot looks again instead of acting on them (a cell washed out by glare among them: the model
+sees how much of each cell is near the clip level, see tile_model).
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from baxter2048 import _core
-from baxter2048.vision.tile_model import CLASS_VALUES, CONFIDENCE_THRESHOLD, load_model, predict, washed_out
+from baxter2048.vision.tile_model import CLASS_VALUES, CONFIDENCE_THRESHOLD, features, load_model, predict
 
 _v = _core.vision
 
@@ -70,12 +69,9 @@ def _check_image(image, channels: str) -> np.ndarray:
 
 
 def classify_extraction(model, extraction) -> tuple[np.ndarray, np.ndarray]:
-    """The 16 cells of a found extraction -> (values[16] int64, confidence[16] float32). An "empty"
-    read of a cell washed out by glare gets confidence 0: it may have held any tile."""
-    idx, conf = predict(model, np.ascontiguousarray(extraction.tiles, np.float32))
-    values = CLASS_VALUES[idx]
-    conf = np.where((values == 0) & washed_out(extraction.cells, extraction.tiles), np.float32(0), conf)
-    return values, conf
+    """The 16 cells of a found extraction -> (values[16] int64, confidence[16] float32)."""
+    idx, conf = predict(model, features(extraction.tiles, extraction.cells, model.inputs))
+    return CLASS_VALUES[idx], conf
 
 
 class BoardReader:
@@ -92,9 +88,10 @@ class BoardReader:
         self.extractor = _v.BoardExtractor(options if options is not None else _v.ExtractorOptions())
         self.threshold = float(threshold)
 
-    def classify_tiles(self, tiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """N x 1024 normalised tiles -> (values[N] int64, confidence[N] float32)."""
-        idx, conf = predict(self.model, np.ascontiguousarray(tiles, np.float32))
+    def classify_tiles(self, tiles: np.ndarray, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """N x 1024 normalised tiles and their N x 32 x 32 cells before normalisation (an
+        extraction's `tiles` and `cells`) -> (values[N] int64, confidence[N] float32)."""
+        idx, conf = predict(self.model, features(tiles, cells, self.model.inputs))
         return CLASS_VALUES[idx], conf
 
     def read(self, image, channels: str = "bgr") -> BoardReading:

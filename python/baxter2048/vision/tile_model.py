@@ -1,8 +1,15 @@
-"""The tile classifier: an MLP 1024 -> 500 (ReLU) -> 17 classes (empty, 2, 4, ..., 65536), after the
-paper's one-hidden-layer network (which stopped at 2048); its checkpoints and its predictions.
+"""The tile classifier: an MLP 1026 -> 500 (ReLU) -> 17 classes (empty, 2, 4, ..., 65536), after the
+paper's one-hidden-layer network on the flattened 32x32 tile (the paper's stopped at 2048); its
+checkpoints and its predictions.
+
+Its input is the normalised tile and two more numbers (`features`): the fractions of the cell's
+pixels, before normalisation, at or above BRIGHT_LEVELS. The normalisation takes the light's level
+away, so a cell washed out by glare (every pixel near the clip level, its number gone) and an empty
+cell give the same tile; the two fractions tell them apart, and the network learns from the data to
+read the first as "could be anything" (low confidence) and the second as empty.
 
 Checkpoints are read with torch.load(weights_only=True); a missing, corrupt or foreign file is a clear
-error naming the file.
+error naming the file. Checkpoints of the tile-only network (format 1, 1024 inputs) still load.
 """
 
 from __future__ import annotations
@@ -20,9 +27,14 @@ CLASS_VALUES = np.array(CLASSES, np.int64)  # class index -> tile value
 CLASS_INDEX = {v: i for i, v in enumerate(CLASSES)}
 TILE_SIZE = 32
 TILE_PIXELS = TILE_SIZE * TILE_SIZE
+# Grey levels (of the cells before normalisation) whose exceedance fractions join the tile: near the
+# clip level (235: a washed-out cell's pixels in the drawn hard lights lay at 235 and above) and at it.
+BRIGHT_LEVELS = (235, 250)
+INPUTS = TILE_PIXELS + len(BRIGHT_LEVELS)
 HIDDEN = 500
 DEFAULT_WEIGHTS = Path(__file__).resolve().parents[1] / "assets" / "digits_mlp.pt"
-CHECKPOINT_FORMAT = "baxter2048-digits-mlp-1"
+CHECKPOINT_FORMAT = "baxter2048-digits-mlp-2"
+_FORMATS = {"baxter2048-digits-mlp-1": TILE_PIXELS, CHECKPOINT_FORMAT: INPUTS}  # format -> inputs
 
 # Below this softmax probability a cell is "uncertain". Chosen on held-out data (MODELS.md): at 0.9
 # no confident error was measured on hand-camera renders, the web screenshots (as they are and
@@ -30,39 +42,38 @@ CHECKPOINT_FORMAT = "baxter2048-digits-mlp-1"
 # tiles are read above it; at 0.75 two glared cells were already confidently wrong.
 CONFIDENCE_THRESHOLD = 0.9
 
-# A cell whose grey pixels mostly sit near the sensor's clip level and whose normalised tile is flat
-# shows nothing: a tile washed out by glare gives the same input as an empty cell (measured on drawn
-# hard cameras and lights: every non-empty cell with a flat tile had at least half its pixels at 235
-# or above, and 2 % of the empty cells, those under the glare, did). Such cells are left out of
-# training unless empty, and the reader does not trust an "empty" read there.
-BRIGHT_LEVEL = 235  # grey level (the cells before normalisation)
-WASHED_FRACTION = 0.5  # of the cell's pixels at or above BRIGHT_LEVEL
-FLAT_RMS = 0.1  # RMS of the normalised tile below which it is flat (an empty cell's noise: ~0.02-0.08)
-
 
 class TileMLP(nn.Module):
-    """1024 -> 500 ReLU -> 17 logits."""
+    """INPUTS -> 500 ReLU -> 17 logits (inputs=TILE_PIXELS: the tile-only network of format 1)."""
 
-    def __init__(self, hidden: int = HIDDEN, classes: int = len(CLASSES)):
+    def __init__(self, hidden: int = HIDDEN, classes: int = len(CLASSES), inputs: int = INPUTS):
         super().__init__()
-        self.hidden = nn.Linear(TILE_PIXELS, hidden)
+        self.hidden = nn.Linear(inputs, hidden)
         self.out = nn.Linear(hidden, classes)
+
+    @property
+    def inputs(self) -> int:
+        return self.hidden.in_features
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.out(F.relu(self.hidden(x)))
 
 
-def flat_tiles(tiles: np.ndarray) -> np.ndarray:
-    """N bool: normalised tiles (N x S*S) with nothing in them (RMS below FLAT_RMS)."""
+def bright_fractions(cells: np.ndarray) -> np.ndarray:
+    """N x len(BRIGHT_LEVELS) float32: the fraction of each cell's pixels (N x S x S uint8, before
+    normalisation) at or above each of BRIGHT_LEVELS."""
+    c = np.asarray(cells)
+    c = c.reshape(len(c), -1)
+    return np.stack([(c >= level).mean(axis=1) for level in BRIGHT_LEVELS], axis=1).astype(np.float32)
+
+
+def features(tiles: np.ndarray, cells: np.ndarray, inputs: int = INPUTS) -> np.ndarray:
+    """The classifier's input of N cells: the normalised tiles (N x S*S) and their cells' bright
+    fractions, N x INPUTS float32 (inputs=TILE_PIXELS: the tiles alone, for format-1 models)."""
     t = np.asarray(tiles, np.float32).reshape(len(tiles), -1)
-    return np.sqrt((t**2).mean(axis=1)) < FLAT_RMS
-
-
-def washed_out(cells: np.ndarray, tiles: np.ndarray) -> np.ndarray:
-    """N bool: cells (N x S x S uint8, before normalisation) mostly near the clip level whose tiles
-    (N x S*S, normalised) are flat."""
-    bright = (np.asarray(cells).reshape(len(tiles), -1) >= BRIGHT_LEVEL).mean(axis=1) >= WASHED_FRACTION
-    return bright & flat_tiles(tiles)
+    if inputs == t.shape[1]:
+        return np.ascontiguousarray(t)
+    return np.ascontiguousarray(np.concatenate([t, bright_fractions(cells)], axis=1))
 
 
 def class_indices(board: np.ndarray) -> np.ndarray:
@@ -74,9 +85,10 @@ def save_checkpoint(model: TileMLP, path: str | Path, meta: dict) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
-        "format": CHECKPOINT_FORMAT,
+        "format": CHECKPOINT_FORMAT if model.inputs == INPUTS else "baxter2048-digits-mlp-1",
         "classes": list(CLASSES),
         "tile_size": TILE_SIZE,
+        "inputs": model.inputs,
         "hidden": model.hidden.out_features,
         # float16 on disk: half the size (1 MB, small enough to ship); loaded back as float32.
         "state_dict": {k: v.detach().cpu().to(torch.float16).clone() for k, v in model.state_dict().items()},
@@ -95,11 +107,11 @@ def load_model(path: str | Path | None = None) -> tuple[TileMLP, dict]:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises several types for truncated / foreign files
         raise ValueError(f"digits model checkpoint {path} is corrupt or not a checkpoint: {exc}") from exc
-    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+    if not isinstance(payload, dict) or payload.get("format") not in _FORMATS:
         raise ValueError(f"digits model checkpoint {path} is not a baxter2048 digits checkpoint")
     if list(payload.get("classes", [])) != list(CLASSES) or payload.get("tile_size") != TILE_SIZE:
         raise ValueError(f"digits model checkpoint {path} has other classes or tile size than this code")
-    model = TileMLP(hidden=int(payload["hidden"]))
+    model = TileMLP(hidden=int(payload["hidden"]), inputs=_FORMATS[payload["format"]])
     try:
         model.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
     except (RuntimeError, KeyError, TypeError) as exc:
@@ -109,7 +121,8 @@ def load_model(path: str | Path | None = None) -> tuple[TileMLP, dict]:
 
 
 def predict(model: TileMLP, tiles: np.ndarray, batch: int = 4096) -> tuple[np.ndarray, np.ndarray]:
-    """N x 1024 float32 tiles -> (class index [N] int64, softmax probability of it [N] float32)."""
+    """N x model.inputs float32 inputs (features) -> (class index [N] int64, softmax probability of
+    it [N] float32)."""
     idx, conf = [], []
     with torch.inference_mode():
         for i in range(0, len(tiles), batch):

@@ -28,10 +28,17 @@ class View:
     corners: np.ndarray | None  # 4x2 true board corners in the image (TL, TR, BR, BL) when known
 
 
-def random_board(rng: np.random.Generator) -> np.ndarray:
-    """4x4 board whose cells are drawn uniformly from the 17 classes (every class well represented;
-    real games are far more skewed toward small tiles and empty cells)."""
-    return CLASS_VALUES[rng.integers(0, len(CLASS_VALUES), size=(4, 4))]
+# Of a random board's cells, this many are empty; the others are drawn uniformly from the 16 values.
+# Games show far more empty cells than one in 17, and an empty cell is where a glare's ramp, a
+# neighbour's glow or a lamp's gradient shows most plainly: a quarter teaches the reader those.
+EMPTY_FRACTION = 0.25
+
+
+def random_board(rng: np.random.Generator, empty: float = EMPTY_FRACTION) -> np.ndarray:
+    """4x4 board whose cells are empty with probability `empty`, else drawn uniformly from the 16 tile
+    values (every value well represented; real games are far more skewed toward small tiles)."""
+    values = CLASS_VALUES[rng.integers(1, len(CLASS_VALUES), size=(4, 4))]
+    return np.where(rng.random((4, 4)) < empty, 0, values)
 
 
 def progress_bar(total: int, desc: str, enabled: bool):
