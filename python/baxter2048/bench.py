@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import pathlib
 import sys
 
-BENCH_DIR = pathlib.Path(__file__).resolve().parents[2] / "benchmarks"
+from baxter2048 import _paths
+
+BENCH_DIR = _paths.benchmarks_dir()  # beside python/ in a checkout, package data in a wheel
 
 
 def available() -> list[str]:

@@ -74,7 +74,7 @@ def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: i
             records.append(r)
             sink.write(r)
             bar.update()
-            bar.set_postfix(best=max(x.max_tile for x in records))
+            bar.set_postfix(best=max(x.max_tile for x in records), refresh=False)
 
         if workers <= 1:
             _init_worker(agent)

@@ -490,6 +490,7 @@ class Trainer:
                 bar.set_postfix(
                     eps=f"{entry['epsilon']:.2f}",
                     **{f"r{t}": f"{entry['reach'][t]:.2f}" for t in ("128", "256", "512")},
+                    refresh=False,
                 )
                 with open(self.run_dir / "log.jsonl", "a") as f:
                     f.write(json.dumps(entry) + "\n")
