@@ -95,16 +95,25 @@ def test_fk_returns_a_fresh_4x4_float_array_and_batches_agree(arm):
         np.testing.assert_array_equal(Tt, arm.fk_frame(q, "stylus_tip"))
 
 
-@pytest.mark.skipif(not REFERENCE_URDF.exists(), reason=f"reference URDF absent: {REFERENCE_URDF}")
+# Rethink's URDF may not be copied into the project; its forward kinematics at 50 seeded configurations
+# are kept as expected numbers instead (tests/data/rethink_fk.npz, made with Arm(<Rethink's baxter.urdf>,
+# tip=frame).fk_batch on 2026-12-16; see tests/data/README.md). Beside ../shared the live check runs too.
+RETHINK_FK = REPO / "tests" / "data" / "rethink_fk.npz"
+
+
 @pytest.mark.parametrize("frame", ["right_hand", "right_hand_camera", "right_gripper"])
-def test_agrees_with_rethinks_urdf_at_1000_random_configurations(frame):
+def test_agrees_with_rethinks_urdf(frame):
     ours = Arm(tip=frame)
-    theirs = Arm(REFERENCE_URDF, tip=frame)
-    assert ours.joint_names == theirs.joint_names
-    qs = random_qs(ours, 1000, 2)
-    a, b = ours.fk_batch(qs), theirs.fk_batch(qs)
-    assert np.abs(a[:, :3, 3] - b[:, :3, 3]).max() <= 1e-6
-    assert max(rotation_angle(x[:3, :3], y[:3, :3]) for x, y in zip(a, b)) <= 1e-6
+    stored = np.load(RETHINK_FK)
+    expected, qs = stored[frame], stored["q"]
+    if REFERENCE_URDF.exists():  # the live comparison, at 1000 more configurations
+        theirs = Arm(REFERENCE_URDF, tip=frame)
+        assert ours.joint_names == theirs.joint_names
+        qs = np.vstack([qs, random_qs(ours, 1000, 2)])
+        expected = np.concatenate([expected, theirs.fk_batch(qs[len(expected):])])
+    a = ours.fk_batch(qs)
+    assert np.abs(a[:, :3, 3] - expected[:, :3, 3]).max() <= 1e-6
+    assert max(rotation_angle(x[:3, :3], y[:3, :3]) for x, y in zip(a, expected)) <= 1e-6
 
 
 def test_matches_kdls_own_solvers(arm):
