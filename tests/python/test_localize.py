@@ -4,8 +4,6 @@ compared with the simulator's truth."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from baxter2048 import _core, camera_optics, display, game, sim
@@ -109,16 +107,17 @@ def test_a_wrong_focal_length_belief_shows_as_a_height_error_in_proportion(world
     assert abs(yaw) < 0.1  # the yaw does not care
 
 
-def test_a_localization_takes_well_under_fifty_milliseconds(world):
+def test_localizing_the_same_image_again_gives_the_same_pose(world):
+    """The localizer keeps no state between calls (its time is measured by `bench localize`, not here)."""
     world.set_qpos(sim.VIEWING_Q)
     image = np.ascontiguousarray(world.hand_image())
     loc = localizer(world)
-    loc.locate(image, "rgb")
-    t0 = time.perf_counter()
-    for _ in range(10):
-        assert loc.locate(image, "rgb").found
-    per_call = (time.perf_counter() - t0) / 10
-    assert per_call < 0.05, per_call  # measured 4-6 ms on a shared 2-core machine
+    first = loc.locate(image, "rgb")
+    assert first.found, first.reason
+    for _ in range(3):
+        again = loc.locate(image, "rgb")
+        assert again.found
+        np.testing.assert_array_equal(np.asarray(again.board_in_camera), np.asarray(first.board_in_camera))
 
 
 def test_no_board_in_view_is_not_a_localization(world):
