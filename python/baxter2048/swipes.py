@@ -275,6 +275,11 @@ def run(args) -> int:
         report["trial_details"] = details
         print(f"trials: {args.trials}, registered correctly {counts['correct']}, wrong {counts['wrong']}, "
               f"not registered {counts['none']}, unsafe force {unsafe}")
+    return _finish(args, nominal, report, counts)
+
+
+def _finish(args, nominal: dict, report: dict, counts: dict) -> int:
+    """Writes the figure and the JSON; exit status 0 when every swipe registered its own direction."""
     if args.plot:
         plot_fig3(nominal, args.plot)
         print(f"wrote {args.plot}")
@@ -344,15 +349,7 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         report["registered_exactly_once"] = once
         print(f"trials: {args.trials}, registered correctly {counts['correct']} (exactly once {once}), wrong "
               f"{counts['wrong']}, not registered {counts['none']}, unsafe force {unsafe}")
-    if args.plot:
-        plot_fig3(nominal, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(report, indent=2))
-        print(f"wrote {args.json}")
-    all_nominal = all(r.registered_intended for _, r in nominal.values())
-    return 0 if all_nominal and counts["wrong"] == 0 and counts["none"] == 0 else 1
+    return _finish(args, nominal, report, counts)
 
 
 # ------------------------------------------------------------------------------------------ Fig. 3
