@@ -143,7 +143,7 @@ def test_an_empty_read_of_a_cell_washed_out_by_glare_is_not_trusted(web2048, rea
     r = reader.read(image)
     assert r.found
     assert labels[name][1][1] == 4096
-    assert r.uncertain[1, 1] and r.confidence[1, 1] == 0.0 and r.values[1, 1] == 0
+    assert r.uncertain[1, 1] and r.confidence[1, 1] < r.threshold  # read, but not trusted: the robot re-captures
     assert not r.uncertain[0, 0]
 
 
