@@ -203,7 +203,7 @@ def test_flat_images_through_a_drawn_camera_keep_their_board_where_the_truth_say
     np.testing.assert_allclose(c, corners, atol=1e-4)
 
 
-def test_a_cell_washed_out_in_a_view_is_harvested_with_its_cell_at_the_clip_level(screen_source):
+def test_a_cell_washed_out_in_a_view_is_harvested_as_an_outlier_with_its_cell_at_the_clip_level(screen_source):
     ex = vision.BoardExtractor()
     rng = np.random.default_rng([97, 0])
     view = screen_source.view(np.full((4, 4), 64), rng)
@@ -213,7 +213,9 @@ def test_a_cell_washed_out_in_a_view_is_harvested_with_its_cell_at_the_clip_leve
     side = np.linalg.norm(e.corners[1] - e.corners[0]) * 0.13
     washed[int(c[1] - side):int(c[1] + side), int(c[0] - side):int(c[0] + side)] = 255
     view.image_bgr = washed
-    tiles, _ = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
-    assert len(tiles.labels) == 3 * 16 and (tiles.labels == tile_model.CLASS_INDEX[64]).all()
-    near_clip = tiles.tiles[:, 1024].reshape(3, 16)  # the detection and both jittered cuts
+    tiles, stats = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
+    labels = tiles.labels.reshape(3, 16)  # the detection and both jittered cuts
+    assert (labels[:, 5] == harvest.OUTLIER).all() and stats["washed_out"] == 3  # it shows nothing
+    assert (np.delete(labels, 5, axis=1) == tile_model.CLASS_INDEX[64]).all()
+    near_clip = tiles.tiles[:, 1024].reshape(3, 16)
     assert (near_clip[:, 5] > 0.9).all() and (np.delete(near_clip, 5, axis=1) < 0.1).all()

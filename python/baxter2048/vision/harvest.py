@@ -2,8 +2,9 @@
 copies cut at jittered corners (small rotations, shifts, scales), and "outlier" tiles -- a stylus-like
 bar or glare over a cell, a grid cut half a cell off, the real stylus over the top row -- labelled
 OUTLIER, to be trained toward the uniform distribution so that they read as low confidence (outlier
-exposure): the robot then looks again instead of acting on a guess. A tile's training input is
-tile_model.features (the tile and how much of its cell is near the clip level)."""
+exposure): the robot then looks again instead of acting on a guess; so are cells washed out by
+glare. A tile's training input is tile_model.features (the tile and how much of its cell is near
+the clip level)."""
 
 from __future__ import annotations
 
@@ -22,6 +23,12 @@ _v = _core.vision
 
 OUTLIER = -1  # label of a tile trained toward the uniform distribution
 EMPTY = CLASS_INDEX[0]
+# The fraction of drawn occluders that are glare blobs (the rest: stylus-like bars). The drawn
+# camera and light of the reality views bring their own glare, labelled with the truth; a blob drawn
+# over a cell and called an outlier teaches the reader to doubt every bright cell, read or not.
+GLARE_OCCLUDERS = 0.0
+WASHED_BRIGHT = 0.9  # fraction of a cell's pixels near the clip level
+WASHED_RMS = 0.1  # RMS of a normalised tile with nothing in it (an empty cell's noise: 0.02-0.08)
 
 
 @dataclass
@@ -29,6 +36,17 @@ class TileSet:
     tiles: np.ndarray  # N x INPUTS float32: the classifier's input of each tile (tile_model.features)
     labels: np.ndarray  # N int64 class index, or OUTLIER
     image_ids: np.ndarray  # N int64: which image a tile came from (for splits)
+
+
+def washed_out(tiles: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """N bool: cells glare has washed out -- nearly every pixel near the clip level (WASHED_BRIGHT of
+    them at or above BRIGHT_LEVELS[0]) and nothing left in the normalised tile (RMS below WASHED_RMS).
+    Whatever they held, they show nothing: trained toward the uniform distribution, like an occluded
+    cell. (Empty cells wash out first, being lighter than most tiles: with their own label the reader
+    learned to call a white cell empty.)"""
+    t = np.asarray(tiles, np.float32).reshape(len(tiles), -1)
+    flat = np.sqrt((t**2).mean(axis=1)) < WASHED_RMS
+    return flat & (bright_fractions(cells)[:, 0] >= WASHED_BRIGHT)
 
 
 def jitter_corners(corners: np.ndarray, rng: np.random.Generator, amount: float = 1.0) -> np.ndarray:
@@ -103,12 +121,13 @@ def harvest_tiles(
     augment: int = 5,
     outliers_per_image: float = 1.0,
     progress=None,
+    glare_fraction: float = GLARE_OCCLUDERS,
 ) -> tuple[TileSet, dict]:
     """Tiles from camera views: the extractor's own detection (as at run time) plus `augment` copies
     cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
     was not found, or found in the wrong place, are counted and skipped)."""
     tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
-    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0}
+    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0, "washed_out": 0}
     padding = extractor.padding
     for n, view in enumerate(views):
         stats["images"] += 1
@@ -126,27 +145,29 @@ def harvest_tiles(
             continue
         y = class_indices(view.board)
         for cut in [e] + [extractor.extract_at(image, jitter_corners(e.corners, rng)) for _ in range(augment)]:
+            washed = washed_out(cut.tiles, cut.cells)
             tiles.append(features(cut.tiles, cut.cells))
-            labels.append(y)
+            labels.append(np.where(washed, OUTLIER, y))
+            stats["washed_out"] += int(washed.sum())
         # Outliers: occluders or glare over cells; cells covered a lot -> OUTLIER, barely -> their
         # label, in between -> left out (ambiguous).
         k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
         centres = cell_centres(e.corners, padding)
         for _ in range(k):
-            kind = "bar" if rng.random() < 0.5 else "glare"
+            kind = "bar" if rng.random() >= glare_fraction else "glare"
             occluded, mask = draw_occluder(image, centres[rng.integers(16)], side, rng, kind)
             o = extractor.extract_at(occluded, jitter_corners(e.corners, rng, 0.5))
             m = extractor.extract_at(np.ascontiguousarray(np.repeat(mask[..., None], 3, axis=2)), e.corners)
             cover = m.cells.reshape(16, -1).mean(axis=1) / 255.0
             x, near_clip = features(o.tiles, o.cells), bright_fractions(o.cells)[:, 0]
             for i in range(16):
-                if kind == "glare" and y[i] == EMPTY and cover[i] > 0.01:
-                    # Glare that clips nothing hides nothing: an empty cell under it stays empty (a
-                    # smooth ramp); where it nears the clip level the cell is left out (it could
-                    # have hidden a number).
-                    if near_clip[i] < 0.1:
-                        tiles.append(x[i : i + 1])
-                        labels.append(y[i : i + 1])
+                if kind == "glare" and cover[i] > 0.01 and near_clip[i] < 0.1:
+                    # Glare that nears the clip level nowhere hides nothing (the local mean takes
+                    # its ramp away): the cell keeps its label.
+                    tiles.append(x[i : i + 1])
+                    labels.append(y[i : i + 1])
+                elif kind == "glare" and y[i] == EMPTY and cover[i] > 0.01:
+                    pass  # an empty cell under clipping glare could as well have hidden a number: left out
                 elif cover[i] > 0.2:
                     tiles.append(x[i : i + 1])
                     labels.append(np.array([OUTLIER]))
@@ -191,7 +212,7 @@ def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generat
         keep = (cover > 0.1) | (cover < 0.005)
         for cut in (e, extractor.extract_at(view.image_bgr, jitter_corners(e.corners, rng, 0.5))):
             tiles.append(features(cut.tiles, cut.cells)[keep])
-            labels.append(y[keep])
+            labels.append(np.where(washed_out(cut.tiles, cut.cells), OUTLIER, y)[keep])
     if not tiles:
         return np.zeros((0, INPUTS), np.float32), np.zeros(0, np.int64)
     return np.concatenate(tiles).astype(np.float32), np.concatenate(labels)

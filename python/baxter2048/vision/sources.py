@@ -33,8 +33,8 @@ class MixedSource:
 def make_source(kind: str):
     """camera: the MuJoCo hand camera with camera effects (blur, noise, gain, tint, gradient);
     screen: display screens through a random homography with those effects; mixed: 3/4 camera,
-    1/4 screen; reality: half hand-camera renders through a drawn nominal or hard camera and light
-    (RealityHandCameraSource), 0.2 camera, 0.15 screens through a drawn camera and light, 0.15 screen."""
+    1/4 screen; reality: 0.6 hand-camera renders in the world of a drawn nominal or hard reality
+    (RealityHandCameraSource), 0.1 camera, 0.15 screens through a drawn camera and light, 0.15 screen."""
     if kind == "camera":
         return HandCameraSource()
     if kind == "screen":
@@ -44,7 +44,7 @@ def make_source(kind: str):
         return MixedSource([(cam, 0.75), (ScreenCameraSource(), 0.25)], cam)
     if kind == "reality":
         cam = HandCameraSource()
-        parts = [(RealityHandCameraSource(cam), 0.5), (cam, 0.2), (RealityScreenSource(), 0.15),
+        parts = [(RealityHandCameraSource(cam), 0.6), (cam, 0.1), (RealityScreenSource(), 0.15),
                  (ScreenCameraSource(), 0.15)]
         return MixedSource(parts, cam)
     raise ValueError(f"unknown image source {kind!r} ({', '.join(KINDS)})")

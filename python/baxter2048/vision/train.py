@@ -190,7 +190,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=["auto", *KINDS],
         default=d.source,
         help="camera: MuJoCo hand camera; screen: display image + random homography; mixed: 3/4 camera, "
-        "1/4 screen; reality: both, half of them through drawn nominal/hard cameras and lights (see "
+        "1/4 screen; reality: both, most of them in the world of a drawn nominal or hard reality (see "
         "vision.sources); auto: reality for training and camera for testing when the world renders",
     )
     parser.add_argument("--out", default=str(DEFAULT_WEIGHTS), help="weights file")
