@@ -1,0 +1,274 @@
+"""Whole games on workers, the one place a backend is chosen: `run_games(factory, seeds, ...)`.
+
+`factory` is a picklable zero-argument callable (a module-level function or a functools.partial of
+one) that returns `play(seed) -> dict` (a GameRecord.to_json() dict). It is called once per worker,
+which then plays many games with it: the world and the agent are built in the worker, never pickled.
+
+The local backend is a pool of processes that survives its workers: one killed by a signal or the
+OOM killer has the games it held played again on a fresh worker, each at most `max_retries` more
+times; a seed that never comes back is in the outcome's `missing`. A game that raises (a bug, not a
+death) stops the run with that error. Ray: `backend="ray"` (baxter2048.evaluate.ray_backend).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import sys
+import traceback
+from collections import deque
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+
+BACKENDS = ("local", "ray")
+_PARENT_POLL_S = 1.0  # how often an idle worker checks that its parent is still alive
+
+
+@dataclass
+class RunOutcome:
+    results: dict[int, dict]      # seed -> the game's JSON-able record (a GameRecord.to_json() dict)
+    missing: list[int]            # seeds that never came back (after the retries)
+    lost_workers: int             # worker deaths seen (a signal, OOM, a lost node)
+
+    @property
+    def complete(self) -> bool:
+        return not self.missing
+
+
+class GameError(RuntimeError):
+    """A game raised in its worker (the worker's traceback is in the message)."""
+
+
+def check_workers(workers: int, backend: str = "local", what: str = "--workers") -> int:
+    """`workers` as the run will use it: below 1 is an error; above this machine's CPUs (local) a
+    warning, and the CPUs' count is used. Ray's cluster caps its own (its backend knows the CPUs)."""
+    if isinstance(workers, bool) or not isinstance(workers, int):
+        raise TypeError(f"{what} must be a whole number, got {workers!r}")
+    if workers < 1:
+        raise ValueError(f"{what} must be at least 1, got {workers}")
+    cpus = os.cpu_count() or 1
+    if backend == "local" and workers > cpus:
+        print(f"warning: {what} {workers} is more than this machine's {cpus} CPUs; using {cpus}", file=sys.stderr)
+        return cpus
+    return workers
+
+
+def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
+              on_result: Callable[[int, dict], None] | None = None, backend: str = "local",
+              address: str | None = None, max_retries: int = 2, chunk: int = 1,
+              progress: Callable[[int], None] | None = None, start_method: str = "fork",
+              inline: bool = False) -> RunOutcome:
+    """Plays every seed once on `workers` workers and returns what came back. `on_result(seed, record)`
+    and `progress(n_done)` are called here, in completion order, as each game ends. `chunk` seeds
+    travel together (fast engine games). Local only: `start_method` of the worker processes ("fork",
+    or "spawn" where the parent holds threads or a renderer), and `inline=True` plays a one-worker run
+    in this process."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}: the backends are {', '.join(BACKENDS)}")
+    if max_retries < 0:
+        raise ValueError(f"max_retries must be 0 or more, got {max_retries}")
+    if chunk < 1:
+        raise ValueError(f"chunk must be at least 1, got {chunk}")
+    seeds = list(seeds)
+    if len(set(seeds)) != len(seeds):
+        raise ValueError("run_games: a seed is given more than once")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError as exc:
+            raise RuntimeError("--backend ray needs Ray: pip install 'baxter2048[ray]'") from exc
+        from baxter2048.evaluate.ray_backend import run_games_ray
+
+        return run_games_ray(factory, seeds, workers=check_workers(workers, "ray"), on_result=on_result,
+                             address=address, max_retries=max_retries, chunk=chunk, progress=progress)
+    workers = check_workers(workers)
+    if not seeds:
+        return RunOutcome({}, [], 0)
+    if inline and workers == 1:
+        return _run_inline(factory, seeds, on_result, progress)
+    return _LocalPool(factory, seeds, min(workers, -(-len(seeds) // chunk)), on_result, max_retries, chunk,
+                      progress, start_method).run()
+
+
+def _run_inline(factory, seeds, on_result, progress) -> RunOutcome:
+    play = factory()
+    results: dict[int, dict] = {}
+    for s in seeds:
+        results[s] = record = play(s)
+        if on_result is not None:
+            on_result(s, record)
+        if progress is not None:
+            progress(len(results))
+    return RunOutcome(results, [], 0)
+
+
+# --- the worker ---------------------------------------------------------------------------------
+def _worker_main(factory, conn) -> None:
+    """Plays the chunks of seeds the parent sends (None: stop); sends back ("ok", [(seed, record), ...])
+    or ("error", seed, exception, traceback text). Exits on its own when the parent is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle; it stops the workers
+    parent = os.getppid()
+    try:
+        play = factory()
+    except BaseException as exc:  # noqa: BLE001 - every failure goes back to the parent, named
+        _send_error(conn, None, exc)
+        return
+    while True:
+        while not conn.poll(_PARENT_POLL_S):
+            if os.getppid() != parent:
+                return
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        out = []
+        for s in task:
+            try:
+                out.append((s, play(s)))
+            except BaseException as exc:  # noqa: BLE001
+                _send_error(conn, s, exc)
+                return
+        conn.send(("ok", out))
+
+
+def _send_error(conn, seed, exc: BaseException) -> None:
+    text = traceback.format_exc()
+    try:
+        conn.send(("error", seed, exc, text))
+    except Exception:  # an exception that does not pickle: its text goes instead
+        conn.send(("error", seed, GameError(f"{type(exc).__name__}: {exc}"), text))
+
+
+# --- the pool -----------------------------------------------------------------------------------
+class _Worker:
+    def __init__(self, ctx, factory):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(factory, child), daemon=True)
+        self.process.start()
+        child.close()
+        self.task: list[int] | None = None
+
+    def stop(self) -> None:
+        try:
+            self.conn.send(None)
+        except (OSError, ValueError):
+            pass
+
+    def kill(self) -> None:
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(timeout=5)
+        self.conn.close()
+
+
+class _LocalPool:
+    def __init__(self, factory, seeds, workers, on_result, max_retries, chunk, progress, start_method):
+        methods = mp.get_all_start_methods()
+        self.ctx = mp.get_context(start_method if start_method in methods else "spawn")
+        self.factory, self.n_workers = factory, workers
+        self.on_result, self.progress, self.max_retries = on_result, progress, max_retries
+        self.queue = deque(seeds[i : i + chunk] for i in range(0, len(seeds), chunk))
+        self.attempts = dict.fromkeys(seeds, 0)
+        self.outcome = RunOutcome({}, [], 0)
+        self.workers: list[_Worker] = []
+
+    def run(self) -> RunOutcome:
+        try:
+            for _ in range(self.n_workers):
+                self._start_worker()
+            while self.workers:
+                ready = wait([w.conn for w in self.workers] + [w.process.sentinel for w in self.workers])
+                for w in list(self.workers):
+                    if w.conn in ready or w.process.sentinel in ready:
+                        self._serve(w)
+            self.outcome.missing.sort()
+            return self.outcome
+        finally:
+            for w in self.workers:
+                w.kill()
+            self.workers = []
+
+    def _start_worker(self) -> None:
+        w = _Worker(self.ctx, self.factory)
+        self.workers.append(w)
+        self._give_task(w)
+
+    def _give_task(self, w: _Worker) -> None:
+        if self.queue:
+            w.task = self.queue.popleft()
+            try:
+                w.conn.send(w.task)
+            except (OSError, ValueError):  # it died meanwhile: the task was never its; the death is seen next
+                self.queue.appendleft(w.task)
+                w.task = []
+        else:
+            w.task = None
+            w.stop()
+
+    def _serve(self, w: _Worker) -> None:
+        """Reads what `w` sent; a worker whose pipe closed or whose process ended is dead (or done)."""
+        while True:
+            try:
+                if not w.conn.poll():
+                    break
+                msg = w.conn.recv()
+            except (EOFError, OSError):
+                break
+            if msg[0] == "error":
+                _, seed, exc, text = msg
+                where = "while starting a worker" if seed is None else f"in game seed {seed}"
+                raise GameError(f"a game raised {where}: {type(exc).__name__}: {exc}\n{text}") from exc
+            for s, record in msg[1]:
+                self._accept(s, record)
+            self._give_task(w)
+        if w.process.is_alive() and not w.conn.closed:
+            try:
+                if not w.conn.poll(0):  # nothing more to read and the pipe still open: alive and busy
+                    return
+            except (EOFError, OSError):
+                pass
+        w.process.join(timeout=5)
+        self.workers.remove(w)
+        w.kill()
+        if w.task is None:
+            return  # it stopped when told to
+        self.outcome.lost_workers += 1
+        again = [s for s in w.task if self.attempts[s] < self.max_retries]
+        given_up = [s for s in w.task if self.attempts[s] >= self.max_retries]
+        print(f"warning: a worker (pid {w.process.pid}) died ({_death(w.process.exitcode)}) playing seeds "
+              f"{_seed_list(w.task)}" + (f"; played again: {_seed_list(again)}" if again else "")
+              + (f"; given up after {self.max_retries} retries: {_seed_list(given_up)}" if given_up else ""),
+              file=sys.stderr)
+        for s in w.task:
+            self.attempts[s] += 1
+        self.outcome.missing += given_up
+        self.queue.extendleft([s] for s in reversed(again))  # one at a time now: a seed that kills its
+        # worker takes no other with it
+        if self.queue and len(self.workers) < self.n_workers:
+            self._start_worker()
+
+    def _accept(self, seed: int, record: dict) -> None:
+        if seed in self.outcome.results or seed not in self.attempts:
+            return  # never twice
+        self.outcome.results[seed] = record
+        if self.on_result is not None:
+            self.on_result(seed, record)
+        if self.progress is not None:
+            self.progress(len(self.outcome.results))
+
+
+def _death(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"signal {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"signal {-exitcode}"
+    return f"exit status {exitcode}"
+
+
+def _seed_list(seeds: list[int]) -> str:
+    return ", ".join(map(str, seeds)) if len(seeds) <= 8 else f"{seeds[0]} .. {seeds[-1]} ({len(seeds)} seeds)"
