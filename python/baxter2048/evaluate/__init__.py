@@ -4,52 +4,98 @@ be replayed alone.
 
 - `engine`: the games on the game engine alone (`evaluate(...)` -> summary);
 - `robot`: the same games on the simulated robot, beside the engine's;
-- `records`: `GameRecord`, one game of either, and the --records JSONL file.
+- `records`: `GameRecord`, one game of either, and the --records JSONL file (what made each line,
+  resuming a run from it);
+- `executor`: the games on workers (a local process pool that survives its workers, or Ray);
+- `runner`: an evaluation's games through the executor, kept in --records as they end.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import sys
 
+from baxter2048.evaluate import executor
 from baxter2048.evaluate.engine import evaluate
-from baxter2048.evaluate.records import GameRecord
+from baxter2048.evaluate.records import GameRecord, check_output_path
+from baxter2048.evaluate.runner import check_run
 from baxter2048.stats import format_table
 
 __all__ = ["GameRecord", "add_arguments", "evaluate", "run"]
 
 
 def add_arguments(p) -> None:
+    from baxter2048.play import add_faults_argument, add_reality_arguments, max_moves_limit, seed_number, whole_number
+
     p.add_argument("--agent", default="random",
                    help="random | expectimax (the <= 5 ms setting) | expectimax:deep | dqn (the shipped weights) | "
                         "dqn:PATH (other weights, e.g. a train-dqn output)")
-    p.add_argument("--games", type=int, default=100)
-    p.add_argument("--seed", type=int, default=1_000_000, help="game i uses seed SEED + i")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    p.add_argument("--max-moves", type=int, default=-1, help="stop a game after this many moves (-1: never)")
+    p.add_argument("--games", type=whole_number(1), default=100)
+    p.add_argument("--seed", type=seed_number, default=1_000_000, help="game i uses seed SEED + i")
+    p.add_argument("--workers", type=whole_number(1), default=os.cpu_count() or 1,
+                   help="worker processes (local: at most this machine's CPUs)")
+    p.add_argument("--max-moves", type=max_moves_limit, default=-1,
+                   help="stop a game after this many moves (-1: never)")
     p.add_argument("--robot", action="store_true", help="play on the simulated robot (the end-to-end loop)")
-    p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
+    p.add_argument("--json", metavar="PATH", help="write the figures as JSON (always, with \"complete\": false and "
+                   "the missing seeds when games did not come back)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--records", metavar="PATH", help="append each finished game's record to this JSONL file")
-    from baxter2048.play import add_reality_arguments
-
+    p.add_argument("--records", metavar="PATH", help="append each finished game's record to this JSONL file; a rerun "
+                   "with the same options plays only the games not yet in it")
+    p.add_argument("--backend", choices=executor.BACKENDS, default="local",
+                   help="local: processes on this machine; ray: a Ray cluster (pip install 'baxter2048[ray]')")
+    p.add_argument("--address", metavar="ADDR", help="--backend ray: the cluster's address (default: Ray's own)")
     add_reality_arguments(p)  # robot games: game i's world is drawn from REALITY_SEED + i (default: its own seed)
+    add_faults_argument(p)
+
+
+def check_arguments(args) -> None:
+    """What evaluate can check before any game (ValueError saying what): the options that go together
+    and the output paths."""
+    if not args.robot:
+        for option, value, unset in (("--faults", args.faults, 0.0), ("--reality", args.reality, "ideal"),
+                                     ("--reality-seed", args.reality_seed, None)):
+            if value != unset:
+                raise ValueError(f"{option} is for robot games: add --robot")
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address is the Ray cluster's: add --backend ray")
+    check_run(args.games, args.max_moves, args.seed)
+    check_output_path(args.json, "--json")
+    check_output_path(args.records, "--records")
+    if args.backend == "local":
+        args.workers = executor.check_workers(args.workers)
 
 
 def run(args) -> int:
+    try:
+        check_arguments(args)
+        return _run(args)
+    except (ValueError, FileNotFoundError) as exc:  # said at the door: a bad option, a refused records file
+        print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(args) -> int:
     if args.robot:
         from baxter2048.evaluate import robot  # MuJoCo, the renderer and torch: only for robot games
 
         out = robot.evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves,
                              progress=not args.quiet, records_path=args.records, reality=args.reality,
-                             reality_seed=args.reality_seed)
+                             reality_seed=args.reality_seed, faults=args.faults, backend=args.backend,
+                             address=args.address)
         text = robot.format_table(out)
     else:
         out = evaluate(args.agent, args.games, args.seed, args.workers, args.max_moves, progress=not args.quiet,
-                       records_path=args.records)
+                       records_path=args.records, backend=args.backend, address=args.address)
         text = format_table(out)
     print(text)
+    if not out["complete"]:
+        print(f"incomplete: {len(out['missing_seeds'])} of {args.games} games missing"
+              + (" (interrupted)" if out.get("interrupted") else ""), file=sys.stderr)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)
-    return 0
+    if out.get("interrupted"):
+        return 130
+    return 0 if out["complete"] else 1

@@ -4,15 +4,14 @@ chooses here and the engine steps."""
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import sys
+import functools
 import time
-
-from tqdm import tqdm
 
 from baxter2048 import game, policy
 from baxter2048._core import game as core
-from baxter2048.evaluate.records import GameRecord, RecordSink
+from baxter2048.evaluate import executor
+from baxter2048.evaluate.records import GameRecord, RunKey
+from baxter2048.evaluate.runner import Played, check_run, play_recorded
 from baxter2048.stats import FirstReach, summarize
 
 # --- workers ------------------------------------------------------------------------------------
@@ -54,45 +53,37 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1) -> GameRecord:
                       first_reach=reach.moves, decision_s=decision_s)
 
 
-def _play_job(job: tuple[str, int, int]) -> GameRecord:
-    return play_one(*job)
+def player(agent_name: str, max_moves: int = -1):
+    """The executor's factory: a worker's `play(seed) -> record JSON` (a Python agent loaded once)."""
+    _init_worker(agent_name)
+    return functools.partial(_play_json, agent_name, max_moves)
+
+
+def _play_json(agent_name: str, max_moves: int, seed: int) -> dict:
+    return play_one(agent_name, seed, max_moves).to_json()
 
 
 # --- the runner ---------------------------------------------------------------------------------
 def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
-               records_path: str | None = None) -> list[GameRecord]:
-    """The records of games seed .. seed + games - 1, sorted by seed; each appended to records_path
-    (JSONL) as it ends."""
-    if games < 1:
-        raise ValueError("--games must be at least 1")
+               records_path: str | None = None, backend: str = "local", address: str | None = None) -> Played:
+    """The records of games seed .. seed + games - 1 (sorted by seed) and what did not come back; each
+    appended to records_path (JSONL) as it ends, and those of this run already there not played again."""
+    check_run(games, max_moves, seed)
+    workers = executor.check_workers(workers, backend)
     policy.make_agent(agent)  # fail early, in this process, on a bad name or missing weights
-    jobs = [(agent, seed + i, max_moves) for i in range(games)]
-    bar = tqdm(total=games, desc=f"evaluate {agent}", unit="game", disable=not progress, file=sys.stderr)
-    records: list[GameRecord] = []
-    with RecordSink(records_path) as sink:
-        def done(r: GameRecord) -> None:
-            records.append(r)
-            sink.write(r)
-            bar.update()
-            bar.set_postfix(best=max(x.max_tile for x in records), refresh=False)
-
-        if workers <= 1:
-            _init_worker(agent)
-            for j in jobs:
-                done(_play_job(j))
-        else:
-            # Random games take microseconds: batch them. Searching agents take minutes a game: one at a time.
-            chunk = max(1, min(64, games // (8 * workers))) if agent == "random" else 1
-            with mp.get_context("fork").Pool(workers, initializer=_init_worker, initargs=(agent,)) as pool:
-                for r in pool.imap_unordered(_play_job, jobs, chunksize=chunk):
-                    done(r)
-    bar.close()
-    records.sort(key=lambda r: r.seed)
-    return records
+    key = RunKey.of(agent, max_moves)
+    seeds = list(range(seed, seed + games))
+    # Random games take microseconds: batch them. Searching agents take minutes a game: one at a time.
+    chunk = max(1, min(64, games // (8 * workers))) if agent == "random" else 1
+    return play_recorded(functools.partial(player, agent, max_moves), seeds, key, workers=workers,
+                         records_path=records_path, backend=backend, address=address, chunk=chunk,
+                         desc=f"evaluate {agent}", progress=progress, start_method="fork", inline=True)
 
 
 def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1,
-             progress: bool = True, records_path: str | None = None) -> dict:
-    """The reach summary (stats.summarize) of games seed .. seed + games - 1 on the engine."""
-    records = play_games(agent, games, seed, workers, max_moves, progress, records_path)
-    return summarize(agent, seed, [r.to_json() for r in records])
+             progress: bool = True, records_path: str | None = None, backend: str = "local",
+             address: str | None = None) -> dict:
+    """The reach summary (stats.summarize) of games seed .. seed + games - 1 on the engine, and whether
+    every game came back ("complete", "missing_seeds", "lost_workers")."""
+    played = play_games(agent, games, seed, workers, max_moves, progress, records_path, backend, address)
+    return {**summarize(agent, seed, [r.to_json() for r in played.records]), **played.status()}

@@ -2,21 +2,21 @@
 simulator column of the paper's Tables I and II), with each worker's memory after every game.
 
 With --records PATH each finished robot game is appended to PATH as it ends, and a rerun with the
-same PATH plays only the seeds not yet in it (a long evaluation survives an interruption)."""
+same PATH and options plays only the seeds not yet in it (a long evaluation survives an interruption
+and its workers' deaths: evaluate.executor)."""
 
 from __future__ import annotations
 
+import functools
 import gc
-import multiprocessing as mp
 import os
-import sys
 
 import numpy as np
-from tqdm import tqdm
 
 from baxter2048 import robot
-from baxter2048.evaluate import engine
-from baxter2048.evaluate.records import GameRecord, RecordSink, read_records
+from baxter2048.evaluate import engine, executor
+from baxter2048.evaluate.records import GameRecord, RunKey, resume
+from baxter2048.evaluate.runner import Played, check_run, play_recorded
 from baxter2048.stats import REPORT_TILES, summarize
 
 COMPARED_TILES = tuple(str(t) for t in REPORT_TILES if t <= 2048)  # the robot/simulator difference
@@ -44,7 +44,7 @@ def record_of(rep: robot.GameReport) -> GameRecord:
 
 
 def play_one(agent_name: str, seed: int, max_moves: int = -1, reality: str = "ideal",
-             reality_seed: int | None = None) -> GameRecord:
+             reality_seed: int | None = None, faults: float = 0.0) -> GameRecord:
     """One robot game in a worker process: one planner thread, one torch thread (the workers share
     the cores), and the worker's RSS after it (a leak in the C++ core or the loop shows as growth)."""
     global _GAMES_IN_PROCESS
@@ -53,7 +53,7 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1, reality: str = "id
     torch.set_num_threads(1)
     rep = robot.play_game(agent_name, seed, max_moves, progress=False,
                           settings=robot.RobotSettings(planner_threads=1), reality=reality,
-                          reality_seed=reality_seed)
+                          reality_seed=reality_seed, **({"faults": faults} if faults else {}))
     record = record_of(rep)
     del rep
     gc.collect()
@@ -62,8 +62,20 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1, reality: str = "id
     return record
 
 
-def _play_job(job: tuple) -> GameRecord:
-    return play_one(*job)
+def player(agent_name: str, max_moves: int, reality: str, first_seed: int, reality_seed: int | None,
+           faults: float = 0.0):
+    """The executor's factory: a worker's `play(seed) -> record JSON`."""
+    return functools.partial(_play_json, agent_name, max_moves, reality, first_seed, reality_seed, faults)
+
+
+def _play_json(agent_name, max_moves, reality, first_seed, reality_seed, faults, seed: int) -> dict:
+    world = _world_seed(seed, first_seed, reality_seed)
+    return play_one(agent_name, seed, max_moves, reality, world, faults).to_json()
+
+
+def _world_seed(seed: int, first_seed: int, reality_seed: int | None) -> int:
+    """Game `seed`'s world is drawn from reality_seed + (seed - first_seed) (default: its own seed)."""
+    return seed if reality_seed is None else reality_seed + (seed - first_seed)
 
 
 def rss_growth(workers: list[dict]) -> dict:
@@ -81,40 +93,37 @@ def rss_growth(workers: list[dict]) -> dict:
     return out
 
 
-def _reality_of(record: GameRecord) -> tuple[str, int] | None:
-    r = (record.robot or {}).get("reality") or {}
-    return (r["level"], int(r["seed"])) if "level" in r else None
+def _run_key(agent: str, max_moves: int, reality: str, faults: float) -> RunKey:
+    return RunKey.of(agent, max_moves, robot=True, reality=reality, faults=faults)
+
+
+def _record_world(reality: str, seed: int, reality_seed: int | None):
+    """The world seed a record keeps for game `first seed`..: none in the ideal world (no draw)."""
+    return lambda s: None if reality == "ideal" else _world_seed(s, seed, reality_seed)
 
 
 def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
-               records_path: str | None = None, reality: str = "ideal",
-               reality_seed: int | None = None) -> list[GameRecord]:
-    """Robot games seed .. seed + games - 1 (those already in records_path in the same reality are
-    not replayed), sorted by seed. Game seed + i's world is drawn from reality_seed + i (default:
-    seed + i)."""
-    def world_seed(s: int) -> int:
-        return s if reality_seed is None else reality_seed + (s - seed)
+               records_path: str | None = None, reality: str = "ideal", reality_seed: int | None = None,
+               faults: float = 0.0, backend: str = "local", address: str | None = None,
+               resumed: dict[int, GameRecord] | None = None) -> Played:
+    """Robot games seed .. seed + games - 1 (those of this run already in records_path not replayed),
+    sorted by seed, and what did not come back. Game seed + i's world is drawn from reality_seed + i
+    (default: seed + i)."""
+    check_run(games, max_moves, seed)
+    check_faults(faults)
+    workers = executor.check_workers(workers, backend)
+    seeds = list(range(seed, seed + games))
+    # spawn: the parent holds torch's threads and, after the engine's games, maybe a renderer
+    return play_recorded(functools.partial(player, agent, max_moves, reality, seed, reality_seed, faults), seeds,
+                         _run_key(agent, max_moves, reality, faults), workers=workers, records_path=records_path,
+                         world_seed=_record_world(reality, seed, reality_seed), backend=backend, address=address,
+                         desc=f"robot {agent}", progress=progress, start_method="spawn", resumed=resumed)
 
-    def same_world(r: GameRecord) -> bool:
-        drawn = _reality_of(r)
-        if drawn is None or reality == "ideal":  # records without a reality were played in the ideal world
-            return (drawn or ("ideal",))[0] == reality
-        return drawn == (reality, world_seed(r.seed))
 
-    seeds = set(range(seed, seed + games))
-    records = [r for r in read_records(records_path) if r.seed in seeds and r.agent == agent and same_world(r)]
-    todo = sorted(seeds - {r.seed for r in records})
-    jobs = [(agent, s, max_moves, reality, world_seed(s)) for s in todo]
-    bar = tqdm(total=games, initial=games - len(todo), desc=f"robot {agent}", unit="game",
-               disable=not progress, file=sys.stderr)
-    with RecordSink(records_path) as sink, mp.get_context("spawn").Pool(max(1, workers)) as pool:
-        for r in pool.imap_unordered(_play_job, jobs):
-            records.append(r)
-            sink.write(r)
-            bar.update()
-    bar.close()
-    records.sort(key=lambda r: r.seed)
-    return records
+def check_faults(rate: float) -> None:
+    """--faults: the rate of drawn faults a move, in [0, 1] (ValueError naming the value)."""
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0.0 <= rate <= 1.0:
+        raise ValueError(f"--faults must be a rate between 0 and 1, got {rate!r}")
 
 
 def localization_figures(figures: list[dict]) -> dict:
@@ -134,12 +143,26 @@ def localization_figures(figures: list[dict]) -> dict:
 
 
 def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int = -1, progress: bool = True,
-             records_path: str | None = None, reality: str = "ideal", reality_seed: int | None = None) -> dict:
+             records_path: str | None = None, reality: str = "ideal", reality_seed: int | None = None,
+             faults: float = 0.0, backend: str = "local", address: str | None = None) -> dict:
     """The robot's summary beside the engine's on the same seeds, their difference in percentage
     points, and the robot's totals (misreads, unsafe touches, failures, retries, captures per move,
-    worker memory), the reality level and each game's localization errors."""
-    sim_summary = engine.evaluate(agent, games, seed, workers, max_moves, progress=progress)
-    records = play_games(agent, games, seed, workers, max_moves, progress, records_path, reality, reality_seed)
+    worker memory), the reality level and each game's localization errors, and whether every robot
+    game came back ("complete", "missing_seeds")."""
+    check_run(games, max_moves, seed)
+    check_faults(faults)
+    # the records first: a file of another run is refused before any game is played
+    resumed = resume(records_path, _run_key(agent, max_moves, reality, faults), range(seed, seed + games),
+                     _record_world(reality, seed, reality_seed))
+    sim_summary = engine.evaluate(agent, games, seed, workers, max_moves, progress=progress, backend=backend,
+                                  address=address)
+    if sim_summary.get("interrupted"):
+        played = Played(sorted(resumed.values(), key=lambda r: r.seed),
+                        sorted(set(range(seed, seed + games)) - resumed.keys()), interrupted=True)
+    else:
+        played = play_games(agent, games, seed, workers, max_moves, progress, records_path, reality, reality_seed,
+                            faults, backend, address, resumed)
+    records = played.records
     robot_summary = summarize(agent + "@robot", seed, [r.to_json() for r in records])
     figures = [r.robot for r in records]
     return {"simulator": sim_summary, "robot": robot_summary,
@@ -151,8 +174,10 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
             "retries": {k: sum(f["retries"][k] for f in figures) for k in ("capture", "swipe")},
             "captures_per_move": captures_per_move(records),
             "reality": reality,
+            "faults": faults,
             "localization": localization_figures(figures),
-            "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f])}
+            "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f]),
+            **played.status()}
 
 
 def captures_per_move(records: list[GameRecord]) -> float | None:
