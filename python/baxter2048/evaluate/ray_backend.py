@@ -1,0 +1,291 @@
+"""Whole games on Ray actors: `run_games_ray(factory, seeds, ...)`, the executor's `backend="ray"`.
+
+Each actor calls `factory()` once (the world and the agent are built inside it; pybind11 objects are
+never pickled) and then plays chunk after chunk of seeds. An actor holds one chunk at a time and gets
+the next as soon as it hands one back, so results stream back in completion order. An actor that dies
+(a signal, the OOM killer, a lost node) has its chunk played again on a fresh actor, each seed at most
+`max_retries` more times; a seed reported once is never reported again.
+
+`address=None` starts a Ray runtime on this machine alone, on the loopback address; `"auto"` joins the
+cluster `ray start` made here (or RAY_ADDRESS), `"HOST:PORT"` the one at that address. An address
+where nothing answers fails within seconds, naming it.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import sys
+import time
+from collections import deque
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+# Ray reads these when it starts; set before any `import ray` in this process and its children.
+os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+
+LOOPBACK = "127.0.0.1"
+OBJECT_STORE_BYTES = 200 * 1024**2  # a local runtime's object store: records are small
+CONNECT_TIMEOUT_S = 3.0             # how long an --address may take to answer at all
+STALL_S = 300.0                     # no actor started or finished anything for this long: give up
+INSTALL_HINT = "--backend ray needs Ray: pip install 'baxter2048[ray]'"
+
+
+@dataclass
+class RayOutcome:
+    """What came back, in the executor's RunOutcome fields (kept apart from executor.py, which
+    imports this module: the two would import each other)."""
+    results: dict[int, dict]
+    missing: list[int]
+    lost_workers: int
+
+    @property
+    def complete(self) -> bool:
+        return not self.missing
+
+
+class GameActor:
+    """One Ray worker process: the factory's player, reused for every chunk of seeds it is given."""
+
+    def __init__(self, factory: Callable[[], Callable[[int], dict]]):
+        self._play = factory()
+
+    def ready(self) -> int:
+        return os.getpid()
+
+    def play(self, seeds: list[int]) -> list[tuple[int, dict]]:
+        return [(s, self._play(s)) for s in seeds]
+
+
+def import_ray():
+    try:
+        import ray
+    except ImportError as exc:
+        raise RuntimeError(INSTALL_HINT) from exc
+    return ray
+
+
+def keep_loopback() -> None:
+    """Ray turns a loopback node address into this machine's network address (for other machines to
+    reach) and then listens on every interface; here a loopback address stays loopback, so a runtime
+    or a test cluster on this machine alone is reachable from it alone."""
+    from ray._private import services
+
+    original = services.resolve_ip_for_localhost
+    if getattr(original, "keeps_loopback", False):
+        return
+
+    def resolve(host: str) -> str:
+        return host if _is_loopback(host) else original(host)
+
+    resolve.keeps_loopback = True
+    services.resolve_ip_for_localhost = resolve
+
+
+def _is_loopback(host: str) -> bool:
+    return host == "localhost" or host.startswith("127.") or host == "::1"
+
+
+def resolve_address(address: str) -> str:
+    """`auto` as Ray finds it (RAY_ADDRESS, else the cluster `ray start` last made on this machine),
+    or HOST:PORT as given; ValueError when there is none or it is not HOST:PORT."""
+    if address == "auto":
+        found = os.environ.get("RAY_ADDRESS")
+        if not found:
+            current = os.path.join(os.environ.get("RAY_TMPDIR", "/tmp"), "ray", "ray_current_cluster")
+            if os.path.exists(current):
+                with open(current) as f:
+                    found = f.read().strip()
+        if not found:
+            raise ValueError("--address auto: no Ray cluster on this machine (start one with `ray start --head`, "
+                             "or give HOST:PORT)")
+        address = found
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ValueError(f"--address {address!r}: expected HOST:PORT (or auto)")
+    return address
+
+
+def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """A TCP connection to HOST:PORT within timeout_s, else ConnectionError naming the address (Ray's
+    own connect retries for minutes)."""
+    host, _, port = address.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise ConnectionError(f"--address {address}: no Ray cluster answers there ({exc})") from None
+
+
+def connect(address: str | None, workers: int):
+    """Ray, initialised: a runtime of its own on the loopback address (address None) or joined to the
+    cluster at `address`. Returns (ray, started_here): a runtime this call started is shut down by
+    the caller; one already running in this process (a Tune trial, a test) is used as it is."""
+    ray = import_ray()
+    if ray.is_initialized():
+        return ray, False
+    quiet = logging.getLogger("ray._private.authentication.authentication_token_setup")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # Ray's notice that it made a token for its own runtime
+    try:
+        if address is None:
+            keep_loopback()
+            ray.init(num_cpus=os.cpu_count() or 1, _node_ip_address=LOOPBACK, include_dashboard=False,
+                     object_store_memory=OBJECT_STORE_BYTES, log_to_driver=False, logging_level=logging.WARNING,
+                     configure_logging=False)
+        else:
+            resolved = resolve_address(address)
+            check_reachable(resolved)
+            if _is_loopback(resolved.rpartition(":")[0]):
+                keep_loopback()
+            try:
+                ray.init(address=resolved, log_to_driver=False, logging_level=logging.WARNING,
+                         configure_logging=False, **({"_node_ip_address": LOOPBACK}
+                                                     if _is_loopback(resolved.rpartition(":")[0]) else {}))
+            except Exception as exc:
+                raise ConnectionError(f"--address {address}: cannot join the Ray cluster at {resolved}: {exc} "
+                                      "(a cluster with token authentication wants RAY_AUTH_MODE=token and its "
+                                      "token here)") from exc
+    finally:
+        quiet.setLevel(level)
+    return ray, True
+
+
+def cluster_cpus(ray) -> int:
+    return int(ray.cluster_resources().get("CPU", 0))
+
+
+def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
+                  on_result: Callable[[int, dict], None] | None = None, address: str | None = None,
+                  max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None) -> RayOutcome:
+    """Plays every seed once on `workers` Ray actors of one CPU each; see the module's docstring."""
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
+    seeds = list(seeds)
+    if not seeds:
+        return RayOutcome({}, [], 0)
+    ray, started = connect(address, workers)
+    try:
+        cpus = cluster_cpus(ray)
+        if workers > cpus:
+            where = "this machine's Ray runtime" if address is None else f"the Ray cluster at {address}"
+            print(f"warning: --workers {workers} is more than the {cpus} CPUs of {where}; using {cpus}",
+                  file=sys.stderr)
+            workers = max(cpus, 1)
+        workers = min(workers, -(-len(seeds) // chunk))
+        return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress).run()
+    finally:
+        if started:
+            ray.shutdown()
+
+
+class _RayRun:
+    def __init__(self, ray, factory, seeds, workers, on_result, max_retries, chunk, progress):
+        self.ray = ray
+        # One CPU each, no restarts or task retries by Ray: a dead actor's chunk is ours to place again.
+        self.actor_class = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(GameActor)
+        self.factory_ref = ray.put(factory)
+        self.n_workers, self.on_result, self.progress = workers, on_result, progress
+        self.max_retries = max_retries
+        self.queue = deque(seeds[i : i + chunk] for i in range(0, len(seeds), chunk))
+        self.attempts = dict.fromkeys(seeds, 0)
+        self.outcome = RayOutcome({}, [], 0)
+        self.pending: dict = {}   # object ref -> (actor, the chunk it plays, or None for its start)
+        self.actors: list = []
+        self.pids: dict = {}      # actor -> its process id, once it has started
+
+    def run(self) -> RayOutcome:
+        ray = self.ray
+        try:
+            for _ in range(self.n_workers):
+                self._start_actor()
+            last_event = time.monotonic()
+            while self._busy() or (self.queue and self.pending):
+                done, _ = ray.wait(list(self.pending), num_returns=1, timeout=10.0)
+                if not done:
+                    if not self._busy() and time.monotonic() - last_event > STALL_S:
+                        self._give_up("no Ray worker could start")
+                    continue
+                last_event = time.monotonic()
+                ref = done[0]
+                actor, task = self.pending.pop(ref)
+                try:
+                    value = ray.get(ref)
+                except (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError,
+                        ray.exceptions.NodeDiedError, ray.exceptions.ObjectLostError) as exc:
+                    self._lost(actor, task, exc)
+                    continue
+                if task is None:
+                    self.pids[actor] = value
+                else:
+                    for s, record in value:
+                        self._accept(s, record)
+                self._give_task(actor)
+            self.outcome.missing.sort()
+            return self.outcome
+        finally:
+            for a in self.actors:
+                ray.kill(a, no_restart=True)
+            self.actors = []
+
+    def _busy(self) -> bool:
+        return any(task is not None for _, task in self.pending.values())
+
+    def _start_actor(self) -> None:
+        actor = self.actor_class.remote(self.factory_ref)
+        self.actors.append(actor)
+        self.pending[actor.ready.remote()] = (actor, None)
+
+    def _give_task(self, actor) -> None:
+        if self.queue:
+            task = self.queue.popleft()
+            self.pending[actor.play.remote(task)] = (actor, task)
+        else:
+            self._retire(actor)
+
+    def _retire(self, actor) -> None:
+        self.ray.kill(actor, no_restart=True)
+        self.actors.remove(actor)
+        self.pids.pop(actor, None)
+
+    def _lost(self, actor, task: list[int] | None, exc: Exception) -> None:
+        if getattr(exc, "actor_init_failed", False):
+            raise RuntimeError(f"a Ray actor could not build its player: {exc}") from exc
+        pid = self.pids.get(actor)
+        self._retire(actor)
+        self.outcome.lost_workers += 1
+        task = task or []
+        again = [s for s in task if self.attempts[s] < self.max_retries]
+        given_up = [s for s in task if self.attempts[s] >= self.max_retries]
+        for s in task:
+            self.attempts[s] += 1
+        who = "a Ray worker" + ("" if pid is None else f" (pid {pid})")
+        what = f"playing seeds {_seed_list(task)}" if task else "before its first game"
+        print(f"warning: {who} died ({type(exc).__name__}) {what}"
+              + (f"; played again: {_seed_list(again)}" if again else "")
+              + (f"; given up after {self.max_retries} retries: {_seed_list(given_up)}" if given_up else ""),
+              file=sys.stderr)
+        self.outcome.missing += given_up
+        self.queue.extendleft([s] for s in reversed(again))  # one at a time: a seed that kills its actor
+        # takes no other with it
+        if self.queue and len(self.actors) < self.n_workers:
+            self._start_actor()
+
+    def _give_up(self, why: str) -> None:
+        left = sorted(s for task in self.queue for s in task)
+        print(f"warning: {why} in {STALL_S:.0f} s; seeds not played: {_seed_list(left)}", file=sys.stderr)
+        self.outcome.missing += left
+        self.queue.clear()
+
+    def _accept(self, seed: int, record: dict) -> None:
+        if seed in self.outcome.results or seed not in self.attempts:
+            return  # never twice
+        self.outcome.results[seed] = record
+        if self.on_result is not None:
+            self.on_result(seed, record)
+        if self.progress is not None:
+            self.progress(len(self.outcome.results))
+
+
+def _seed_list(seeds: list[int]) -> str:
+    return ", ".join(map(str, seeds)) if len(seeds) <= 8 else f"{seeds[0]} .. {seeds[-1]} ({len(seeds)} seeds)"
