@@ -211,12 +211,14 @@ class _LocalPool:
 
     def _serve(self, w: _Worker) -> None:
         """Reads what `w` sent; a worker whose pipe closed or whose process ended is dead (or done)."""
+        closed = False
         while True:
             try:
                 if not w.conn.poll():
                     break
                 msg = w.conn.recv()
             except (EOFError, OSError):
+                closed = True
                 break
             if msg[0] == "error":
                 _, seed, exc, text = msg
@@ -225,12 +227,8 @@ class _LocalPool:
             for s, record in msg[1]:
                 self._accept(s, record)
             self._give_task(w)
-        if w.process.is_alive() and not w.conn.closed:
-            try:
-                if not w.conn.poll(0):  # nothing more to read and the pipe still open: alive and busy
-                    return
-            except (EOFError, OSError):
-                pass
+        if not closed and w.process.is_alive():
+            return  # all read, and it plays on
         w.process.join(timeout=5)
         self.workers.remove(w)
         w.kill()

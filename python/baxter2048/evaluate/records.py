@@ -13,7 +13,7 @@ import hashlib
 import json
 import os
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 
@@ -30,11 +30,13 @@ class GameRecord:
     made_by: dict | None = None   # what made it (RunKey.made_by), as --records keeps it
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        d["first_reach"] = {str(t): m for t, m in sorted(self.first_reach.items())}
-        for k in ("robot", "made_by"):
-            if d[k] is None:
-                del d[k]
+        d = {"seed": self.seed, "agent": self.agent, "score": self.score, "moves": self.moves,
+             "max_tile": self.max_tile, "first_reach": {str(t): m for t, m in sorted(self.first_reach.items())},
+             "decision_s": self.decision_s}
+        if self.robot is not None:
+            d["robot"] = self.robot
+        if self.made_by is not None:
+            d["made_by"] = self.made_by
         return d
 
     @classmethod
@@ -85,9 +87,9 @@ class RunKey:
 
     def made_by(self, world_seed: int | None = None) -> dict:
         """The record's `made_by` for the game whose world was drawn from world_seed (robot games)."""
-        d = asdict(self)
-        d["reality"] = {"level": self.reality, "seed": world_seed} if self.robot else None
-        return d
+        return {"agent": self.agent, "weights_sha256": self.weights_sha256, "max_moves": self.max_moves,
+                "robot": self.robot, "reality": {"level": self.reality, "seed": world_seed} if self.robot else None,
+                "faults": self.faults, "code": self.code}
 
     def describe(self) -> str:
         return (f"agent {self.agent}, max-moves {self.max_moves}, {'robot' if self.robot else 'engine'}"

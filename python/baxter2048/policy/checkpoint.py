@@ -1,7 +1,8 @@
 """The trainer's resumable checkpoint (checkpoint.pt beside its weights): everything a resumed run needs to
 go on bit for bit - the networks, the optimizer, the replay memory, the generator, the counters, the log,
 and the games in play (rebuilt from their seeds and moves: the engine is deterministic under its seed).
-It loads with torch.load(..., weights_only=True), and its "online" is a QNetwork's state_dict whichever
+It loads with torch.load(..., weights_only=True) and is checked (every part there, both networks' weights of
+the architecture's shapes and finite) before anything is restored; its "online" is a QNetwork's state_dict whichever
 loop wrote it, so network.network_from_file reads it. `trainer` is a train.Trainer (which checks that a
 checkpoint's config fits the run before restore)."""
 
@@ -17,7 +18,7 @@ import numpy as np
 import torch
 
 from baxter2048 import game
-from baxter2048.policy.network import CHECKPOINT_FORMAT, OneHotQNetwork, load_file
+from baxter2048.policy.network import CHECKPOINT_FORMAT, WEIGHTS_FORMAT, OneHotQNetwork, QNetwork
 
 
 def _weights(trainer, net) -> dict:
@@ -72,11 +73,63 @@ def save(trainer, path: Path) -> None:
     tmp.replace(path)
 
 
+# what restore reads (cpu_s and the loop's own parts are checked where they are used)
+_REQUIRED = ("config", "architecture", "online", "target", "optimizer", "memory", "rng", "step",
+             "learning_iterations", "log", "best_rate", "wall_s")
+
+
 def read(path: Path) -> dict:
-    state = load_file(path)
+    """A training checkpoint, checked before anything is restored from it: that it is one, that it has
+    every part, and that both networks' weights have the shapes of its architecture and are finite.
+    FileNotFoundError or ValueError naming the file and what is wrong (loaded with weights_only=True)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"training checkpoint not found: {path}")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types; its text is not ours to show (it suggests unsafe loads)
+        raise ValueError(f"cannot read training checkpoint {path}: the file is damaged or not a baxter2048 "
+                         f"checkpoint ({type(exc).__name__})") from None
+    if not isinstance(state, dict) or state.get("format") not in (WEIGHTS_FORMAT, CHECKPOINT_FORMAT):
+        raise ValueError(f"{path} is not a baxter2048 training checkpoint")
     if state["format"] != CHECKPOINT_FORMAT:
         raise ValueError(f"{path} holds weights only, not a resumable training checkpoint")
+    missing = [k for k in _REQUIRED if k not in state]
+    if missing:
+        raise ValueError(f"training checkpoint {path} lacks {', '.join(missing)} (damaged, or not written by "
+                         "train-dqn)")
+    net = _network_of(path, state["architecture"])
+    for part in ("online", "target"):
+        check_weights(path, f"its {part} network", state[part], net)
     return state
+
+
+def _network_of(path: Path, arch) -> QNetwork:
+    try:
+        return QNetwork(int(arch["history"]), int(arch["num_values"]), tuple(int(h) for h in arch["hidden"]))
+    except (KeyError, TypeError, ValueError, RuntimeError) as exc:
+        raise ValueError(f"training checkpoint {path}: its architecture {arch!r} is not one of a Q-network "
+                         f"({type(exc).__name__}: {exc})") from None
+
+
+def check_weights(path: Path, what: str, weights, net: torch.nn.Module) -> None:
+    """`weights` (a state_dict read from `path`) fit `net` - the same names, the same shapes - and are
+    all finite: ValueError naming the file, `what`, and the first tensor that is not right."""
+    if not isinstance(weights, dict):
+        raise ValueError(f"{path}: {what} is not a set of weights")
+    expected = {k: v.shape for k, v in net.state_dict().items()}
+    missing, extra = sorted(expected.keys() - weights.keys()), sorted(weights.keys() - expected.keys())
+    if missing or extra:
+        raise ValueError(f"{path}: {what} does not fit its architecture"
+                         + (f"; missing {', '.join(missing)}" if missing else "")
+                         + (f"; unknown {', '.join(map(str, extra))}" if extra else ""))
+    for k, shape in expected.items():
+        v = weights[k]
+        if not isinstance(v, torch.Tensor) or tuple(v.shape) != tuple(shape):
+            got = tuple(v.shape) if isinstance(v, torch.Tensor) else type(v).__name__
+            raise ValueError(f"{path}: {what}'s {k} has shape {got}, its architecture needs {tuple(shape)}")
+        if not v.is_floating_point() or not bool(torch.isfinite(v).all()):
+            raise ValueError(f"{path}: {what}'s {k} holds values that are not finite numbers (NaN or infinite)")
 
 
 def restore(trainer, state: dict, path: Path) -> None:

@@ -98,26 +98,44 @@ def save_checkpoint(model: TileMLP, path: str | Path, meta: dict) -> None:
 
 
 def load_model(path: str | Path | None = None) -> tuple[TileMLP, dict]:
-    """Loads a checkpoint written by save_checkpoint (default: the shipped weights).
+    """Loads a checkpoint written by save_checkpoint (default: the shipped weights), checked: its
+    format, classes and tile size, its weights' names and shapes, and that they are finite.
     Returns (model in eval mode, meta). Raises FileNotFoundError or ValueError naming the file."""
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
+    what = f"digits model checkpoint {path}"
     if not path.is_file():
         raise FileNotFoundError(f"digits model weights not found: {path} (train them: baxter2048 train-digits)")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises several types for truncated / foreign files
-        raise ValueError(f"digits model checkpoint {path} is corrupt or not a checkpoint: {exc}") from exc
+    except Exception as exc:  # torch raises several types; its text is not ours to show (it suggests unsafe loads)
+        raise ValueError(f"{what} is corrupt or not a checkpoint ({type(exc).__name__})") from None
     if not isinstance(payload, dict) or payload.get("format") not in _FORMATS:
-        raise ValueError(f"digits model checkpoint {path} is not a baxter2048 digits checkpoint")
+        raise ValueError(f"{what} is not a baxter2048 digits checkpoint")
     if list(payload.get("classes", [])) != list(CLASSES) or payload.get("tile_size") != TILE_SIZE:
-        raise ValueError(f"digits model checkpoint {path} has other classes or tile size than this code")
-    model = TileMLP(hidden=int(payload["hidden"]), inputs=_FORMATS[payload["format"]])
+        raise ValueError(f"{what} has other classes or tile size than this code")
+    hidden = payload.get("hidden")
+    if isinstance(hidden, bool) or not isinstance(hidden, int) or not 1 <= hidden <= 1_000_000:
+        raise ValueError(f"{what}: its hidden layer size {hidden!r} is not a positive whole number")
+    model = TileMLP(hidden=hidden, inputs=_FORMATS[payload["format"]])
+    weights = payload.get("state_dict")
+    expected = {k: tuple(v.shape) for k, v in model.state_dict().items()}
+    if not isinstance(weights, dict) or set(weights) != set(expected):
+        raise ValueError(f"{what}: its weights are not those of the network it describes (expected "
+                         f"{', '.join(expected)})")
+    for k, shape in expected.items():
+        v = weights[k]
+        if not isinstance(v, torch.Tensor) or tuple(v.shape) != shape:
+            got = tuple(v.shape) if isinstance(v, torch.Tensor) else type(v).__name__
+            raise ValueError(f"{what}: its {k} has shape {got}, the network needs {shape}")
+        if not v.is_floating_point() or not bool(torch.isfinite(v).all()):
+            raise ValueError(f"{what}: its {k} holds values that are not finite numbers (NaN or infinite)")
+    model.load_state_dict({k: v.float() for k, v in weights.items()})
     try:
-        model.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
-    except (RuntimeError, KeyError, TypeError) as exc:
-        raise ValueError(f"digits model checkpoint {path} has bad weights: {exc}") from exc
+        meta = json.loads(payload.get("meta", "{}"))
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: its meta is not JSON") from None
     model.eval()
-    return model, json.loads(payload.get("meta", "{}"))
+    return model, meta
 
 
 def predict(model: TileMLP, tiles: np.ndarray, batch: int = 4096) -> tuple[np.ndarray, np.ndarray]:
