@@ -1,5 +1,6 @@
 """`baxter2048 train-dqn`: every DQNConfig field as a flag, then train, then a greedy evaluation of the
-best weights on unseen seeds 0, 1, ... (train.py says which seeds training and validation use)."""
+best weights on unseen seeds 0, 1, ... (train.py says which seeds training and validation use).
+With --sweep SPEC: a grid of such runs on Ray (policy/sweep.py)."""
 
 from __future__ import annotations
 
@@ -41,6 +42,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", default=None, metavar="PATH", help="write the figures as JSON")
     parser.add_argument("--threads", type=int, default=1, help="torch threads (1: the machine is shared)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--sweep",
+        default=None,
+        metavar="SPEC",
+        help="a grid of train-dqn runs as Ray Tune trials (one CPU each), every other flag as given: SPEC is "
+        "'key=v1,v2;key2=w1,w2' (keys: the options above, e.g. seed=0,1;learning-rate=1e-4,3e-4) or a JSON "
+        "object {\"seed\": [0, 1], \"learning_rate\": [1e-4, 3e-4]}; each run in its own folder under "
+        "the folder of --out, sweep/NNN_key=value,...; a table at the end, and the best run's weights "
+        "(final evaluation's reach at --target, then mean score) copied to --out",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="--sweep: the Ray cluster to run on (auto, or HOST:PORT; default: a Ray runtime on this machine)",
+    )
 
 
 def _parse_bool(text: str) -> bool:
@@ -52,13 +69,39 @@ def _parse_bool(text: str) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    torch.set_num_threads(args.threads)
-    cfg = DQNConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(DQNConfig)})
+    if args.sweep is not None:
+        return _run_sweep(args)
+    if args.address is not None:
+        print("baxter2048 train-dqn: --address is the sweep's Ray cluster: add --sweep SPEC", file=sys.stderr)
+        return 2
     try:
-        result = train(cfg, args.out, args.resume, progress=not args.no_progress)
+        result = train_and_evaluate(args)
     except (ValueError, FileNotFoundError) as exc:
         print(f"baxter2048 train-dqn: {exc}", file=sys.stderr)
         return 2
+    return 0 if result is not None else 2
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    from baxter2048.policy import sweep
+
+    if args.resume is not None:
+        print("baxter2048 train-dqn: --resume continues one run, not a sweep", file=sys.stderr)
+        return 2
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    try:
+        return sweep.run_sweep(args, train_and_evaluate, parser)
+    except (ValueError, RuntimeError, ConnectionError) as exc:
+        print(f"baxter2048 train-dqn: {exc}", file=sys.stderr)
+        return 2
+
+
+def train_and_evaluate(args: argparse.Namespace) -> dict:
+    """One train-dqn run: train, print, the final evaluation, --json; returns the figures."""
+    torch.set_num_threads(args.threads)
+    cfg = DQNConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(DQNConfig)})
+    result = train(cfg, args.out, args.resume, progress=not args.no_progress)
     print(
         f"trained {result['steps']} steps in {result['wall_s'] / 60:.1f} min "
         f"({result['cpu_s'] / 60:.1f} CPU min); best weights: {args.out}"
@@ -79,4 +122,4 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(result, indent=2))
-    return 0
+    return result
