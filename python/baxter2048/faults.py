@@ -13,7 +13,9 @@ The classes (`FAULT_CLASSES`) and what each does:
   nudge_leash_deg of where the game began: a nudge that would leave goes back toward the start).
 - swipe_dropped: the next touch that starts on the board is lost by the touchscreen (it never reaches
   the game; taps outside the board go through).
-- double_gesture: the next gesture the app receives is applied twice (the game moves twice).
+- double_gesture: the next gesture the app receives is applied twice (the game moves twice; its log
+  entry's moved_again says whether the second application moved the board: where it could not, the
+  fault leaves no trace).
 - frame_lost: the next `hand_image()` raises `FrameLost` (no frame; nothing else changes).
 - app_freeze: the next gesture the app receives is ignored, and from then the app ignores every
   gesture and does not redraw for freeze_min_s..freeze_max_s.
@@ -110,6 +112,7 @@ class WorldFaults:
         self._start_centre = np.asarray(core.screen_frame.center, np.float64).copy()
         self._turned_deg = 0.0
         self._freeze: dict = {}  # the app_freeze entry of the app's last freeze
+        self._doubled: dict = {}  # the double_gesture entry that took effect last
 
     # ---------------------------------------------------------------- injecting
     def between_moves(self) -> str | None:
@@ -187,9 +190,13 @@ class WorldFaults:
             self._app.freeze(time, time + self._freeze["duration_s"])
             return "ignore"
         if self._waiting["double_gesture"]:
-            self._took_effect("double_gesture", time)
+            self._doubled = self._took_effect("double_gesture", time)
             return "twice"
         return None
+
+    def applied_twice(self, moved_again: bool) -> None:
+        """The app applied the double_gesture's gesture a second time: did the game move again?"""
+        self._doubled["moved_again"] = bool(moved_again)
 
     def sync(self) -> None:
         """Marks the touchscreen's dropped touches and the joints' stalls that have come since."""

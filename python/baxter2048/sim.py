@@ -255,8 +255,9 @@ class World:
         if fault == "ignore":  # the app is frozen
             return (False, 0)
         moved, gain = self._move(touch)
-        if fault == "twice" and not self._game.over:
-            again, more = self._move(touch)
+        if fault == "twice":
+            again, more = self._move(touch) if not self._game.over else (False, 0)
+            self._faults.applied_twice(again)  # a second application that moved nothing leaves no trace
             moved, gain = moved or again, gain + more
         return moved, gain
 

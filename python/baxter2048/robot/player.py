@@ -22,6 +22,15 @@ swipes are planned on the robot's own model with the phone where it was found). 
      its feedback gains; the touchscreen turns the contacts into a gesture, which alone steps the
      game and redraws the phone.
 
+Between two moves (as a move's first swipe lifts off) the world may inject a fault (the referee has
+it draw one: `Referee.between_moves`; the robot is not told). The robot notices each from what it
+senses and recovers (robot/recovery.py): a lost frame is captured again, a board that moved in the
+image is localized again, a swipe the board ignored is swiped again (after a wait when it happens
+twice in a row: the app may have frozen), a board that moved twice is taken as the camera sees it,
+and a joint that lagged its command (the encoders, watched through every move to a view) is waited
+for. Each symptom goes into the report's `fault_notices`; a game that cannot go on fails naming the
+symptom and the move.
+
 The loop runs inside `world.robot_side()`: the world's ground truth (the game, the phone's pose, the
 touch log, the drawn reality) raises there. The truth is read by the `Referee` alone, for the report.
 """
@@ -39,6 +48,7 @@ from baxter2048.robot.body import Body
 from baxter2048.robot.localize import Localizer
 from baxter2048.robot.model import RobotModel
 from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
+from baxter2048.robot.recovery import Recovery, RecoverySettings
 from baxter2048.robot.referee import Referee
 from baxter2048.robot.report import GameReport
 from baxter2048.robot.settings import RobotFailure, RobotSettings
@@ -54,10 +64,12 @@ class _Relocalize(Exception):
 class RobotPlayer:
     """One robot, one phone, one game. `agent` has reset() and act(board) -> action. `reality`: the
     world's differences from the robot's beliefs (baxter2048.reality.Reality; None: the ideal world)
-    -- given to the world, never to the robot."""
+    -- given to the world, never to the robot; `faults`: the world's sim.FaultPlan (None: the
+    reality's, its faults.rate a move); `recovery`: RecoverySettings."""
 
     def __init__(self, agent, seed: int = 0, agent_name: str = "agent", settings: RobotSettings | None = None,
-                 reader: BoardReader | None = None, video=None, plans: dict | None = None, reality=None):
+                 reader: BoardReader | None = None, video=None, plans: dict | None = None, reality=None,
+                 faults: sim.FaultPlan | None = None, recovery: RecoverySettings | None = None):
         self.settings = settings or RobotSettings()
         self.agent = agent
         self.agent_name = agent_name
@@ -65,7 +77,7 @@ class RobotPlayer:
         self.report = GameReport(seed=seed, agent=agent_name)
         # The world: the phone's game inside the simulator. Only the referee holds the game.
         game = game_mod.Game(seed)
-        world = sim.World(game=game, reality=reality)
+        world = sim.World(game=game, reality=reality, faults=faults)
         self.referee = Referee(game, world, self.report, video)
         self.reader = reader or default_reader()
         # The robot: its own model of the world (the nominal scene), its body, its way of finding the phone.
@@ -73,7 +85,11 @@ class RobotPlayer:
         self.body = Body(world, self.model, self.settings, rng=np.random.default_rng(seed ^ 0x0B0), plans=plans,
                          timings=self.report.time_split_s, witness=self.referee)
         self.localizer = Localizer(self.body, self.model, self.settings.localize)
+        self.recovery = Recovery(self.body, recovery, self.report.fault_notices,
+                                 move_number=lambda: self.report.moves_applied + 1)
         self._lift_time: float | None = None  # world time when the last swipe's stylus left the glass
+        self._swipe_start = 0.0               # world time when the last swipe began
+        self._placed_at = 0.0                 # world time of the last reading that found the board in place
         self._last_q = self.body.view_q
 
     # ------------------------------------------------------------------ the phone
@@ -106,7 +122,7 @@ class RobotPlayer:
     # ------------------------------------------------------------------ perception
     def look(self) -> tuple[BoardReading, np.ndarray]:
         """(reading, image): one hand-camera picture from where the arm is, read."""
-        rgb = self.body.capture()
+        rgb = self.recovery.capture()
         self._last_q = self.body.joints()[0]
         t0 = time.perf_counter()
         reading = self.reader.read(np.ascontiguousarray(rgb[..., ::-1]))
@@ -114,8 +130,8 @@ class RobotPlayer:
         return reading, rgb
 
     def view(self, q: np.ndarray | None = None) -> None:
-        """Moves the arm to the viewing pose (or to q) and lets it settle."""
-        self.body.move_to(self.body.view_q if q is None else q)
+        """Moves the arm to the viewing pose (or to q) and lets it settle, watching its joints."""
+        self.recovery.move(self.body.view_q if q is None else q)
 
     def _wait_for_app(self) -> None:
         """Holds until the app's settle time has passed since the last swipe lifted off."""
@@ -169,14 +185,22 @@ class RobotPlayer:
         was missed), or it is a legal successor of (prev, action) in which every low-confidence cell is
         one the game's rules fix (a cell of the slid board, not the new tile's cell, which must be read
         confidently). A board that moved in the image is localized again first."""
+        moved = []
         for _ in range(self.settings.max_relocalizations + 1):
             try:
-                return self._read_confident(prev, action)
+                out = self._read_confident(prev, action)
             except _Relocalize:
+                moved.append(self.recovery.notice("board_moved", self._placed_at,
+                                                  detail="the board's corners lie off the estimate's prediction"))
                 self.report.relocalizations += 1
                 self.localize()
-        raise RobotFailure(f"move {self.report.moves_applied + 1}: the board keeps moving in the image after "
-                           f"{self.settings.max_relocalizations} localizations")
+                continue
+            for n in moved:
+                n.recovered = True
+            self._placed_at = self.body.world.time
+            return out
+        raise RobotFailure(f"{self.recovery.where()}: the board keeps moving in the image after "
+                           f"{self.settings.max_relocalizations} localizations (board_moved)")
 
     def _read_confident(self, prev, action) -> tuple[BoardReading, int]:
         s = self.settings
@@ -238,6 +262,8 @@ class RobotPlayer:
                 # The swipe registered its gesture `repeats` times: the camera is the truth.
                 self._check_place(reading)
                 rep.repeated_gestures += repeats - 1
+                self.recovery.notice("moved_twice", self._swipe_start, recovered=True,
+                                     detail=f"the board moved as {repeats} {game_mod.ACTIONS[action]} moves")
                 self.body.plans.pop(action, None)
                 return reading, captures
             last = "reading is not a legal successor of the previous board and move"
@@ -251,7 +277,7 @@ class RobotPlayer:
     def swipe(self, action: int, fresh: bool = False):
         """(control.SwipeResult, solve seconds) of one swipe for `action`. The loop uses the plan's
         timing only (when the stylus lifts off); the result goes to the referee."""
-        t_start = self.body.world.time
+        t_start = self._swipe_start = self.body.world.time
         result, plan, solve = self.body.swipe(action, fresh)
         phases = np.asarray(plan.phases)
         lifted = np.flatnonzero(phases >= 4)
@@ -283,7 +309,7 @@ class RobotPlayer:
                     rep.time_split_s["policy"] += time.perf_counter() - t0
                     if action not in legal:
                         raise RobotFailure(f"agent chose illegal action {action} on the read board")
-                    board = self._move(board, action)
+                    board = self._move(board, action, more=max_moves < 0 or rep.moves_applied + 1 < max_moves)
                     rep.moves_applied += 1
                     if board is None:
                         break
@@ -303,14 +329,19 @@ class RobotPlayer:
         rep.wall_s = time.perf_counter() - t_start
         return rep
 
-    def _move(self, board: np.ndarray, action: int) -> np.ndarray | None:
+    def _move(self, board: np.ndarray, action: int, more: bool = True) -> np.ndarray | None:
         """Swipes `action` until the camera sees the board change; returns the new reading, or None when
-        the move ended the game as far as the robot can tell."""
+        the move ended the game as far as the robot can tell. After the first swipe, if more moves may
+        follow, the world may inject a fault (the referee's draw; the robot is not told)."""
+        s = self.recovery.settings
         captures = 0
         swipes = 0
+        ignored = []  # this move's swipes the board did not change for
         while True:
             swipes += 1
             result, solve = self.swipe(action, fresh=swipes > 1)
+            if swipes == 1 and more:
+                self.referee.between_moves()
             try:
                 reading, n = self.read_confident(board, action)
             except RobotFailure:
@@ -325,9 +356,17 @@ class RobotPlayer:
                 raise
             captures += n
             if not np.array_equal(reading.values, board):
+                for notice in ignored:
+                    notice.recovered = True
                 self.referee.end_move(board, action, result, solve, captures, swipes)
                 return reading.values  # the move happened
+            ignored.append(self.recovery.notice("no_change", self._swipe_start,
+                                                detail=f"the board did not change after {game_mod.ACTIONS[action]} "
+                                                       f"swipe {swipes}"))
             if swipes >= self.settings.max_swipes:
-                raise RobotFailure(f"move {self.report.moves_applied + 1}: {game_mod.ACTIONS[action]} swipe "
-                                   f"not registered after {swipes} attempts")
+                raise RobotFailure(f"{self.recovery.where()}: {game_mod.ACTIONS[action]} swipe not registered "
+                                   f"after {swipes} attempts (no_change: the touches lost, or an app that does "
+                                   f"not respond)")
             self.report.retries["swipe"] += 1
+            if len(ignored) >= 2:
+                self.body.hold(s.freeze_wait_s)  # twice in a row: the app may have frozen

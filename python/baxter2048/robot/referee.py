@@ -2,17 +2,23 @@
 board, score, max tile and end, the touch log, the phone's true pose and the drawn reality. It reads
 them through `world.referee()` (the world's ground-truth accessors raise on the robot's side) and
 only writes the report's columns of truth (MoveRecord.true_board and .registered, misreads_applied,
-unsafe_touches, max_tile, score, sim_s, game_over_inferred_correctly, reality); nothing it reads flows
-back into the loop's decisions. It also films the game, when asked: a video watches from the world's
-side.
+unsafe_touches, max_tile, score, sim_s, game_over_inferred_correctly, reality, faults); nothing it
+reads flows back into the loop's decisions. It also has the world draw its faults between two moves
+(`between_moves`: the robot is not told what came) and accounts for them at the end (`fault_accounts`:
+the world's fault log against the robot's notices). It films the game, when asked: a video watches
+from the world's side.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from baxter2048.faults import FAULT_CLASSES
 from baxter2048.reality import Reality
+from baxter2048.robot.recovery import SYMPTOM_OF, SYMPTOMS
 from baxter2048.robot.report import GameReport, MoveRecord
+
+_EPS_S = 1e-6  # world times compared across the log and the notices
 
 
 def phone_errors(estimate, truth, nominal) -> dict:
@@ -30,6 +36,34 @@ def phone_errors(estimate, truth, nominal) -> dict:
             "position_error_mm": 1e3 * float(np.linalg.norm(d - height * n)),
             "yaw_error_deg": abs(float(yaw)), "height_error_mm": 1e3 * abs(height),
             "tilt_error_deg": float(tilt)}
+
+
+def fault_accounts(fault_log: list[dict], notices: list) -> dict:
+    """Per fault class {"injected", "detected", "recovered", "unobservable"}, and "unmatched" (notices by
+    symptom that no injected fault explains). An injected fault is detected when a notice of its
+    symptom (recovery.SYMPTOM_OF) has its effect's time in its window (each notice explains one
+    fault), recovered when that notice says so; unobservable when it took effect without a trace (a
+    double gesture whose second application moved nothing). A fault still waiting for its event at
+    the end is injected only."""
+    out = {c: {"injected": 0, "detected": 0, "recovered": 0, "unobservable": 0} for c in FAULT_CLASSES}
+    used = [False] * len(notices)
+    for entry in sorted(fault_log, key=lambda e: e["time"]):
+        acc = out[entry["class"]]
+        acc["injected"] += 1
+        t = entry["effect_at"]
+        if t is None:
+            continue
+        if entry["class"] == "double_gesture" and not entry.get("moved_again", True):
+            acc["unobservable"] += 1
+            continue
+        for i, n in enumerate(notices):
+            if not used[i] and n.symptom == SYMPTOM_OF[entry["class"]] and n.t0 - _EPS_S <= t <= n.t1 + _EPS_S:
+                used[i] = True
+                acc["detected"] += 1
+                acc["recovered"] += bool(n.recovered)
+                break
+    out["unmatched"] = {s: sum(1 for u, n in zip(used, notices) if not u and n.symptom == s) for s in SYMPTOMS}
+    return out
 
 
 class Referee:
@@ -110,6 +144,15 @@ class Referee:
             with self.truth():
                 self.video.add_swipe(self.world, result)
 
+    # ------------------------------------------------------------------ faults
+    def between_moves(self) -> None:
+        """Between two moves: the world draws its fault for the next one, if any, and injects it (not
+        once the true game is over: nothing would follow). The robot is not told."""
+        with self.truth():
+            if self.game.over:
+                return
+            self.world.between_moves()
+
     # ------------------------------------------------------------------ the end
     def inferred_game_over(self) -> None:
         """The robot concluded the game is over without seeing it: was it?"""
@@ -122,3 +165,4 @@ class Referee:
             self.report.max_tile = self.game.max_tile
             self.report.score = self.game.score
             self.report.sim_s = self.world.time - self._sim_start
+            self.report.faults = fault_accounts(self.world.fault_log, self.report.fault_notices)

@@ -48,8 +48,15 @@ class GameReport:
     # fit residuals and seconds (robot-side figures; the errors against the truth are in `reality`).
     localizations: list = field(default_factory=list)
     reality: dict = field(default_factory=dict)  # the drawn reality and, under "phone", the referee's errors
+    # The faults: per class of faults.FAULT_CLASSES {"injected", "detected", "recovered", "unobservable"}
+    # (the referee's: what the world injected, matched with the robot's notices; unobservable: took
+    # effect without a trace the robot could sense, e.g. a double gesture whose second slide moved
+    # nothing), and "unmatched": the robot's notices no injected fault explains, by symptom.
+    faults: dict = field(default_factory=dict)
+    fault_notices: list = field(default_factory=list)  # the robot's own log: recovery.Notice per symptom seen
 
     def to_json(self) -> dict:
         d = dict(self.__dict__)
         d["moves"] = [m.__dict__ for m in self.moves]
+        d["fault_notices"] = [n.to_json() for n in self.fault_notices]
         return d

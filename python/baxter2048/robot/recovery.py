@@ -1,0 +1,228 @@
+"""Noticing what went wrong between plan and outcome, from what the robot senses, and recovering.
+
+The robot never learns which fault the world injected (that is the referee's truth); it notices
+symptoms and logs each as a `Notice` (what it saw, the world-time window in which its cause must lie,
+whether it recovered):
+- "no_frame": the hand camera delivered no frame -> capture again (`Recovery.capture`);
+- "board_moved": the board lies off where the phone's estimate puts it -> localize again;
+- "no_change": the board did not change after a swipe -> swipe again; a second one in a row may be
+  an app that froze: wait, then swipe again;
+- "moved_twice": the board changed as two moves in the swipe's direction would -> go on from the
+  board the camera sees;
+- "joint_lag": a joint lagged its command during a move far more than its servo does, seen in the
+  encoders (`Recovery.move`) -> hold until the arm is at rest, then move again where it did not arrive.
+The referee matches the notices with the faults the world injected (by class and time window) for the
+report's per-class counts (`referee.fault_accounts`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from baxter2048 import faults as faults_mod
+from baxter2048.robot.body import Body
+from baxter2048.robot.settings import RobotFailure
+
+SYMPTOMS = ("no_frame", "board_moved", "no_change", "moved_twice", "joint_lag")
+# Which symptom each fault class shows (the referee's matching; the robot cannot tell the classes apart).
+SYMPTOM_OF = {"phone_nudge": "board_moved", "swipe_dropped": "no_change", "double_gesture": "moved_twice",
+              "frame_lost": "no_frame", "app_freeze": "no_change", "joint_stall": "joint_lag"}
+assert set(SYMPTOM_OF) == set(faults_mod.FAULT_CLASSES)
+
+
+@dataclass
+class RecoverySettings:
+    """How hard the robot tries before it gives up, and what it takes for a symptom."""
+
+    max_lost_frames: int = 3        # frames lost in a row before the camera is taken for gone
+    frame_retry_s: float = 0.034    # wait before capturing again (a frame at 30 Hz)
+    # A second swipe in a row that the board ignored: the app may have frozen (apps hang for up to
+    # about a second); wait this long before the next swipe.
+    freeze_wait_s: float = 1.0
+    # A joint lagging its command: after a move, its encoders differ from the robot's model's
+    # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad plus
+    # lag_model_per_rad of the joint's motion (a true arm off its model: up to about 16 % of the
+    # motion, its servo's lag differing) ...
+    lag_model_mrad: float = 4.0
+    lag_model_per_rad: float = 0.2
+    # ... or, once the same move (same start, same target) was made without a lag, differ from that
+    # time's difference by more than this.
+    lag_repeat_mrad: float = 2.0
+    rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
+    rest_hold_s: float = 0.1        # ... of this long
+    max_rest_holds: int = 5         # holds before the move is made again
+    max_lag_retries: int = 2        # moves made again before giving up
+
+
+@dataclass
+class _JointWatch:
+    """The world as a watched move sees it: every knot it follows is stepped alone (the same physics)
+    and recorded with the encoders' reading after it; the rest is the world's."""
+
+    def __init__(self, world):
+        self.world = world
+        self.command: list[np.ndarray] = []
+        self.measured: list[np.ndarray] = []
+
+    def follow(self, ctrl_trajectory, substeps: int = 6) -> None:
+        for u in np.asarray(ctrl_trajectory, dtype=np.float64):
+            self.world.follow(u[None], substeps)  # what it returns is the touch log: the world's, unread
+            self.command.append(u[:7].copy())
+            self.measured.append(np.asarray(self.world.qpos, dtype=np.float64)[:7].copy())
+
+    def __getattr__(self, name):
+        return getattr(self.world, name)
+
+
+@dataclass
+class Notice:
+    """One symptom the robot noticed: `symptom` (SYMPTOMS), during move `move` (1-based), its cause
+    within world times [t0, t1], what it saw, and whether it recovered."""
+
+    symptom: str
+    move: int
+    t0: float
+    t1: float
+    detail: str = ""
+    recovered: bool = False
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+class Recovery:
+    """The symptoms of one game (`notices`: the robot's own log) and the recoveries that need the body.
+
+    body: the robot's Body; settings: RecoverySettings; move_number: () -> the current move (1-based)."""
+
+    def __init__(self, body: Body, settings: RecoverySettings | None = None, notices: list | None = None,
+                 move_number=lambda: 0):
+        self.body = body
+        self.settings = settings or RecoverySettings()
+        self.notices: list[Notice] = notices if notices is not None else []
+        self._move_number = move_number
+        self._lag_refs: dict[bytes, np.ndarray] = {}  # a move's error profile, by (start, target)
+        self.last_lag: tuple[np.ndarray, np.ndarray] | None = None  # (command, error) of the last watched move
+
+    def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
+               recovered: bool = False) -> Notice:
+        if symptom not in SYMPTOMS:
+            raise ValueError(f"unknown symptom {symptom!r} (the symptoms are {', '.join(SYMPTOMS)})")
+        n = Notice(symptom, int(self._move_number()), float(t0), float(self.body.world.time if t1 is None else t1),
+                   detail, recovered)
+        self.notices.append(n)
+        return n
+
+    def where(self) -> str:
+        return f"move {self._move_number()} (t = {self.body.world.time:.3f} s)"
+
+    # ------------------------------------------------------------------ no frame
+    def capture(self) -> np.ndarray:
+        """The hand camera's picture; a lost frame is noticed and captured again, at most
+        max_lost_frames in a row (then RobotFailure naming the lost frames and where)."""
+        s = self.settings
+        lost: list[Notice] = []
+        while True:
+            t = self.body.world.time
+            try:
+                rgb = self.body.capture()
+            except faults_mod.FrameLost as exc:
+                lost.append(self.notice("no_frame", t, t, str(exc)))
+                if len(lost) > s.max_lost_frames:
+                    raise RobotFailure(f"{self.where()}: the hand camera delivered no frame {len(lost)} times in "
+                                       f"a row (frame_lost)") from exc
+                self.body.hold(s.frame_retry_s)
+                continue
+            for n in lost:
+                n.recovered = True
+            return rgb
+
+    # ------------------------------------------------------------------ a joint that lags
+    def move(self, q_target: np.ndarray) -> None:
+        """Body.move_to(q_target) with the encoders watched at every knot (the same joint targets, so
+        the same motion): a joint that lagged its command is noticed, the arm held until it is at
+        rest, and the move made again where the arm did not arrive."""
+        s = self.settings
+        q_target = np.asarray(q_target, dtype=np.float64)
+        lagged: list[Notice] = []
+        for _ in range(s.max_lag_retries + 1):
+            t0 = self.body.world.time
+            lag = self._watched_move(q_target)
+            if lag is None:
+                for n in lagged:
+                    n.recovered = True
+                return
+            joint, mrad = lag
+            n = self.notice("joint_lag", t0, detail=f"joint {self.body.world.joint_names[joint]} lagged its "
+                                                    f"command by {mrad:.1f} mrad more than the model predicts")
+            lagged.append(n)
+            if self._rest():
+                n.recovered = True
+                return
+        raise RobotFailure(f"{self.where()}: joint {self.body.world.joint_names[joint]} keeps lagging its command "
+                           f"after {s.max_lag_retries + 1} moves (a stalled joint)")
+
+    def _watched_move(self, q_target: np.ndarray) -> tuple[int, float] | None:
+        """Body.move_to(q_target) with the encoders read after every knot; (joint, excess mrad) of the
+        worst joint when one lagged, else None."""
+        body = self.body
+        start = np.asarray(body.world.ctrl, dtype=np.float64)[:7]
+        q0, qdot0 = body.joints()
+        watch = _JointWatch(body.world)
+        body.world = watch
+        try:
+            body.move_to(q_target)
+        finally:
+            body.world = watch.world
+        if not watch.command:
+            return None
+        command = np.array(watch.command)
+        error = np.array(watch.measured) - self._predict(q0, qdot0, start, command)
+        self.last_lag = (command, error)
+        key = np.round(np.concatenate([start, q_target]), 5).tobytes()
+        ref = self._lag_refs.get(key)
+        s = self.settings
+        if ref is not None:
+            n = min(len(ref), len(error))
+            excess = 1e3 * np.abs(error[:n] - ref[:n]).max(axis=0) - s.lag_repeat_mrad
+        else:
+            excess = 1e3 * (np.abs(error).max(axis=0) - s.lag_model_per_rad * np.abs(command - start).max(axis=0)) \
+                - s.lag_model_mrad
+        joint = int(np.argmax(excess))
+        if excess[joint] <= 0:
+            self._lag_refs[key] = error
+            return None
+        return joint, float(excess[joint])
+
+    def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
+        has it (its nominal world, put back as it was)."""
+        world = self.body.model.world
+        saved = world.get_state()
+        state = {k: np.array(v, dtype=np.float64, copy=True) if k != "time" else v for k, v in saved.items()}
+        state["qpos"][:7], state["qvel"][:7], state["ctrl"][:7] = q0, qdot0, ctrl0
+        world.set_state(state)
+        core = world.core
+        out = np.empty_like(command)
+        try:
+            for k, u in enumerate(command):
+                core.set_ctrl(u)
+                core.step(6)
+                out[k] = np.asarray(core.get_state()[1], dtype=np.float64)[:7]
+        finally:
+            world.set_state(saved)
+        return out
+
+    def _rest(self) -> bool:
+        """Holds until no joint moves more than rest_mrad in a hold; True if it came to rest."""
+        s = self.settings
+        q = self.body.joints()[0]
+        for _ in range(s.max_rest_holds):
+            self.body.hold(s.rest_hold_s)
+            q_next = self.body.joints()[0]
+            if 1e3 * np.abs(q_next - q).max() <= s.rest_mrad:
+                return True
+            q = q_next
+        return False
