@@ -8,6 +8,7 @@ PIP     := $(VENV)/bin/pip
 STAMP   := $(VENV)/.deps-stamp
 JOBS    ?= $(shell nproc)
 TIMED   := scripts/timed.sh
+EXTRAS  ?= test
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 
 .PHONY: all play test build system-deps venv ctest pytest lint bench clean
@@ -24,20 +25,23 @@ $(STAMP): pyproject.toml scripts/setup-venv.sh | system-deps
 venv: system-deps $(STAMP)
 
 # Editable install: Python sources stay in python/baxter2048, the C++ build lives in build/ (incremental;
-# pyproject's override). flock serialises concurrent builds that share build/.
+# pyproject's override). flock serialises concurrent builds that share build/. `make test` adds the ray
+# extra (--backend ray and train-dqn --sweep are tested too).
 build: venv
-	@$(TIMED) "build: C++ core and editable install (build/)" \
-	  flock build.lock $(PIP) install -q --no-build-isolation -e '.[test]'
+	@$(TIMED) "build: C++ core and editable install (build/), extras $(EXTRAS)" \
+	  flock build.lock $(PIP) install -q --no-build-isolation -e '.[$(EXTRAS)]'
 
 ctest: build
 	$(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
 
+pytest: EXTRAS = test,ray
 pytest: build
 	$(PY) -m pytest -q
 
 lint: venv
 	$(VENV)/bin/ruff check python tests benchmarks scripts
 
+test: EXTRAS = test,ray
 test: build
 	$(VENV)/bin/ruff check python tests benchmarks scripts
 	@$(TIMED) "ctest" $(VENV)/bin/ctest --test-dir build --output-on-failure -j $(JOBS)
