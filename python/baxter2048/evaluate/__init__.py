@@ -70,8 +70,13 @@ def check_arguments(args) -> None:
 def run(args) -> int:
     try:
         check_arguments(args)
+        executor.check_backend(args.backend)
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+        print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
+        return 2
+    try:
         return _run(args)
-    except (ValueError, FileNotFoundError) as exc:  # said at the door: a bad option, a refused records file
+    except (ValueError, FileNotFoundError) as exc:  # before the games: a bad agent, a records file refused
         print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
         return 2
 

@@ -55,6 +55,17 @@ def check_workers(workers: int, backend: str = "local", what: str = "--workers")
     return workers
 
 
+def check_backend(backend: str) -> None:
+    """A backend's name (ValueError naming the allowed ones); Ray's needs Ray installed (RuntimeError)."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}: the backends are {', '.join(BACKENDS)}")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError as exc:
+            raise RuntimeError("--backend ray needs Ray: pip install 'baxter2048[ray]'") from exc
+
+
 def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
               on_result: Callable[[int, dict], None] | None = None, backend: str = "local",
               address: str | None = None, max_retries: int = 2, chunk: int = 1,
@@ -65,8 +76,7 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
     travel together (fast engine games). Local only: `start_method` of the worker processes ("fork",
     or "spawn" where the parent holds threads or a renderer), and `inline=True` plays a one-worker run
     in this process."""
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}: the backends are {', '.join(BACKENDS)}")
+    check_backend(backend)
     if max_retries < 0:
         raise ValueError(f"max_retries must be 0 or more, got {max_retries}")
     if chunk < 1:
@@ -75,10 +85,6 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
     if len(set(seeds)) != len(seeds):
         raise ValueError("run_games: a seed is given more than once")
     if backend == "ray":
-        try:
-            import ray  # noqa: F401
-        except ImportError as exc:
-            raise RuntimeError("--backend ray needs Ray: pip install 'baxter2048[ray]'") from exc
         from baxter2048.evaluate.ray_backend import run_games_ray
 
         return run_games_ray(factory, seeds, workers=check_workers(workers, "ray"), on_result=on_result,

@@ -32,6 +32,11 @@ STALL_S = 300.0                     # no actor started or finished anything for 
 INSTALL_HINT = "--backend ray needs Ray: pip install 'baxter2048[ray]'"
 
 
+class RayConnectError(ConnectionError, ValueError, RuntimeError):
+    """No Ray cluster at the address given, or it would not let this process join: a bad --address,
+    which the commands report as they report a bad option (hence ValueError and RuntimeError too)."""
+
+
 @dataclass
 class RayOutcome:
     """What came back, in the executor's RunOutcome fields (kept apart from executor.py, which
@@ -108,13 +113,13 @@ def resolve_address(address: str) -> str:
 
 
 def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
-    """A TCP connection to HOST:PORT within timeout_s, else ConnectionError naming the address (Ray's
+    """A TCP connection to HOST:PORT within timeout_s, else RayConnectError naming the address (Ray's
     own connect retries for minutes)."""
     host, _, port = address.rpartition(":")
     try:
         socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
     except OSError as exc:
-        raise ConnectionError(f"--address {address}: no Ray cluster answers there ({exc})") from None
+        raise RayConnectError(f"--address {address}: no Ray cluster answers there ({exc})") from None
 
 
 def connect(address: str | None, workers: int):
@@ -143,7 +148,7 @@ def connect(address: str | None, workers: int):
                          configure_logging=False, **({"_node_ip_address": LOOPBACK}
                                                      if _is_loopback(resolved.rpartition(":")[0]) else {}))
             except Exception as exc:
-                raise ConnectionError(f"--address {address}: cannot join the Ray cluster at {resolved}: {exc} "
+                raise RayConnectError(f"--address {address}: cannot join the Ray cluster at {resolved}: {exc} "
                                       "(a cluster with token authentication wants RAY_AUTH_MODE=token and its "
                                       "token here)") from exc
     finally:
