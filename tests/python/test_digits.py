@@ -133,8 +133,37 @@ def test_harvest_counts_tiles_and_marks_outliers(screen_source):
     assert len(tiles.tiles) == len(tiles.labels) == len(tiles.image_ids)
     known = tiles.labels >= 0
     assert known.sum() >= 3 * 16 * 3  # detection + 2 jittered copies of each board, at least
-    assert (tiles.labels == harvest.OUTLIER).sum() == stats["outlier_tiles"] > 0
+    outliers = stats["outlier_tiles"] + stats["washed_out"] + stats["transformed"]
+    assert (tiles.labels == harvest.OUTLIER).sum() == outliers and stats["outlier_tiles"] > 0
     assert np.abs(tiles.tiles).max() <= 1.0
+
+
+class _FixedOp:
+    """The rng's draw of the symmetry, pinned; the cells in order."""
+
+    def __init__(self, op):
+        self.op = op
+
+    def integers(self, low, high):
+        return self.op
+
+    def permutation(self, n):
+        return np.arange(n)
+
+
+def test_a_numbered_cell_seen_transformed_is_an_outlier_unless_its_glyph_is_symmetric(screen_source):
+    ex = vision.BoardExtractor()
+    board = np.array([[2, 8, 2, 8], [8, 2, 8, 2], [2048, 8, 0, 8], [8, 2, 8, 2]])
+    view = screen_source.view(board, np.random.default_rng([5, 1]))
+    e = ex.extract(np.ascontiguousarray(view.image_bgr))
+    assert e.found
+    y = tile_model.class_indices(board)
+    values = board.reshape(-1)[board.reshape(-1) > 0]
+    for op, kept in ((4, ()), (1, ()), (6, (8,)), (7, ())):  # transpose, a quarter turn, the mirrors
+        x, labels = harvest.transformed_outliers(e.tiles, e.cells, y, _FixedOp(op), 16)
+        assert len(labels) == len(values) == len(x)  # every numbered cell, the empty one left out
+        for value, label in zip(values, labels):
+            assert label == (tile_model.CLASS_INDEX[value] if value in kept else harvest.OUTLIER), (op, value)
 
 
 def test_tiny_training_run_writes_weights_and_report(tmp_path):
@@ -213,7 +242,8 @@ def test_a_cell_washed_out_in_a_view_is_harvested_as_an_outlier_with_its_cell_at
     side = np.linalg.norm(e.corners[1] - e.corners[0]) * 0.13
     washed[int(c[1] - side):int(c[1] + side), int(c[0] - side):int(c[0] + side)] = 255
     view.image_bgr = washed
-    tiles, stats = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0)
+    tiles, stats = harvest.harvest_tiles([view], ex, np.random.default_rng(0), augment=2, outliers_per_image=0,
+                                         transformed_per_image=0)
     labels = tiles.labels.reshape(3, 16)  # the detection and both jittered cuts
     assert (labels[:, 5] == harvest.OUTLIER).all() and stats["washed_out"] == 3  # it shows nothing
     assert (np.delete(labels, 5, axis=1) == tile_model.CLASS_INDEX[64]).all()

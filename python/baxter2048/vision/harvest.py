@@ -3,8 +3,9 @@ copies cut at jittered corners (small rotations, shifts, scales), and "outlier" 
 bar or glare over a cell, a grid cut half a cell off, the real stylus over the top row -- labelled
 OUTLIER, to be trained toward the uniform distribution so that they read as low confidence (outlier
 exposure): the robot then looks again instead of acting on a guess; so are cells washed out by
-glare. A tile's training input is tile_model.features (the tile and how much of its cell is near
-the clip level)."""
+glare, and cells seen transposed, rotated or mirrored whose glyph is then no number (an image handed
+over transposed must not read confidently). A tile's training input is tile_model.features (the
+tile and how much of its cell is near the clip level)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import numpy as np
 from baxter2048 import _core
 from baxter2048.vision.hand_camera import stylus_view
 from baxter2048.vision.screen_camera import apply_homography
-from baxter2048.vision.tile_model import CLASS_INDEX, INPUTS, bright_fractions, class_indices, features
+from baxter2048.vision.tile_model import CLASS_INDEX, CLASS_VALUES, INPUTS, bright_fractions, class_indices, features
 from baxter2048.vision.views import random_board
 
 _v = _core.vision
@@ -29,6 +30,41 @@ EMPTY = CLASS_INDEX[0]
 GLARE_OCCLUDERS = 0.0
 WASHED_BRIGHT = 0.9  # fraction of a cell's pixels near the clip level
 WASHED_RMS = 0.1  # RMS of a normalised tile with nothing in it (an empty cell's noise: 0.02-0.08)
+# The glyphs that a reader would still read as themselves under a symmetry (`dihedral`'s op): tile
+# value -> ops. Only the 8 is (nearly) its own mirror image left to right, in Clear Sans as display and
+# the web game draw it; every other numbered cell seen under a symmetry shows no number.
+SYMMETRIC_GLYPHS = {8: (6,)}
+
+
+def dihedral(tile: np.ndarray, op: int) -> np.ndarray:
+    """One of the square's 8 symmetries of an S x S tile: op 0 the identity, 1-3 rotations by 90, 180
+    and 270 degrees, 4 the transpose, 5 the anti-transpose, 6 left-right, 7 top-bottom mirrors."""
+    if op < 4:
+        return np.rot90(tile, op)
+    return (tile.T, np.rot90(tile, 2).T, tile[:, ::-1], tile[::-1, :])[op - 4]
+
+
+def transformed_outliers(tiles: np.ndarray, cells: np.ndarray, labels: np.ndarray, rng: np.random.Generator,
+                         count: int) -> tuple[np.ndarray, np.ndarray]:
+    """(features, labels) of up to `count` numbered cells seen under one random non-identity symmetry
+    (the normalisation is a Gaussian's local mean and contrast, isotropic: transforming the normalised
+    tile is transforming the cell): OUTLIER, or the cell's own label where its glyph is symmetric
+    under it (SYMMETRIC_GLYPHS)."""
+    side = int(round(math.sqrt(np.asarray(tiles).reshape(len(tiles), -1).shape[1])))
+    t = np.asarray(tiles, np.float32).reshape(len(tiles), side, side)
+    op = int(rng.integers(1, 8))
+    xs, ys = [], []
+    for i in rng.permutation(len(t)):
+        if labels[i] == EMPTY or labels[i] == OUTLIER:
+            continue
+        symmetric = op in SYMMETRIC_GLYPHS.get(int(CLASS_VALUES[labels[i]]), ())
+        xs.append(features(np.ascontiguousarray(dihedral(t[i], op))[None], np.asarray(cells)[i : i + 1]))
+        ys.append(int(labels[i]) if symmetric else OUTLIER)
+        if len(xs) >= count:
+            break
+    if not xs:
+        return np.zeros((0, INPUTS), np.float32), np.zeros(0, np.int64)
+    return np.concatenate(xs), np.asarray(ys, np.int64)
 
 
 @dataclass
@@ -122,12 +158,15 @@ def harvest_tiles(
     outliers_per_image: float = 1.0,
     progress=None,
     glare_fraction: float = GLARE_OCCLUDERS,
+    transformed_per_image: int = 4,
 ) -> tuple[TileSet, dict]:
     """Tiles from camera views: the extractor's own detection (as at run time) plus `augment` copies
-    cut at jittered corners, plus outlier tiles. Returns the set and counts (images where the board
-    was not found, or found in the wrong place, are counted and skipped)."""
+    cut at jittered corners, plus outlier tiles (occluders, glare, a grid half a cell off) and up to
+    `transformed_per_image` numbered cells under one random symmetry (`transformed_outliers`).
+    Returns the set and counts (images where the board was not found, or found in the wrong place,
+    are counted and skipped)."""
     tiles, labels, ids = [], [], []  # ids: the index of the image each tile came from
-    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0, "washed_out": 0}
+    stats = {"images": 0, "not_found": 0, "misplaced": 0, "outlier_tiles": 0, "washed_out": 0, "transformed": 0}
     padding = extractor.padding
     for n, view in enumerate(views):
         stats["images"] += 1
@@ -149,6 +188,11 @@ def harvest_tiles(
             tiles.append(features(cut.tiles, cut.cells))
             labels.append(np.where(washed, OUTLIER, y))
             stats["washed_out"] += int(washed.sum())
+        if transformed_per_image > 0:
+            x, t_labels = transformed_outliers(e.tiles, e.cells, labels[first], rng, transformed_per_image)
+            tiles.append(x)
+            labels.append(t_labels)
+            stats["transformed"] += int((t_labels == OUTLIER).sum())
         # Outliers: occluders or glare over cells; cells covered a lot -> OUTLIER, barely -> their
         # label, in between -> left out (ambiguous).
         k = int(outliers_per_image) + (rng.random() < outliers_per_image % 1)
