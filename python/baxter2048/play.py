@@ -150,7 +150,7 @@ def play_robot(agent_name: str, seed: int, max_moves: int = -1, video: str | Non
     t0 = time.perf_counter()
     try:
         rep = robot.play_game(agent_name, seed, max_moves, video, reality=reality, reality_seed=reality_seed,
-                              **({"faults": faults} if faults else {}))
+                              faults=faults)
     except KeyboardInterrupt:
         print("\ninterrupted", file=sys.stderr)
         return {"seed": seed, "agent": agent_name, "max_moves": max_moves,

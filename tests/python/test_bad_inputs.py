@@ -418,6 +418,17 @@ def test_a_robot_worker_killed_mid_evaluate_costs_nothing(tmp_path, capsys):
         assert without_timing(out[side]) == without_timing(whole[side])
 
 
+@limit(120)
+def test_evaluate_robot_plays_at_the_faults_rate_given_and_records_it(tmp_path, capsys):
+    out, records = tmp_path / "r.json", tmp_path / "r.jsonl"
+    code, err = run_cli(capsys, "evaluate", "--robot", "--agent", "random", "--games", "1", "--seed", "2",
+                        "--max-moves", "3", "--workers", "1", "--faults", "1", "--quiet", "--json", str(out),
+                        "--records", str(records))
+    r, (line,) = json.loads(out.read_text()), lines(records)
+    assert code == 0 and r["faults"] == 1.0 and line["made_by"]["faults"] == 1.0, err
+    assert sum(c["injected"] for c in line["robot"]["faults"].values() if "injected" in c) >= 1
+
+
 # --- play ----------------------------------------------------------------------------------------
 @pytest.mark.parametrize("argv, message", [
     (["--video", "{tmp}/game.txt"], "--video {tmp}/game.txt: the file name must end with .mp4 or .gif"),

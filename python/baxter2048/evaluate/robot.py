@@ -53,7 +53,7 @@ def play_one(agent_name: str, seed: int, max_moves: int = -1, reality: str = "id
     torch.set_num_threads(1)
     rep = robot.play_game(agent_name, seed, max_moves, progress=False,
                           settings=robot.RobotSettings(planner_threads=1), reality=reality,
-                          reality_seed=reality_seed, **({"faults": faults} if faults else {}))
+                          reality_seed=reality_seed, faults=faults)
     record = record_of(rep)
     del rep
     gc.collect()
