@@ -7,8 +7,8 @@ the next as soon as it hands one back, so results stream back in completion orde
 `max_retries` more times; a seed reported once is never reported again.
 
 `address=None` starts a Ray runtime on this machine alone, on the loopback address; `"auto"` joins the
-cluster `ray start` made here (or RAY_ADDRESS), `"HOST:PORT"` the one at that address. An address
-where nothing answers fails within seconds, naming it.
+cluster `ray start` made here (or RAY_ADDRESS), `"HOST:PORT"` the one at that address; either is kept
+for the process's later runs. An address where nothing answers fails within seconds, naming it.
 """
 
 from __future__ import annotations
@@ -122,13 +122,22 @@ def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
         raise RayConnectError(f"--address {address}: no Ray cluster answers there ({exc})") from None
 
 
-def connect(address: str | None, workers: int):
+_NONE = object()
+_JOINED: object = _NONE  # the address connect() initialised Ray with (None: a runtime of its own)
+
+
+def connect(address: str | None):
     """Ray, initialised: a runtime of its own on the loopback address (address None) or joined to the
-    cluster at `address`. Returns (ray, started_here): a runtime this call started is shut down by
-    the caller; one already running in this process (a Tune trial, a test) is used as it is."""
+    cluster at `address`. What this makes is kept for the rest of the process (the engine's and the
+    robot's games of one evaluation share it; Ray shuts it down at exit); Ray initialised by someone
+    else (a Tune trial, a test) is used as it is."""
+    global _JOINED
     ray = import_ray()
     if ray.is_initialized():
-        return ray, False
+        if _JOINED is _NONE or _JOINED == address:
+            return ray  # someone else's, or ours for this address
+        ray.shutdown()  # ours, for another address
+    _JOINED = _NONE
     quiet = logging.getLogger("ray._private.authentication.authentication_token_setup")
     level = quiet.level
     quiet.setLevel(logging.ERROR)  # Ray's notice that it made a token for its own runtime
@@ -141,19 +150,20 @@ def connect(address: str | None, workers: int):
         else:
             resolved = resolve_address(address)
             check_reachable(resolved)
-            if _is_loopback(resolved.rpartition(":")[0]):
+            loopback = _is_loopback(resolved.rpartition(":")[0])
+            if loopback:
                 keep_loopback()
             try:
                 ray.init(address=resolved, log_to_driver=False, logging_level=logging.WARNING,
-                         configure_logging=False, **({"_node_ip_address": LOOPBACK}
-                                                     if _is_loopback(resolved.rpartition(":")[0]) else {}))
+                         configure_logging=False, **({"_node_ip_address": LOOPBACK} if loopback else {}))
             except Exception as exc:
                 raise RayConnectError(f"--address {address}: cannot join the Ray cluster at {resolved}: {exc} "
                                       "(a cluster with token authentication wants RAY_AUTH_MODE=token and its "
                                       "token here)") from exc
     finally:
         quiet.setLevel(level)
-    return ray, True
+    _JOINED = address
+    return ray
 
 
 def cluster_cpus(ray) -> int:
@@ -169,19 +179,14 @@ def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[
     seeds = list(seeds)
     if not seeds:
         return RayOutcome({}, [], 0)
-    ray, started = connect(address, workers)
-    try:
-        cpus = cluster_cpus(ray)
-        if workers > cpus:
-            where = "this machine's Ray runtime" if address is None else f"the Ray cluster at {address}"
-            print(f"warning: --workers {workers} is more than the {cpus} CPUs of {where}; using {cpus}",
-                  file=sys.stderr)
-            workers = max(cpus, 1)
-        workers = min(workers, -(-len(seeds) // chunk))
-        return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress).run()
-    finally:
-        if started:
-            ray.shutdown()
+    ray = connect(address)
+    cpus = cluster_cpus(ray)
+    if workers > cpus:
+        where = "this machine's Ray runtime" if address is None else f"the Ray cluster at {address}"
+        print(f"warning: --workers {workers} is more than the {cpus} CPUs of {where}; using {cpus}", file=sys.stderr)
+        workers = max(cpus, 1)
+    workers = min(workers, -(-len(seeds) // chunk))
+    return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress).run()
 
 
 class _RayRun:

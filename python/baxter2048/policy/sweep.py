@@ -142,22 +142,18 @@ def run_sweep(args: argparse.Namespace, train_one, parser: argparse.ArgumentPars
     except ImportError as exc:
         raise RuntimeError(f"--sweep needs Ray Tune: pip install 'baxter2048[ray]' ({exc})") from exc
 
-    ray, started = connect(args.address, len(points))
-    try:
-        print(f"sweep: {len(points)} train-dqn runs over {', '.join(spec)} on {cluster_cpus(ray)} CPUs; "
-              f"trials in {folder}", file=sys.stderr)
-        tuner = tune.Tuner(
-            tune.with_resources(tune.with_parameters(_trial, train_one=train_one), {"cpu": 1}),
-            param_space={"trial": tune.grid_search(configs)},
-            tune_config=tune.TuneConfig(trial_dirname_creator=lambda t: Path(t.config["trial"]["folder"]).name,
-                                        reuse_actors=True),  # one worker process (torch imported once) a CPU
-            run_config=tune.RunConfig(name="tune", storage_path=str(folder), verbose=0,
-                                      failure_config=tune.FailureConfig(max_failures=1)),
-        )
-        grid_results = tuner.fit()
-    finally:
-        if started:
-            ray.shutdown()
+    ray = connect(args.address)
+    print(f"sweep: {len(points)} train-dqn runs over {', '.join(spec)} on {cluster_cpus(ray)} CPUs; "
+          f"trials in {folder}", file=sys.stderr)
+    tuner = tune.Tuner(
+        tune.with_resources(tune.with_parameters(_trial, train_one=train_one), {"cpu": 1}),
+        param_space={"trial": tune.grid_search(configs)},
+        tune_config=tune.TuneConfig(trial_dirname_creator=lambda t: Path(t.config["trial"]["folder"]).name,
+                                    reuse_actors=True),  # one worker process (torch imported once) a CPU
+        run_config=tune.RunConfig(name="tune", storage_path=str(folder), verbose=0,
+                                  failure_config=tune.FailureConfig(max_failures=1)),
+    )
+    grid_results = tuner.fit()
     rows = table_rows(points, names, folder, args.target)
     errors = [str(r.error) for r in grid_results if r.error]
     print(format_table(rows, list(spec)))
