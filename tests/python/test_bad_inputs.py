@@ -281,7 +281,7 @@ def test_ctrl_c_during_evaluate_keeps_the_games_and_writes_the_json_marked(tmp_p
     assert r["games"] == 3 and [x["seed"] for x in lines(records)] == [0, 1, 2]
 
 
-def test_a_game_that_raises_in_a_worker_stops_the_run_naming_its_seed(monkeypatch):
+def test_a_game_that_raises_in_a_worker_stops_the_run_naming_its_seed(tmp_path, capsys, monkeypatch):
     real = engine.play_one
 
     def broken(agent, seed, max_moves=-1):
@@ -292,6 +292,12 @@ def test_a_game_that_raises_in_a_worker_stops_the_run_naming_its_seed(monkeypatc
     monkeypatch.setattr(engine, "play_one", broken)
     with pytest.raises(executor.GameError, match="in game seed 4: RuntimeError: the agent broke"):
         evaluate.evaluate("random", 8, 0, workers=2, progress=False)
+    out = tmp_path / "r.json"
+    code, err = run_cli(capsys, "evaluate", "--games", "8", "--seed", "0", "--workers", "2", "--quiet",
+                        "--json", str(out))
+    r = json.loads(out.read_text())
+    assert code == 1 and "in game seed 4: RuntimeError: the agent broke" in err
+    assert not r["complete"] and 4 in r["missing_seeds"] and "seed 4" in r["error"]
 
 
 def _dies(seed):
@@ -425,8 +431,9 @@ def test_evaluate_robot_plays_at_the_faults_rate_given_and_records_it(tmp_path, 
                         "--max-moves", "3", "--workers", "1", "--faults", "1", "--quiet", "--json", str(out),
                         "--records", str(records))
     r, (line,) = json.loads(out.read_text()), lines(records)
-    assert code == 0 and r["faults"] == 1.0 and line["made_by"]["faults"] == 1.0, err
-    assert sum(c["injected"] for c in line["robot"]["faults"].values() if "injected" in c) >= 1
+    assert code == 0 and r["faults_rate"] == 1.0 and line["made_by"]["faults"] == 1.0, err
+    injected = sum(c["injected"] for c in line["robot"]["faults"].values() if "injected" in c)
+    assert injected >= 1 and sum(c["injected"] for c in r["faults"].values() if "injected" in c) == injected
 
 
 # --- play ----------------------------------------------------------------------------------------

@@ -76,9 +76,19 @@ def run(args) -> int:
         return 2
     try:
         return _run(args)
+    except executor.GameError as exc:  # a game raised: the figures so far are written all the same
+        print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
+        _write_json(args.json, getattr(exc, "summary", None))
+        return 1
     except (ValueError, FileNotFoundError) as exc:  # before the games: a bad agent, a records file refused
         print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
         return 2
+
+
+def _write_json(path: str | None, out: dict | None) -> None:
+    if path and out is not None:
+        with open(path, "w") as f:
+            json.dump(out, f, indent=1)
 
 
 def _run(args) -> int:
@@ -98,9 +108,7 @@ def _run(args) -> int:
     if not out["complete"]:
         print(f"incomplete: {len(out['missing_seeds'])} of {args.games} games missing"
               + (" (interrupted)" if out.get("interrupted") else ""), file=sys.stderr)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(out, f, indent=1)
+    _write_json(args.json, out)
     if out.get("interrupted"):
         return 130
     return 0 if out["complete"] else 1

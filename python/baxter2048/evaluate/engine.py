@@ -86,4 +86,6 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
     """The reach summary (stats.summarize) of games seed .. seed + games - 1 on the engine, and whether
     every game came back ("complete", "missing_seeds", "lost_workers")."""
     played = play_games(agent, games, seed, workers, max_moves, progress, records_path, backend, address)
-    return {**summarize(agent, seed, [r.to_json() for r in played.records]), **played.status()}
+    out = {**summarize(agent, seed, [r.to_json() for r in played.records]), **played.status()}
+    played.raise_error(out)
+    return out

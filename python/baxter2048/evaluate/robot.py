@@ -165,19 +165,34 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
     records = played.records
     robot_summary = summarize(agent + "@robot", seed, [r.to_json() for r in records])
     figures = [r.robot for r in records]
-    return {"simulator": sim_summary, "robot": robot_summary,
-            "difference_pp": {k: 100 * (robot_summary["reach"][k] - sim_summary["reach"][k])
-                              for k in COMPARED_TILES},
-            "misreads_applied": sum(f["misreads_applied"] for f in figures),
-            "unsafe_touches": sum(f["unsafe_touches"] for f in figures),
-            "failures": [f["failure"] for f in figures if f["failure"]],
-            "retries": {k: sum(f["retries"][k] for f in figures) for k in ("capture", "swipe")},
-            "captures_per_move": captures_per_move(records),
-            "reality": reality,
-            "faults": faults,
-            "localization": localization_figures(figures),
-            "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f]),
-            **played.status()}
+    out = {"simulator": sim_summary, "robot": robot_summary,
+           "difference_pp": {k: 100 * (robot_summary["reach"][k] - sim_summary["reach"][k])
+                             for k in COMPARED_TILES},
+           "misreads_applied": sum(f["misreads_applied"] for f in figures),
+           "unsafe_touches": sum(f["unsafe_touches"] for f in figures),
+           "failures": [f["failure"] for f in figures if f["failure"]],
+           "retries": {k: sum(f["retries"][k] for f in figures) for k in ("capture", "swipe")},
+           "captures_per_move": captures_per_move(records),
+           "reality": reality,
+           "faults_rate": faults,
+           "faults": fault_totals(figures),
+           "localization": localization_figures(figures),
+           "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f]),
+           **played.status()}
+    played.raise_error(out)
+    return out
+
+
+def fault_totals(figures: list[dict]) -> dict:
+    """The games' fault accounts summed: per class {injected, detected, recovered, unobservable} and
+    "unmatched" per symptom (robot.referee.fault_accounts); empty when no game had faults drawn."""
+    out: dict = {}
+    for f in figures:
+        for name, counts in (f.get("faults") or {}).items():
+            acc = out.setdefault(name, {})
+            for k, n in counts.items():
+                acc[k] = acc.get(k, 0) + n
+    return out
 
 
 def captures_per_move(records: list[GameRecord]) -> float | None:

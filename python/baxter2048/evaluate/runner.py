@@ -21,13 +21,23 @@ class Played:
     missing: list[int] = field(default_factory=list)  # seeds without a record (given up, or interrupted)
     lost_workers: int = 0
     interrupted: bool = False          # Ctrl-C: the games finished are kept, the others missing
+    error: Exception | None = None     # a game raised (executor.GameError): the run stopped there
 
     def status(self) -> dict:
         """The evaluation JSON's completeness fields."""
         out = {"complete": not self.missing, "missing_seeds": list(self.missing), "lost_workers": self.lost_workers}
         if self.interrupted:
             out["interrupted"] = True
+        if self.error is not None:
+            out["error"] = str(self.error).split("\n", 1)[0]
         return out
+
+    def raise_error(self, summary: dict) -> None:
+        """Re-raises the game's error, if one stopped the run, with the figures so far as its `summary`
+        (the CLI writes them: the JSON is written however a run ends)."""
+        if self.error is not None:
+            self.error.summary = summary
+            raise self.error
 
 
 SEED_MAX = 2**64 - 1  # the engine's seeds are unsigned 64-bit
@@ -82,6 +92,8 @@ def play_recorded(factory: Callable, seeds: list[int], key: RunKey, *, workers: 
                                              {"start_method": start_method, "inline": inline}
                                              if backend == "local" else {}))
                 played.lost_workers = out.lost_workers
+        except executor.GameError as exc:
+            played.error = exc
         except KeyboardInterrupt:
             played.interrupted = True
             print(f"\ninterrupted: {len(got)} of {len(seeds)} games kept"
@@ -89,7 +101,7 @@ def play_recorded(factory: Callable, seeds: list[int], key: RunKey, *, workers: 
     bar.close()
     played.records = [got[s] for s in sorted(got)]
     played.missing = sorted(set(seeds) - got.keys())
-    if played.missing and not played.interrupted:
+    if played.missing and not played.interrupted and played.error is None:
         print(f"warning: {len(played.missing)} games never came back from their workers: seeds "
               f"{', '.join(map(str, played.missing[:20]))}{' ...' if len(played.missing) > 20 else ''}",
               file=sys.stderr)
