@@ -182,10 +182,9 @@ def check_arguments(args) -> None:
                 raise ValueError(f"{option} is for the robot's game, not --terminal")
     check_output_path(args.json, "--json")
     check_output_path(args.video, "--video", (".mp4", ".gif"))
-    if args.agent is not None:
-        from baxter2048.policy import make_agent
+    from baxter2048.evaluate.runner import check_agent
 
-        make_agent(args.agent)  # a bad name or missing weights, before the world is built
+    check_agent(args.agent or ("expectimax" if args.terminal else "dqn"))  # before the world is built
 
 
 def run(args) -> int:

@@ -493,6 +493,25 @@ def test_ctrl_c_during_a_robot_game_writes_its_record_marked(tmp_path, capsys, m
 
 
 # --- weights -------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["evaluate", "play"])
+def test_dqn_weights_that_are_not_finite_are_refused_before_any_game(tmp_path, capsys, monkeypatch, command):
+    from baxter2048.policy import network
+
+    net, obj = network.network_from_file(network.SHIPPED_WEIGHTS)
+    with torch.no_grad():
+        next(net.parameters()).fill_(float("nan"))
+    path = tmp_path / "nan.pt"
+    network.save_weights(path, net, obj.get("meta", {}))
+    played = []
+    monkeypatch.setattr(executor, "run_games", lambda *a, **k: played.append(1))
+    import baxter2048.play as play
+
+    monkeypatch.setattr(play, "play_robot", lambda *a, **k: played.append(1))
+    code, err = run_cli(capsys, command, "--agent", f"dqn:{path}", "--max-moves", "2")
+    assert code == 2 and f"{path}: the DQN network's layers.0.weight holds values that are not finite" in err
+    assert not played
+
+
 def _digits_checkpoint(tmp_path, change):
     from baxter2048.vision import tile_model
 

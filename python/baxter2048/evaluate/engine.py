@@ -11,7 +11,7 @@ from baxter2048 import game, policy
 from baxter2048._core import game as core
 from baxter2048.evaluate import executor
 from baxter2048.evaluate.records import GameRecord, RunKey
-from baxter2048.evaluate.runner import Played, check_run, play_recorded
+from baxter2048.evaluate.runner import Played, check_agent, check_run, play_recorded
 from baxter2048.stats import FirstReach, summarize
 
 # --- workers ------------------------------------------------------------------------------------
@@ -70,7 +70,7 @@ def play_games(agent: str, games: int, seed: int, workers: int = 1, max_moves: i
     appended to records_path (JSONL) as it ends, and those of this run already there not played again."""
     check_run(games, max_moves, seed)
     workers = executor.check_workers(workers, backend)
-    policy.make_agent(agent)  # fail early, in this process, on a bad name or missing weights
+    check_agent(agent)  # fail early, in this process, on a bad name or bad weights
     key = RunKey.of(agent, max_moves)
     seeds = list(range(seed, seed + games))
     # Random games take microseconds: batch them. Searching agents take minutes a game: one at a time.

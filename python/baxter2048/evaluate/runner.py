@@ -59,6 +59,21 @@ def check_run(games: int, max_moves: int, seed: int = 0) -> None:
         raise ValueError(f"--max-moves must be -1 (no limit) or a number of moves, 0 or more, got {max_moves!r}")
 
 
+def check_agent(name: str):
+    """The agent `name` names, made once here before any game: an unknown name, missing or damaged
+    weights, or weights that are not finite (NaN: every move would be the first legal one) are an
+    error now, not in a worker (ValueError / FileNotFoundError naming the file)."""
+    from baxter2048 import policy
+
+    agent = policy.make_agent(name)
+    network = getattr(agent, "network", None)
+    if network is not None:
+        from baxter2048.policy.checkpoint import check_weights
+
+        check_weights(agent.path, "the DQN network", network.state_dict(), network)
+    return agent
+
+
 def play_recorded(factory: Callable, seeds: list[int], key: RunKey, *, workers: int, records_path: str | None,
                   world_seed: Callable[[int], int | None] = lambda s: None, backend: str = "local",
                   address: str | None = None, chunk: int = 1, desc: str = "evaluate", progress: bool = True,
