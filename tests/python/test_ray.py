@@ -33,6 +33,15 @@ TIMING = {"decision_s", "wall_s", "eval_wall_s", "time_split_s", "seconds", "wor
           "made_by"}
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _ray_shut_down_after():
+    """The Ray runtime these tests start is kept by the process (ray_backend.connect): not past them."""
+    yield
+    import ray
+
+    ray.shutdown()
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
