@@ -15,6 +15,7 @@ world as the robot executes it; the record adds each swipe's localization errors
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import re
 import sys
@@ -83,6 +84,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ilqr", action="append", default=[], metavar="KEY=VALUE",
                         help="an IlqrSettings field for the planner, e.g. --ilqr mu_min=1 (repeatable; "
                              "line_search_steps takes a comma list)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="trials played at once (each with --threads iLQR threads); 1: one after another here")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help="where the trials run: local (processes on this machine) or ray (a Ray runtime here, "
+                             "or the cluster at --address); the trials' outcomes are the same")
+    parser.add_argument("--address", metavar="ADDR", help="--backend ray: the cluster's address (auto, or HOST:PORT)")
     from baxter2048.play import add_reality_arguments
 
     add_reality_arguments(parser)
@@ -196,6 +203,9 @@ def run(args) -> int:
     if args.trials < 0:
         print("--trials must be >= 0", file=sys.stderr)
         return 2
+    if args.address is not None and args.backend != "ray":
+        print("--address is the Ray cluster's: add --backend ray", file=sys.stderr)
+        return 2
     scene = sim.scene_path(args.scene)
     report: dict = {"directions": {}, "scene": str(scene), "reality": args.reality}
     if args.reality != "ideal":
@@ -221,44 +231,13 @@ def run(args) -> int:
               f"({len(result.touches)} touch(es)), tracking {s['tracking_rms_mm']:.3f} mm RMS / "
               f"{s['tracking_max_mm']:.3f} mm max, peak force {s['peak_force_n']:.2f} N")
 
-    # Randomized trials.
-    counts = {"correct": 0, "wrong": 0, "none": 0}
-    unsafe = 0
-    details = []
+    # Randomized trials: each one's perturbation drawn here, in order, whichever worker plays it.
     rng = np.random.default_rng(args.seed)
-    scene_text = Path(scene).read_text()
-    if args.trials:
-        from tqdm import tqdm
-
-        with tempfile.TemporaryDirectory(prefix="baxter2048-swipes-") as tmp:
-            for i in tqdm(range(args.trials), desc="trials", unit="swipe"):
-                d = directions[i % len(directions)]
-                dq = rng.uniform(-0.02, 0.02, size=7)
-                dpos = rng.uniform(-0.005, 0.005, size=3)
-                drot = np.deg2rad(rng.uniform(-3.0, 3.0, size=3))
-                path = Path(tmp) / f"scene_{i}.xml"
-                path.write_text(perturbed_scene(scene_text, dpos, drot))
-                world = sim.World(path)
-                world.set_qpos(sim.VIEWING_Q + dq)
-                ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations,
-                                      ilqr=parse_ilqr(args.ilqr))
-                entry = {"trial": i, "direction": d, "dq": dq.tolist(), "phone_dpos_m": dpos.tolist(),
-                         "phone_drot_deg": np.rad2deg(drot).tolist()}
-                try:
-                    plan, result = ctl.swipe(d)
-                except control.UnreachableWaypoint as e:
-                    entry.update(outcome="unreachable", error=str(e))
-                    counts["none"] += 1
-                    details.append(entry)
-                    continue
-                outcome = _classify(result)
-                counts[outcome] += 1
-                is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
-                unsafe += int(is_unsafe)
-                entry.update(outcome=outcome, unsafe_force=bool(is_unsafe), **_summary(plan, result))
-                entry.pop("timings", None)
-                details.append(entry)
-
+    draws = [{"dq": rng.uniform(-0.02, 0.02, size=7).tolist(), "dpos": rng.uniform(-0.005, 0.005, size=3).tolist(),
+              "drot": np.deg2rad(rng.uniform(-3.0, 3.0, size=3)).tolist()} for _ in range(args.trials)]
+    details = _play_trials(args, functools.partial(_ideal_trials, str(scene), directions, args.threads,
+                                                   args.max_iterations, list(args.ilqr), draws))
+    counts, unsafe = _count(details)
     report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
                   not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed))
     if details:
@@ -312,35 +291,11 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         print(f"{d:>5}: registered {result.gesture} ({len(result.touches)} touch(es)), peak force "
               f"{s['peak_force_n']:.2f} N, tracking {s['tracking_rms_mm']:.3f} mm RMS; phone found to "
               f"{rs.localization['position_error_mm']:.3f} mm, {rs.localization['height_error_mm']:.3f} mm height")
-    counts = {"correct": 0, "wrong": 0, "none": 0}
-    unsafe = 0
-    details = []
     rng = np.random.default_rng(args.seed)
-    if args.trials:
-        from tqdm import tqdm
-
-        for i in tqdm(range(args.trials), desc="trials", unit="swipe"):
-            d = directions[i % len(directions)]
-            dq = rng.uniform(-0.02, 0.02, size=7)
-            entry = {"trial": i, "direction": d, "dq": dq.tolist(), "reality_seed": reality_seed + 1 + i}
-            rs = RobotSwipe(scene, args.reality, reality_seed + 1 + i, args.threads, args.max_iterations, ilqr)
-            entry["localization"] = rs.localization
-            try:
-                plan, result = rs.swipe(d, dq)
-            except control.UnreachableWaypoint as e:
-                entry.update(outcome="unreachable", error=str(e))
-                counts["none"] += 1
-                details.append(entry)
-                continue
-            outcome = _classify(result)
-            counts[outcome] += 1
-            is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
-            unsafe += int(is_unsafe)
-            entry.update(outcome=outcome, unsafe_force=bool(is_unsafe), gestures=[t.gesture for t in result.touches
-                                                                                  if t.gesture >= 0],
-                         **_summary(plan, result))
-            entry.pop("timings", None)
-            details.append(entry)
+    draws = [rng.uniform(-0.02, 0.02, size=7).tolist() for _ in range(args.trials)]
+    details = _play_trials(args, functools.partial(_robot_trials, str(scene), directions, args.reality, reality_seed,
+                                                   args.threads, args.max_iterations, list(args.ilqr), draws))
+    counts, unsafe = _count(details)
     report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
                   not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed), reality_seed=reality_seed)
     if details:
@@ -350,6 +305,101 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         print(f"trials: {args.trials}, registered correctly {counts['correct']} (exactly once {once}), wrong "
               f"{counts['wrong']}, not registered {counts['none']}, unsafe force {unsafe}")
     return _finish(args, nominal, report, counts)
+
+
+# ------------------------------------------------------------------------------------------ trials
+def _play_trials(args, factory) -> list[dict]:
+    """Every trial's entry, in trial order, played through the executor (--backend, --workers; one
+    worker on the local backend: here, one after another)."""
+    if not args.trials:
+        return []
+    from tqdm import tqdm
+
+    from baxter2048.evaluate import executor
+
+    bar = tqdm(total=args.trials, desc="trials", unit="swipe")
+    try:
+        out = executor.run_games(factory, range(args.trials), workers=args.workers, backend=args.backend,
+                                 address=args.address, progress=lambda n: bar.update(n - bar.n),
+                                 **({"start_method": "spawn", "inline": True} if args.backend == "local" else {}))
+    finally:
+        bar.close()
+    if out.missing:
+        raise RuntimeError(f"swipe trials never came back from their workers: {out.missing}")
+    return [out.results[i] for i in range(args.trials)]
+
+
+def _count(details: list[dict]) -> tuple[dict, int]:
+    counts = {"correct": 0, "wrong": 0, "none": 0}
+    for e in details:
+        counts["none" if e["outcome"] == "unreachable" else e["outcome"]] += 1
+    return counts, sum(int(e.get("unsafe_force", False)) for e in details)
+
+
+def _ideal_trials(scene: str, directions: list[str], threads: int, max_iterations: int, ilqr_items: list[str],
+                  draws: list[dict]):
+    """The executor's factory: play(i) -> trial i's entry, the phone moved and the arm started as draws[i]."""
+    import warnings
+
+    from baxter2048 import control, sim
+
+    warnings.simplefilter("ignore", RuntimeWarning)
+    ilqr = parse_ilqr(ilqr_items)
+    scene_text = Path(scene).read_text()
+
+    def play(i: int) -> dict:
+        d = directions[i % len(directions)]
+        dq, dpos, drot = (np.array(draws[i][k]) for k in ("dq", "dpos", "drot"))
+        with tempfile.TemporaryDirectory(prefix="baxter2048-swipes-") as tmp:
+            path = Path(tmp) / f"scene_{i}.xml"
+            path.write_text(perturbed_scene(scene_text, dpos, drot))
+            world = sim.World(path)
+            world.set_qpos(sim.VIEWING_Q + dq)
+            ctl = control.SwipeController(world, threads=threads, max_iterations=max_iterations, ilqr=ilqr)
+            entry = {"trial": i, "direction": d, "dq": dq.tolist(), "phone_dpos_m": dpos.tolist(),
+                     "phone_drot_deg": np.rad2deg(drot).tolist()}
+            try:
+                plan, result = ctl.swipe(d)
+            except control.UnreachableWaypoint as e:
+                entry.update(outcome="unreachable", error=str(e))
+                return entry
+        is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
+        entry.update(outcome=_classify(result), unsafe_force=bool(is_unsafe), **_summary(plan, result))
+        entry.pop("timings", None)
+        return entry
+
+    return play
+
+
+def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed: int, threads: int,
+                  max_iterations: int, ilqr_items: list[str], draws: list[list[float]]):
+    """The executor's factory: play(i) -> trial i's entry, the robot's swipe in the world drawn from
+    reality_seed + 1 + i, its joints perturbed by draws[i]."""
+    import warnings
+
+    from baxter2048 import control
+
+    warnings.simplefilter("ignore", RuntimeWarning)
+    ilqr = parse_ilqr(ilqr_items)
+
+    def play(i: int) -> dict:
+        d = directions[i % len(directions)]
+        dq = np.array(draws[i])
+        entry = {"trial": i, "direction": d, "dq": dq.tolist(), "reality_seed": reality_seed + 1 + i}
+        rs = RobotSwipe(scene, reality, reality_seed + 1 + i, threads, max_iterations, ilqr)
+        entry["localization"] = rs.localization
+        try:
+            plan, result = rs.swipe(d, dq)
+        except control.UnreachableWaypoint as e:
+            entry.update(outcome="unreachable", error=str(e))
+            return entry
+        is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
+        entry.update(outcome=_classify(result), unsafe_force=bool(is_unsafe),
+                     gestures=[t.gesture for t in result.touches if t.gesture >= 0], **_summary(plan, result))
+        entry.pop("timings", None)
+        return entry
+
+    return play
 
 
 # ------------------------------------------------------------------------------------------ Fig. 3

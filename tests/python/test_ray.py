@@ -29,8 +29,8 @@ import_ray().cloudpickle.register_pickle_by_value(sys.modules[__name__])
 # `ray start` through Ray's own command line, a loopback node address kept as it is
 RAY_CLI = ("from baxter2048.evaluate.ray_backend import keep_loopback; keep_loopback(); "
            "from ray.scripts.scripts import main; main()")
-TIMING = {"decision_s", "wall_s", "eval_wall_s", "time_split_s", "seconds", "worker", "worker_rss", "lost_workers",
-          "made_by"}
+TIMING = {"timings", "solve_s_median", "solve_s_max", "decision_s", "wall_s", "eval_wall_s", "time_split_s",
+          "seconds", "worker", "worker_rss", "lost_workers", "made_by"}
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -226,3 +226,17 @@ def test_ray_backend_is_chosen_through_the_executor_and_streams_every_seed_once(
 def _echo_factory():
     pid = os.getpid()
     return lambda seed: {"seed": seed, "pid": pid}
+
+
+def test_swipe_trials_on_ray_have_the_local_backends_outcomes(tmp_path):
+    from baxter2048 import cli
+
+    reports = {}
+    for name, extra in (("local", []), ("ray", ["--backend", "ray", "--workers", "2"])):
+        path = tmp_path / f"{name}.json"
+        rc = cli.main(["swipes", "--direction", "right", "--trials", "4", "--seed", "3", "--max-iterations", "4",
+                       "--json", str(path), *extra])
+        assert rc in (0, 1)
+        reports[name] = json.loads(path.read_text())
+    assert reports["ray"]["trials"] == 4 and len(reports["ray"]["trial_details"]) == 4
+    assert without_timing(reports["ray"]) == without_timing(reports["local"])
