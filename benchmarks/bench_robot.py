@@ -40,7 +40,8 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
     loc = rep.localizations[0]
     return {
         "robot_moves_per_s": rep.moves_applied / wall,
-        "robot_s_per_move": wall / rep.moves_applied,
+        "robot_s_per_move": sim_per_move,  # what a real arm would spend: simulated robot seconds
+        "wall_s_per_move": wall / rep.moves_applied,
         "floor_moves_per_s": rep.moves_applied / floor,
         "ratio_to_floor": floor / wall,
         "sim_s_per_move": sim_per_move,
@@ -57,9 +58,11 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
 def format_result(r: dict) -> str:
     loc = r["localization"]
     lines = [
-        f"robot moves/s (wall)         {r['robot_moves_per_s']:6.2f}   (target >= 5)",
-        f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f}",
-        f"simulated s per move         {r['sim_s_per_move']:6.2f}   real-time factor {r['real_time_factor']:.1f}x",
+        f"robot s per move (simulated) {r['robot_s_per_move']:6.3f}   (target <= 1.0)   real-time factor "
+        f"{r['real_time_factor']:.1f}x",
+        f"robot moves/s (wall)         {r['robot_moves_per_s']:6.2f}   (target >= 30)",
+        f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f} "
+        "(target >= 0.85)",
         "ms per move by stage: " + ", ".join(f"{k} {1000 * v:.1f}" for k, v in r["seconds_per_move_by_stage"].items()),
         f"before the game: finding the phone {loc['wall_s']:.2f} s wall ({loc['sim_s']:.1f} s simulated, "
         f"{loc['views']} views, {loc['touches']} touches, {1000 * loc['compute_s']:.0f} ms of image processing and "

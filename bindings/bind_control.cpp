@@ -140,7 +140,13 @@ void bind_settings(py::module_& m) {
       .FIELD(SwipeTaskSettings, hover_height)
       .FIELD(SwipeTaskSettings, max_approach_distance)
       .FIELD(SwipeTaskSettings, press_depth)
-      .FIELD(SwipeTaskSettings, target_depth);
+      .FIELD(SwipeTaskSettings, target_depth)
+      .def("timed", &SwipeTaskSettings::timed, py::arg("approach_s"), py::arg("descend_s"), py::arg("contact_s"),
+           py::arg("lift_s"), py::arg("hold_s"), py::arg("knot_s") = 0.012,
+           "These settings with the timeline of the given phase durations (s, rounded to whole knots); the "
+           "horizon is their sum.")
+      .def("duration_s", &SwipeTaskSettings::duration_s, py::arg("knot_s") = 0.012,
+           "The swipe's duration: horizon x knot_s.");
   py::class_<SwipeCostWeights>(m, "SwipeCostWeights", "cpp/control/swipe/cost.h")
       .def(py::init<>())
       .FIELD(SwipeCostWeights, approach)
@@ -248,7 +254,9 @@ void bind_plan(py::module_& m) {
       .def_property_readonly("end_px", [](const SwipePlan& p) { return p.reference.end_px; })
       .def_property_readonly("predicted_tip", [](const SwipePlan& p) { return stack3(p.predicted_tip); })
       .def_property_readonly("predicted_force", [](const SwipePlan& p) { return p.predicted_force; })
-      .def_property_readonly("knot_duration", [](const SwipePlan& p) { return p.substeps * 0.002; });
+      .def_property_readonly("knot_duration", [](const SwipePlan& p) { return p.substeps * 0.002; })
+      .def_property_readonly("duration_s", [](const SwipePlan& p) { return p.ilqr.u.size() * p.substeps * 0.002; },
+                             "the swipe's robot time: its knots x the knot duration");
 
   py::class_<SwipeExecution>(m, "SwipeExecution", "What executing a plan did (cpp/control/swipe/execution.h; SI units).")
       .def_readonly("gesture", &SwipeExecution::gesture, "the first registered gesture's Direction number, or -1")

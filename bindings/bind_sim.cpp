@@ -5,6 +5,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/operators.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -225,18 +226,22 @@ void bind_sim(py::module_& m) {
            "Places a body without joints (the phone; its children follow) at a 4x4 pose in the world frame.")
       .def("camera_mount", &World::camera_mount, py::arg("camera"), "4x4: the camera's pose in its parent body.")
       .def("set_camera_mount", &World::set_camera_mount, py::arg("camera"), py::arg("pose_in_body"))
+      .def("inverse_dynamics", [](const World& w, const py::handle& q, const py::handle& v, const py::handle& a) {
+             return w.inverse_dynamics(vector_from(q, "qpos"), vector_from(v, "qvel"), vector_from(a, "qacc"));
+           }, py::arg("qpos"), py::arg("qvel"), py::arg("qacc"),
+           "The joint torques the actuators must apply for accelerations qacc at (qpos, qvel), without contacts.")
       .def("camera_velocity", &World::camera_velocity, py::arg("camera"),
            "(vx, vy, vz, wx, wy, wz): the camera's linear (m/s) and angular (rad/s) velocity in world axes.")
       .def_property("ambient_light", &World::ambient_light, &World::set_ambient_light,
                     "RGB of the headlight's ambient term (the scene's uniform fill light).")
       .def("render", [](World& w, const std::string& camera, int width, int height) {
-        std::vector<std::uint8_t> img;
+        // The frame goes straight into the array handed back (World::render_into: one copy from GL).
+        py::array_t<std::uint8_t> out({std::max(height, 0), std::max(width, 0), 3});
+        std::uint8_t* buf = out.mutable_data();
         {
           py::gil_scoped_release release;
-          img = w.render(camera, width, height);
+          w.render_into(camera, width, height, buf);
         }
-        py::array_t<std::uint8_t> out({height, width, 3});
-        std::memcpy(out.mutable_data(), img.data(), img.size());
         return out;
       }, py::arg("camera"), py::arg("width"), py::arg("height"))
       .def("set_screen_texture", [](World& w, const py::handle& h) {

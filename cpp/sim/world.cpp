@@ -40,6 +40,7 @@ struct World::Renderer {
   mjvOption option;
   mjvCamera camera;
   mjrContext context;
+  std::vector<std::uint8_t> pixels;  // the last frame as GL reads it (bottom-up), reused
 
   explicit Renderer(const mjModel* m) : gl(OffscreenContext::create()) {
     mjv_defaultScene(&scene);
@@ -103,6 +104,7 @@ World::World(const std::string& scene_path) : scene_path_(scene_path), user_("si
 World::~World() {
   renderer_.reset();
   forget_nominal_masses(model_);
+  if (scratch_) mj_deleteData(scratch_);
   mj_deleteData(data_);
   mj_deleteModel(model_);
 }
@@ -316,6 +318,12 @@ void World::set_state(const WorldState& s) {
 }
 
 void World::set_qpos(const Eigen::VectorXd& qpos) {
+  if (!qpos.allFinite()) {
+    int i = 0;
+    while (std::isfinite(qpos[i])) ++i;
+    throw std::invalid_argument("set_qpos: qpos[" + std::to_string(i) + "] is " + std::to_string(qpos[i]) +
+                                ", not a finite joint position (the world is unchanged)");
+  }
   WorldState s = state();
   s.qpos = qpos;
   s.qvel = Eigen::VectorXd::Zero(model_->nv);
@@ -429,6 +437,34 @@ void World::set_camera_mount(const std::string& camera, const Eigen::Matrix4d& p
   forward();
 }
 
+Eigen::VectorXd World::inverse_dynamics(const Eigen::VectorXd& qpos, const Eigen::VectorXd& qvel,
+                                        const Eigen::VectorXd& qacc) const {
+  auto use = claim("inverse_dynamics");
+  if (qpos.size() != model_->nq || qvel.size() != model_->nv || qacc.size() != model_->nv) {
+    throw std::invalid_argument("inverse_dynamics: qpos, qvel, qacc must have lengths " + std::to_string(model_->nq) +
+                                ", " + std::to_string(model_->nv) + ", " + std::to_string(model_->nv));
+  }
+  if (!qpos.allFinite() || !qvel.allFinite() || !qacc.allFinite()) {
+    throw std::invalid_argument("inverse_dynamics: qpos, qvel and qacc must be finite");
+  }
+  mjModel* m = model_;
+  if (!scratch_) call_guarded("mj_makeData", [this, m] { scratch_ = mj_makeData(m); });
+  mjData* d = scratch_;
+  Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = qpos;
+  Eigen::Map<Eigen::VectorXd>(d->qvel, m->nv) = qvel;
+  Eigen::Map<Eigen::VectorXd>(d->qacc, m->nv) = qacc;
+  const int flags = m->opt.disableflags;
+  m->opt.disableflags |= mjDSBL_CONTACT;
+  try {
+    call_guarded("mj_inverse", [m, d] { mj_inverse(m, d); });
+  } catch (...) {
+    m->opt.disableflags = flags;
+    throw;
+  }
+  m->opt.disableflags = flags;
+  return Eigen::Map<const Eigen::VectorXd>(d->qfrc_inverse, m->nv);
+}
+
 Eigen::Matrix<double, 6, 1> World::camera_velocity(const std::string& camera) const {
   auto use = claim("camera_velocity");
   const int id = id_of(mjOBJ_CAMERA, camera, "camera");
@@ -463,13 +499,22 @@ void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
                                 std::to_string(height) + " x " + std::to_string(width) + " x 3");
   }
   auto use = claim("set_screen_texture");
-  std::memcpy(model_->tex_rgb + model_->tex_adr[screen_texture_], rgb, std::size_t(width) * height * 3);
+  std::uint8_t* tex = model_->tex_rgb + model_->tex_adr[screen_texture_];
+  const std::size_t bytes = std::size_t(width) * height * 3;
+  if (std::memcmp(tex, rgb, bytes) == 0) return;  // the same picture: nothing to upload
+  std::memcpy(tex, rgb, bytes);
   texture_dirty_ = true;
 }
 
 std::string World::render_backend() const { return renderer_ ? renderer_->gl->backend() : ""; }
 
 std::vector<std::uint8_t> World::render(const std::string& camera, int width, int height) {
+  std::vector<std::uint8_t> image(std::size_t(width > 0 ? width : 0) * (height > 0 ? height : 0) * 3);
+  render_into(camera, width, height, image.data());
+  return image;
+}
+
+void World::render_into(const std::string& camera, int width, int height, std::uint8_t* out) {
   auto use = claim("render");
   int cam = id_of(mjOBJ_CAMERA, camera, "camera");
   if (width <= 0 || height <= 0 || width > max_render_width() || height > max_render_height()) {
@@ -496,8 +541,9 @@ std::vector<std::uint8_t> World::render(const std::string& camera, int width, in
   mjvScene* scn = &r.scene;
   mjvOption* opt = &r.option;
   mjvCamera* vcam = &r.camera;
-  std::vector<std::uint8_t> flipped(std::size_t(width) * height * 3);
-  std::uint8_t* buf = flipped.data();
+  // GL's rows run bottom-up: read into the renderer's buffer (kept between frames), flip into `out`.
+  r.pixels.resize(std::size_t(width) * height * 3);
+  std::uint8_t* buf = r.pixels.data();
   mjrRect viewport = {0, 0, width, height};
   call_guarded("mjr_render", [m, d, scn, opt, vcam, con, viewport, buf] {
     mjv_updateScene(m, d, opt, nullptr, vcam, mjCAT_ALL, scn);
@@ -505,11 +551,8 @@ std::vector<std::uint8_t> World::render(const std::string& camera, int width, in
     mjr_render(viewport, scn, con);
     mjr_readPixels(buf, nullptr, viewport, con);
   });
-  // OpenGL's rows run bottom-up; images here run top-down.
-  std::vector<std::uint8_t> image(flipped.size());
   const std::size_t row = std::size_t(width) * 3;
-  for (int y = 0; y < height; ++y) std::memcpy(&image[y * row], &flipped[(height - 1 - y) * row], row);
-  return image;
+  for (int y = 0; y < height; ++y) std::memcpy(out + y * row, buf + (height - 1 - y) * row, row);
 }
 
 }  // namespace baxter::sim

@@ -67,9 +67,18 @@ class World {
   void step(const Eigen::VectorXd& ctrl, int n);
   WorldState state() const;
   void set_state(const WorldState& s);  // then mj_forward, so poses and renders match the new state
-  void set_qpos(const Eigen::VectorXd& qpos);  // qvel = 0, ctrl = qpos (hold still), mj_forward
+  // qvel = 0, ctrl = qpos (hold still), mj_forward. std::invalid_argument for a NaN or infinite
+  // entry (nothing changes), or a wrong length.
+  void set_qpos(const Eigen::VectorXd& qpos);
   void reset();  // mj_resetData, clears the touchscreen log, ends a stall (pending faults stay)
   double time() const { return data_->time; }
+
+  // Inverse dynamics on this World's model: the joint torques (nv) its actuators must apply for
+  // accelerations qacc at (qpos, qvel) -- M qacc + Coriolis, less the passive forces (joint damping,
+  // the gravity compensation) -- without contacts, on a scratch mjData (the state is untouched).
+  // std::invalid_argument for a wrong length or a non-finite entry.
+  Eigen::VectorXd inverse_dynamics(const Eigen::VectorXd& qpos, const Eigen::VectorXd& qvel,
+                                   const Eigen::VectorXd& qacc) const;
 
   // Poses in the world frame (= Baxter's base frame) as 4x4 homogeneous matrices.
   Eigen::Matrix4d body_pose(const std::string& body) const;
@@ -93,14 +102,18 @@ class World {
   Eigen::Vector3d ambient_light() const;
   void set_ambient_light(const Eigen::Vector3d& rgb);
 
-  // Rendering: an RGB image, row 0 at the top, height x width x 3 bytes.
+  // Rendering: an RGB image, row 0 at the top, height x width x 3 bytes. render_into writes it to
+  // `out` (height x width x 3 bytes): GL reads into a buffer kept between frames, one flipped copy
+  // goes to `out`, nothing is allocated after the first frame of a size.
   std::vector<std::uint8_t> render(const std::string& camera, int width, int height);
+  void render_into(const std::string& camera, int width, int height, std::uint8_t* out);
   int max_render_width() const { return model_->vis.global.offwidth; }
   int max_render_height() const { return model_->vis.global.offheight; }
   std::string render_backend() const;  // "" until the first render
 
   // The phone display: replaces the screen texture (width x height x 3 RGB, row 0 = top of the
-  // screen); uploaded to the GL context (mjr_uploadTexture) before the next render.
+  // screen); uploaded to the GL context (mjr_uploadTexture) before the next render, and only if the
+  // picture differs from the one there.
   void set_screen_texture(const std::uint8_t* rgb, int width, int height);
   int screen_width_px() const;
   int screen_height_px() const;
@@ -158,6 +171,7 @@ class World {
   std::string scene_path_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
+  mutable mjData* scratch_ = nullptr;  // inverse_dynamics', made at its first call
   int screen_texture_ = -1;
   bool texture_dirty_ = false;
   std::unique_ptr<Touchscreen> touchscreen_;

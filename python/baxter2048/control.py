@@ -66,11 +66,12 @@ def set_fields(struct, values: dict, what: str = "setting") -> None:
 
 
 def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
-                     swipe_length: float = 0.024, prune_collisions: bool = True, ilqr: dict | None = None,
+                     swipe_length: float | None = None, prune_collisions: bool = True, ilqr: dict | None = None,
                      gate_contacts: bool = True) -> SwipePlannerSettings:
     """The planner's settings with the options most worth changing: threads for the per-knot
     linearization and line search; the iLQR's iteration budget; linearized_substeps: mjd_transitionFD
-    calls per 12 ms knot (1 = reuse for all 6 substeps, 6 = exact chain); swipe_length in m;
+    calls per 12 ms knot (1 = reuse for all 6 substeps, 6 = exact chain); swipe_length in m (None: the
+    task's default, SwipeTaskSettings: 8 mm);
     prune_collisions: plan on a model whose contacts are pruned to the stylus and the phone; ilqr:
     IlqrSettings fields by name; gate_contacts: skip collision detection on the physics steps where no
     contact can arise (the same plan, faster)."""
@@ -83,7 +84,8 @@ def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_subs
     s.ilqr.max_iterations = int(max_iterations)
     s.dynamics.linearized_substeps = int(linearized_substeps)
     s.dynamics.gate_contacts = bool(gate_contacts)
-    s.task.swipe_length = float(swipe_length)
+    if swipe_length is not None:
+        s.task.swipe_length = float(swipe_length)
     if not prune_collisions:
         s.collision_bodies = []
     set_fields(s.ilqr, dict(ilqr or {}), "iLQR setting")
@@ -180,8 +182,8 @@ class SwipeController:
         return self._planner.replan(plan, int(knots_elapsed), int(max_iterations))
 
     def execute(self, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
-        """Plays the plan in the world (3 s of simulation); the touches it registers reach the world's
-        game (sim.World.apply_touches), as after any physics step."""
+        """Plays the plan in the world (plan.duration_s of simulation); the touches it registers reach
+        the world's game (sim.World.apply_touches), as after any physics step."""
         return execute(self.world, plan, feedback)
 
     def swipe(self, direction, feedback: bool = True) -> tuple[SwipePlan, SwipeResult]:

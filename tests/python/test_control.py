@@ -41,8 +41,9 @@ def test_swipe_registers_and_moves_the_game(left_swipe):
 
 
 def test_plan_arrays_are_consistent(left_swipe):
-    _, _, plan, result, _ = left_swipe
-    N = 250
+    _, ctl, plan, result, _ = left_swipe
+    N = ctl.settings.task.horizon
+    assert N < 100, "the default swipe is short"
     assert plan.x.shape == (N + 1, 21) and plan.u.shape == (N, 7) and plan.K.shape == (N, 7, 21)
     for a in (plan.x, plan.u, plan.K, plan.predicted_tip, plan.reference_tip):
         assert np.isfinite(a).all()
@@ -52,6 +53,8 @@ def test_plan_arrays_are_consistent(left_swipe):
     assert plan.iterations >= 1 and len(plan.mu) == plan.iterations
     assert set(plan.timings) >= {"linearize_s", "backward_s", "forward_s", "solve_s"}
     assert abs(plan.knot_duration - 0.012) < 1e-12
+    assert abs(plan.duration_s - N * 0.012) < 1e-12
+    assert abs(ctl.settings.task.duration_s() - plan.duration_s) < 1e-12
     # The nominal's state carries q_target: x[t+1] targets = x[t] targets + u[t] (within the ranges).
     assert np.allclose(plan.x[1:, 14:], plan.x[:-1, 14:] + plan.u, atol=1e-12)
     # The executed path: 6 physics steps a knot.
@@ -77,7 +80,9 @@ def test_contact_gate_changes_nothing_but_the_time():
         ctl = control.SwipeController(world, max_iterations=3, gate_contacts=gate)
         plans.append(ctl.plan("up"))
     assert np.array_equal(plans[0].x, plans[1].x) and np.array_equal(plans[0].u, plans[1].u)
-    assert plans[0].timings["interpolated_knots"] > plans[0].timings["linearized_knots"]
+    # Derivative skip interpolates part of the knots (the short swipe's contact changes are a larger
+    # share of its knots, each differentiated).
+    assert plans[0].timings["interpolated_knots"] > 0.25 * plans[0].timings["linearized_knots"]
     world = sim.World(game=game.Game(seed=3))
     world.set_qpos(sim.VIEWING_Q)
     exact = control.SwipeController(world, max_iterations=3, ilqr={"derivative_skip": 1}).plan("up")

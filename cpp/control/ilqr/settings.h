@@ -26,7 +26,7 @@ enum class RegularizationType {
 };
 
 struct IlqrSettings {
-  // Upper bound on outer iterations (backward pass + line search). A 250-knot swipe converges in
+  // Upper bound on outer iterations (backward pass + line search). A swipe converges in at most
   // tens; a hundred leaves room without letting a pathological problem run for ever.
   int max_iterations = 100;
   // Stop when the relative cost decrease of an accepted step falls below this.

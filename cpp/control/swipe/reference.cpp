@@ -23,6 +23,27 @@ double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, cons
 
 }  // namespace
 
+SwipeTaskSettings SwipeTaskSettings::timed(double approach_s, double descend_s, double contact_s, double lift_s,
+                                           double hold_s, double knot_s) const {
+  if (!(knot_s > 0) || !std::isfinite(knot_s)) throw std::invalid_argument("SwipeTaskSettings::timed: knot_s must be > 0");
+  const double phases[5] = {approach_s, descend_s, contact_s, lift_s, hold_s};
+  const char* names[5] = {"approach_s", "descend_s", "contact_s", "lift_s", "hold_s"};
+  int knots[5];
+  for (int i = 0; i < 5; ++i) {
+    if (!(phases[i] > 0) || !std::isfinite(phases[i])) {
+      throw std::invalid_argument(std::string("SwipeTaskSettings::timed: ") + names[i] + " must be > 0 and finite");
+    }
+    knots[i] = std::max(1, static_cast<int>(std::lround(phases[i] / knot_s)));
+  }
+  SwipeTaskSettings s = *this;
+  s.knot_hover = knots[0];
+  s.knot_touch_start = s.knot_hover + knots[1];
+  s.knot_touch_end = s.knot_touch_start + knots[2];
+  s.knot_lift = s.knot_touch_end + knots[3];
+  s.horizon = s.knot_lift + knots[4];
+  return s;
+}
+
 std::vector<Eigen::Vector3d> SwipeReference::polyline() const {
   std::vector<Eigen::Vector3d> p;
   for (const auto& w : waypoints) p.push_back(w.position);

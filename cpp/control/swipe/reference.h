@@ -1,7 +1,7 @@
 // The swipe task: where the stylus tip must go for a swipe in one of the four screen directions. From
 // the screen's pose, the board rectangle and the direction, five waypoints -- hover above the start,
 // touch the start, midway, touch the end, lift off -- and the expected polyline through them, timed
-// over the horizon's knots (the paper: 3 s in 250 steps).
+// over the horizon's knots (SwipeTaskSettings: the duration is a setting).
 #pragma once
 
 #include <Eigen/Dense>
@@ -28,26 +28,44 @@ enum class SwipePhase : int {
 };
 
 struct SwipeTaskSettings {
-  int horizon = 250;            // knots (x 12 ms = 3 s)
-  // Knots at which the tip should be at each waypoint (0-based, <= horizon). The approach gets the
-  // most time because the start pose (the camera's viewing pose) may be far above the phone.
-  int knot_hover = 90;          // 1.08 s: above the start point
-  int knot_touch_start = 125;   // 1.50 s: on the glass at the start point
-  int knot_touch_end = 205;     // 2.46 s: on the glass at the end point (midway halfway between)
-  int knot_lift = 235;          // 2.82 s: lifted above the end point, then held
-  double swipe_length = 0.024;  // m; 240 px = 120 CSS px, 12x the game's 10-CSS-px threshold
+  // The swipe's timeline, in knots (one knot = the dynamics' substeps x timestep = 12 ms): the iLQR's
+  // horizon is the swipe's duration, horizon x knot time, and the waypoints' knots split it. The
+  // defaults are as short as the arm allows (0.71 s; the paper took 3 s in 250 steps), each phase
+  // measured (benchmarks/RESULTS.md): an approach of 18 knots from the viewing pose keeps the joints
+  // within the URDF's velocity limits and the accelerations the effort limits give them (shorter ones
+  // reach 1.4 rad/s on the 1.5 rad/s elbow); a contact phase of 18 knots is the shortest that stays
+  // one touch through the drag (at 12 a quarter of the swipes break into taps); descent and lift are
+  // from a hover 4 mm above the glass. The hold keeps the stylus above the end point until a phone's
+  // touch report (up to 80 ms late at 60 Hz) has arrived, so the swipe's own record holds its gesture.
+  // timed() sets the knots from phase durations.
+  int horizon = 59;             // knots (x 12 ms = 0.71 s)
+  int knot_hover = 18;          // 0.22 s: above the start point (the approach, from the start pose)
+  int knot_touch_start = 30;    // 0.36 s: on the glass at the start point
+  int knot_touch_end = 48;      // 0.58 s: on the glass at the end point (midway halfway between)
+  int knot_lift = 52;           // 0.62 s: lifted above the end point, then held
+  // The game needs more than 10 CSS px (2 mm) on the dominant axis: 8 mm is 40 CSS px, 4x that, so a
+  // touch-down or lift-off a millimetre off its place still swipes.
+  double swipe_length = 0.008;  // m; 80 px = 40 CSS px
   double max_board_fraction = 0.7;  // the swipe spans at most this fraction of the board's extent
-  double hover_height = 0.012;  // m above the glass at the hover and lift-off waypoints
+  double hover_height = 0.004;  // m above the glass at the hover and lift-off waypoints
   // The farthest the stylus tip may start from the hover point: the approach has knot_hover knots
-  // (1.08 s), and the servos cannot track a much longer path in that time (from the viewing pose the
-  // distance is ~0.17 m). A plan from farther away is refused with a clear error.
-  double max_approach_distance = 0.35;  // m
+  // (0.22 s), and the servos cannot track a much longer path in that time within the joints' limits
+  // (from the viewing pose the distance is ~0.17 m). A plan from farther away is refused with a clear error.
+  double max_approach_distance = 0.22;  // m
   // The touch waypoints lie this far into the glass. The scene's contact is stiff (solimp 0.95-0.99:
   // ~4 N at 0.1 mm), so the tip itself stays on the surface and the force is set by how far below
   // it the servo targets are: `target_depth` is where the seed joint path puts them (about 1 N with
   // the arm's servo stiffness); the force-band term of the cost refines it.
   double press_depth = 0.0;
   double target_depth = 0.0003;
+
+  // These settings with the timeline of the given phase durations (s, each rounded to whole knots of
+  // knot_s, at least one): approach, descent, contact, lift and hold; the horizon is their sum.
+  // std::invalid_argument for a duration that is not positive and finite or a knot_s <= 0.
+  SwipeTaskSettings timed(double approach_s, double descend_s, double contact_s, double lift_s, double hold_s,
+                          double knot_s) const;
+  // The swipe's duration in seconds at knots of knot_s.
+  double duration_s(double knot_s) const { return horizon * knot_s; }
 };
 
 struct Waypoint {

@@ -23,11 +23,36 @@ from baxter2048.robot.settings import RobotSettings
 KNOT_S = 0.012  # one joint target per servo knot
 
 
+# The camera's distance to the glass at the viewing pose: turns the camera's speed into image speed.
+VIEW_DISTANCE_M = 0.17
+
+
 def min_jerk(q0: np.ndarray, q1: np.ndarray, duration: float, knot: float = KNOT_S) -> np.ndarray:
     """Joint targets from q0 to q1 along a minimum-jerk profile, one a knot."""
     n = max(1, int(round(duration / knot)))
     s = (np.arange(1, n + 1) / n)[:, None]
     return q0 + (q1 - q0) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+
+
+def min_jerk_profile(q0: np.ndarray, q1: np.ndarray, duration: float,
+                     knot: float = KNOT_S) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions, velocities, accelerations) of the minimum-jerk move from q0 to q1 at the end of
+    each knot (the knots of min_jerk)."""
+    n = max(1, int(round(duration / knot)))
+    s = (np.arange(1, n + 1) / n)[:, None]
+    t = n * knot
+    dq = np.asarray(q1, np.float64) - np.asarray(q0, np.float64)
+    return (q0 + dq * (10 * s**3 - 15 * s**4 + 6 * s**5), dq / t * (30 * s**2 - 60 * s**3 + 30 * s**4),
+            dq / t**2 * (60 * s - 180 * s**2 + 120 * s**3))
+
+
+def min_jerk_time(q0: np.ndarray, q1: np.ndarray, max_velocity: np.ndarray, max_acceleration: np.ndarray,
+                  knot: float = KNOT_S) -> float:
+    """The shortest minimum-jerk move from q0 to q1 (whole knots, at least one) whose peak joint
+    velocity (15/8 dq/T) and acceleration (10/sqrt(3) dq/T^2) stay within the limits."""
+    dq = np.abs(np.asarray(q1, np.float64) - np.asarray(q0, np.float64))
+    t = max(float(np.max(1.875 * dq / max_velocity)), float(np.sqrt(np.max(10 / np.sqrt(3) * dq / max_acceleration))))
+    return knot * max(1, int(np.ceil(t / knot - 1e-9)))
 
 
 def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -68,6 +93,9 @@ class Body:
         self.home_q = np.asarray(sim.VIEWING_Q, dtype=np.float64)
         self.view_q = self.home_q.copy()
         self.gains = np.asarray(world.servo_gains, dtype=np.float64)
+        self.max_velocity = np.asarray(self.camera_arm.velocity_limits, dtype=np.float64)  # the URDF's
+        self.max_acceleration = np.asarray(self.settings.joint_acceleration_limits, dtype=np.float64)
+        self._focal_px = float(world.camera_intrinsics()[0, 0])
         self.last_image: np.ndarray | None = None
         # The arm starts at rest at its home (the nominal viewing) pose: the world's initial condition.
         world.set_qpos(self.home_q)
@@ -129,15 +157,53 @@ class Body:
         pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
         return self.camera_arm.ik(pose, self.view_q)
 
+    def move_time(self, q0: np.ndarray, q1: np.ndarray) -> float:
+        """Seconds of the joint move from q0 to q1: the shortest within the joints' limits, at least
+        settings.move_time_s."""
+        return max(self.settings.move_time_s, min_jerk_time(q0, q1, self.max_velocity, self.max_acceleration))
+
+    def servo_targets(self, q0: np.ndarray, q1: np.ndarray, duration: float) -> np.ndarray:
+        """Joint targets, one a knot, that make the arm itself follow the minimum-jerk move from q0 to
+        q1: each leads the path by what the position servo needs to give the torque the robot's model
+        asks for there (inverse dynamics: inertia, Coriolis, joint damping; gravity is compensated),
+        u = q + (tau + kv qdot) / kp. The servos lag a plain path by ~kv/kp = 50-100 ms, and the view
+        would not be steady until long after the targets stopped."""
+        pos, vel, acc = min_jerk_profile(q0, q1, duration)
+        kp, kv = self.gains[:, 0], self.gains[:, 1]
+        core = self.model.world.core
+        tau = np.array([core.inverse_dynamics(p, v, a) for p, v, a in zip(pos, vel, acc)])
+        return pos + (tau + kv * vel) / kp
+
+    def image_speed(self, q: np.ndarray, qdot: np.ndarray) -> float:
+        """px/s: a bound on how fast the scene moves across the hand camera's image at joints q moving
+        at qdot (the believed camera's Jacobian; the glass VIEW_DISTANCE_M away)."""
+        v = self.camera_arm.jacobian(q) @ qdot
+        return self._focal_px * (float(np.linalg.norm(v[3:])) + float(np.linalg.norm(v[:3])) / VIEW_DISTANCE_M)
+
+    def steady(self) -> bool:
+        """Is the view steady enough for a picture (settings.steady_px_s), by the encoders?"""
+        q, qdot = self.joints()
+        return self.image_speed(q, qdot) <= self.settings.steady_px_s
+
     def move_to(self, q_target: np.ndarray, duration: float | None = None, settle: float | None = None) -> None:
-        """A smooth joint trajectory from the servo targets to q_target, then a hold to settle."""
+        """A smooth joint trajectory from the servo targets to q_target (`duration`: by default the
+        shortest within the joints' limits), then a hold: `settle` seconds, or by default until the view
+        is steady (at most settings.settle_s)."""
         t0 = time.perf_counter()
         s = self.settings
-        duration = s.move_time_s if duration is None else duration
-        settle = s.settle_s if settle is None else settle
-        traj = min_jerk(np.asarray(self.world.ctrl, dtype=np.float64)[:7], q_target, duration)
-        hold = np.repeat(np.asarray(q_target, dtype=np.float64)[None], max(1, int(round(settle / KNOT_S))), axis=0)
-        self.world.follow(np.vstack([traj, hold]))  # what it returns is the touch log: the world's, unread
+        q_target = np.asarray(q_target, dtype=np.float64)
+        q_from = np.asarray(self.world.ctrl, dtype=np.float64)[:7]
+        duration = self.move_time(q_from, q_target) if duration is None else duration
+        traj = self.servo_targets(q_from, q_target, duration)
+        if settle is not None:
+            hold = np.repeat(q_target[None], max(1, int(round(settle / KNOT_S))), axis=0)
+            self.world.follow(np.vstack([traj, hold]))  # what it returns is the touch log: the world's, unread
+        else:
+            self.world.follow(traj)
+            for _ in range(int(round(s.settle_s / KNOT_S))):
+                if self.steady():
+                    break
+                self.world.follow(q_target[None])
         self.witness.arm_moved()
         self._time("move_to_view", time.perf_counter() - t0)
 

@@ -40,13 +40,29 @@ class LocalizeSettings:
     touch: TouchSettings = field(default_factory=TouchSettings)
 
 
+# rad/s^2, Baxter's right arm s0 s1 e0 e1 w0 w1 w2: what each joint's effort limit in the URDF leaves
+# after the gravity load, over the joint's own inertia (armature included), at the viewing pose --
+# (effort - |gravity torque|) / M_ii from MuJoCo's mass matrix of urdf/scene.xml (mj_fullM at
+# sim.VIEWING_Q), rounded down. Rethink's MoveIt configuration caps every joint at 1 rad/s^2, a
+# planning default far below what the motors give (it would make a 0.1 rad move last 0.8 s).
+JOINT_ACCELERATION_LIMITS = (16.0, 23.0, 50.0, 72.0, 330.0, 355.0, 1400.0)
+
+
 @dataclass
 class RobotSettings:
     max_captures: int = 6          # captures per reading before giving up
     max_swipes: int = 4            # attempts at one move before giving up
     confidence: float = CONFIDENCE_THRESHOLD
-    move_time_s: float = 0.45      # joint-space move back to the viewing pose
-    settle_s: float = 0.15         # hold at the viewing pose before the picture
+    # Joint-space moves (back to the viewing pose, to a re-capture or scan pose) take the shortest
+    # minimum-jerk time within the joints' limits (the URDF's velocity limits and
+    # JOINT_ACCELERATION_LIMITS), and at least move_time_s.
+    move_time_s: float = 0.0
+    # After a move the picture is taken as soon as the view is steady: the camera's image speed, from
+    # the encoders' joint velocities through the camera's Jacobian, at most steady_px_s (0.5 px of blur
+    # in a 25 ms exposure); the wait ends after settle_s in any case.
+    steady_px_s: float = 20.0
+    settle_s: float = 0.15
+    joint_acceleration_limits: tuple = JOINT_ACCELERATION_LIMITS
     # A re-capture pose: the camera moved this far across the board (a random direction in the image
     # plane; the board stays in view) and tilted a little. Far enough that a glare patch on the glass
     # (where the lamp mirrors towards the camera, which moves with it) leaves the cells it covered.
@@ -61,14 +77,16 @@ class RobotSettings:
     # difference into presses of 6-470 N; the plan's own targets stay under 1 N.
     swipe_feedback: bool = False
     # The swipes are planned on a glass this much below the estimate, so the stylus presses this much
-    # deeper than the plan's own target (about 0.3 N more): at the plan's depth a true arm and glass a
+    # deeper than the plan's own target (about 0.5 N more): at the plan's depth a true arm and glass a
     # little unlike the model's make the contact chatter, and one swipe registers two or more gestures.
-    press_margin_m: float = 0.0003
+    # 0.5 mm: at 0.3 mm 2 of 40 `nominal` swipes of the short default swipe made its gesture twice.
+    press_margin_m: float = 0.0005
     planner_threads: int = 2
     max_iterations: int = 15
     # Reading the app honestly: its tiles slide for 100 ms after a move and the new tile pops for 200
-    # ms (the original game's transitions); a capture waits this long after the stylus lifts off.
-    app_settle_s: float = 0.35
+    # ms (the original game's transitions); a capture waits this long after the swipe's lift (the
+    # plan's hold, which begins 4 knots after the stylus leaves the glass).
+    app_settle_s: float = 0.30
     motion_wait_s: float = 0.15       # a reading the rules reject: look again from here after this
     # The board looks covered (a banner over the top third of the screen, 1-3 s): wait this long and
     # look again from the same pose, this many times a pose; then look from another pose (a glare

@@ -128,6 +128,59 @@ TEST(World, BadInputsAreInvalidArguments) {
   EXPECT_THROW(w.set_screen_texture(small.data(), 10, 10), std::invalid_argument);
 }
 
+TEST(World, NonFiniteQposIsRefusedAndTheWorldUnchanged) {
+  World w(kScene);
+  w.set_qpos(viewing_qpos());
+  w.step(3);
+  const WorldState before = w.state();
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Eigen::VectorXd q = viewing_qpos();
+    q[4] = bad;
+    try {
+      w.set_qpos(q);
+      FAIL() << "expected std::invalid_argument for " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("qpos[4]"), std::string::npos) << e.what();
+    }
+    const WorldState after = w.state();
+    EXPECT_EQ(after.time, before.time);
+    EXPECT_EQ(after.qpos, before.qpos);
+    EXPECT_EQ(after.qvel, before.qvel);
+    EXPECT_EQ(after.ctrl, before.ctrl);
+  }
+}
+
+TEST(World, InverseDynamicsIsTheActuatorsTorqueWithGravityCompensated) {
+  World w(kScene);
+  w.set_qpos(viewing_qpos());
+  const WorldState before = w.state();
+  const Eigen::VectorXd q = viewing_qpos(), zero = Eigen::VectorXd::Zero(7);
+  EXPECT_LT(w.inverse_dynamics(q, zero, zero).cwiseAbs().maxCoeff(), 1e-9) << "at rest the compensation holds it";
+  for (int i = 0; i < 7; ++i) {
+    const Eigen::VectorXd a = Eigen::VectorXd::Unit(7, i);
+    const Eigen::VectorXd tau = w.inverse_dynamics(q, zero, a);
+    EXPECT_GT(tau[i], 0.0) << "M_ii > 0, joint " << i;
+    EXPECT_LT((w.inverse_dynamics(q, zero, 2 * a) - 2 * tau).norm(), 1e-9) << "linear in qacc";
+    const double damping = w.model()->dof_damping[i];
+    EXPECT_NEAR(w.inverse_dynamics(q, 1e-4 * a, zero)[i], damping * 1e-4, 1e-8) << "the joint damping";
+  }
+  EXPECT_EQ(w.state().qpos, before.qpos) << "the World's state is untouched";
+  EXPECT_EQ(w.state().qvel, before.qvel);
+  EXPECT_THROW(w.inverse_dynamics(q, zero, Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
+TEST(World, RenderIntoTheCallersBufferIsTheRender) {
+  World w(kScene);
+  w.set_qpos(viewing_qpos());
+  const auto image = w.render("right_hand_camera", 80, 50);
+  std::vector<std::uint8_t> out(80 * 50 * 3, 7);
+  w.render_into("right_hand_camera", 80, 50, out.data());
+  EXPECT_EQ(out, image);
+  std::vector<std::uint8_t> small(40 * 30 * 3);
+  w.render_into("right_hand_camera", 40, 30, small.data());  // another size from the same buffer
+  EXPECT_EQ(small, w.render("right_hand_camera", 40, 30));
+}
+
 TEST(World, RendersTheScreenTextureItWasGiven) {
   World a(kScene), b(kScene);
   std::vector<std::uint8_t> red(640 * 1380 * 3), blue(640 * 1380 * 3);

@@ -35,16 +35,17 @@ TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
     const SwipeReference r =
         make_swipe_reference(screen, board, static_cast<game::Direction>(d), screen.center + 0.2 * screen.normal, s);
     const Eigen::Vector2d delta = r.end_px - r.start_px;
-    EXPECT_NEAR(delta.dot(dir_px[d]), 240.0, 1e-9) << "24 mm at 10 px/mm along the direction";
+    EXPECT_NEAR(delta.dot(dir_px[d]), 1e4 * s.swipe_length, 1e-9) << "swipe_length at 10 px/mm along the direction";
+    EXPECT_GT(delta.dot(dir_px[d]) / 2.0, 2 * 10.0) << "well over the game's 10 CSS px (2 px each)";
     EXPECT_NEAR((delta - delta.dot(dir_px[d]) * dir_px[d]).norm(), 0.0, 1e-9);
     EXPECT_NEAR(0.5 * (r.start_px + r.end_px).x(), 320.0, 1e-9) << "centred on the board";
     EXPECT_NEAR(0.5 * (r.start_px + r.end_px).y(), 680.0, 1e-9);
-    ASSERT_EQ(r.tip.size(), 251u);
+    ASSERT_EQ(r.tip.size(), static_cast<size_t>(s.horizon + 1));
     EXPECT_EQ(r.waypoints[0].name, "hover above start");
     EXPECT_EQ(r.waypoints[4].name, "lift off");
     EXPECT_NEAR((r.waypoints[0].position - r.waypoints[1].position).dot(screen.normal), s.hover_height, 1e-12);
     EXPECT_NEAR((r.waypoints[2].position - 0.5 * (r.waypoints[1].position + r.waypoints[3].position)).norm(), 0, 1e-12);
-    for (int t = 0; t <= 250; ++t) {
+    for (int t = 0; t <= s.horizon; ++t) {
       const double h = (r.tip[t] - screen.center).dot(screen.normal);
       if (r.phase[t] == SwipePhase::kContact) {
         EXPECT_NEAR(h, -s.press_depth, 1e-12) << "t=" << t;
@@ -52,12 +53,27 @@ TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
         EXPECT_GT(h, -1e-12) << "t=" << t;
       }
     }
-    EXPECT_EQ((r.tip[250] - r.waypoints[4].position).norm(), 0.0);
+    EXPECT_EQ((r.tip[s.horizon] - r.waypoints[4].position).norm(), 0.0);
     EXPECT_LT(r.distance_to_contact_segment(r.waypoints[2].position), 1e-12);
   }
   SwipeTaskSettings bad;
-  bad.knot_touch_end = 100;
+  bad.knot_touch_end = bad.horizon + 40;
   EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
+}
+
+TEST(SwipeTask, TimedSetsTheKnotsAndTheHorizonFromPhaseDurations) {
+  const SwipeTaskSettings s = SwipeTaskSettings{}.timed(0.3, 0.1, 0.2, 0.05, 0.1, 0.012);
+  EXPECT_EQ(s.knot_hover, 25);
+  EXPECT_EQ(s.knot_touch_start, 25 + 8);
+  EXPECT_EQ(s.knot_touch_end, 33 + 17);
+  EXPECT_EQ(s.knot_lift, 50 + 4);
+  EXPECT_EQ(s.horizon, 54 + 8) << "the horizon follows the duration";
+  EXPECT_NEAR(s.duration_s(0.012), 62 * 0.012, 1e-12);
+  EXPECT_EQ(s.swipe_length, SwipeTaskSettings{}.swipe_length) << "the rest is kept";
+  EXPECT_THROW(SwipeTaskSettings{}.timed(0.3, 0, 0.2, 0.05, 0.1, 0.012), std::invalid_argument);
+  EXPECT_THROW(SwipeTaskSettings{}.timed(0.3, 0.1, 0.2, 0.05, 0.1, 0), std::invalid_argument);
+  const SwipeTaskSettings d;
+  EXPECT_LE(d.duration_s(0.012), 0.75) << "the default swipe is well under a second";
 }
 
 class SwipeOnScene : public ::testing::Test {
@@ -131,8 +147,8 @@ TEST_F(SwipeOnScene, PlannedSwipeRegistersItsDirection) {
   s.touchscreen = world->touchscreen().config();
   SwipePlanner planner(world->model(), s);
   const SwipePlan plan = planner.plan(world->data(), game::kLeft, BoardRect{40, 400, 600, 960}, world->screen_frame());
-  ASSERT_EQ(plan.ilqr.u.size(), 250u);
-  ASSERT_EQ(plan.ilqr.K.size(), 250u);
+  ASSERT_EQ(plan.ilqr.u.size(), static_cast<size_t>(s.task.horizon));
+  ASSERT_EQ(plan.ilqr.K.size(), static_cast<size_t>(s.task.horizon));
   for (size_t i = 1; i < plan.ilqr.cost.size(); ++i) EXPECT_LE(plan.ilqr.cost[i], plan.ilqr.cost[i - 1]);
   EXPECT_LT(plan.ilqr.cost.back(), 0.5 * plan.ilqr.cost.front());
   for (const auto& x : plan.ilqr.x) ASSERT_TRUE(x.allFinite());
