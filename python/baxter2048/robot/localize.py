@@ -53,8 +53,13 @@ ALTERNATIVE_VIEWS = {
 }
 # The second look, over the first estimate: the camera's shifts (its own frame, m) tried in turn.
 LOOK_AGAIN_SHIFTS = ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (-0.02, 0.0, 0.0), (0.0, 0.02, 0.0), (0.0, -0.02, 0.0))
-# Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one).
+# Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one),
+# and for each the points tried in its place, in turn, where the arm reaches it only at the edge of
+# its reach (touch.reachable: a phone that lies far off, or was pushed away).
 TOUCH_POINTS_PX = ((120.0, 200.0), (520.0, 200.0), (320.0, 1170.0))
+TOUCH_ALTERNATIVES_PX = (((120.0, 320.0), (240.0, 200.0), (120.0, 1100.0)),
+                         ((520.0, 320.0), (400.0, 200.0), (520.0, 1100.0)),
+                         ((120.0, 1170.0), (520.0, 1170.0), (320.0, 200.0)))
 
 
 @dataclass
@@ -265,13 +270,16 @@ class Localizer:
         return fit
 
     def _feel(self, board: np.ndarray) -> list:
-        """The glass felt at TOUCH_POINTS_PX of the board estimate, each point corrected by the touch's
-        own offset (`touch_offset`)."""
+        """The glass felt at TOUCH_POINTS_PX of the board estimate (or, where the arm reaches one only
+        at the edge of its reach, at the first of its TOUCH_ALTERNATIVES_PX it reaches well), each
+        point corrected by the touch's own offset (`touch_offset`)."""
         normal = board[:3, 2]
         offset = self.touch_offset()
         out = []
-        for x, y in TOUCH_POINTS_PX:
-            contact = touch.feel(self.body, self.geometry.point(board, x, y), normal, self.settings.touch)
+        for primary, alternatives in zip(TOUCH_POINTS_PX, TOUCH_ALTERNATIVES_PX):
+            chosen = [self.geometry.point(board, x, y) for x, y in (primary, *alternatives)]
+            point = next((p for p in chosen if touch.reachable(self.body, p, normal, self.settings.touch)), chosen[0])
+            contact = touch.feel(self.body, point, normal, self.settings.touch)
             contact.point = contact.point - offset * normal
             out.append(contact)
         return out

@@ -42,13 +42,18 @@ class RecoverySettings:
     # about a second); wait this long before the next swipe.
     freeze_wait_s: float = 1.0
     # A joint lagging its command: after a move, its encoders differ from the robot's model's
-    # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad plus
-    # lag_model_per_rad of the joint's motion (a true arm off its model: up to about 16 % of the
-    # motion, its servo's lag differing) ...
+    # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad plus a
+    # fraction of the joint's motion: the fraction the true arm's moves without a lag have shown
+    # (their median, once lag_samples moves have moved the joint lag_min_motion_rad; a true arm off
+    # its model misses its model by up to about 16 % of the motion, the same joint alike from move to
+    # move) plus lag_margin_per_rad; before that, lag_first_per_rad ...
     lag_model_mrad: float = 4.0
-    lag_model_per_rad: float = 0.2
-    # ... or, once the same move (same start, same target) was made without a lag, differ from that
-    # time's difference by more than this.
+    lag_margin_per_rad: float = 0.05
+    lag_first_per_rad: float = 0.2
+    lag_samples: int = 2
+    lag_min_motion_rad: float = 0.01
+    # ... or, once the same move (same start, same target) was made, miss the prediction by more than
+    # the time it missed it least, by this much (a lag only adds to the miss).
     lag_repeat_mrad: float = 2.0
     rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
     rest_hold_s: float = 0.1        # ... of this long
@@ -105,6 +110,7 @@ class Recovery:
         self._move_number = move_number
         self._lag_refs: dict[bytes, np.ndarray] = {}  # a move's error profile, by (start, target)
         self.last_lag: tuple[np.ndarray, np.ndarray] | None = None  # (command, error) of the last watched move
+        self._lag_ratios: list[np.ndarray] = []  # per clean move, each joint's miss over its motion (nan: still)
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -180,21 +186,35 @@ class Recovery:
             return None
         command = np.array(watch.command)
         error = np.array(watch.measured) - self._predict(q0, qdot0, start, command)
+        motion = np.abs(command - start).max(axis=0)
         self.last_lag = (command, error)
         key = np.round(np.concatenate([start, q_target]), 5).tobytes()
         ref = self._lag_refs.get(key)
         s = self.settings
         if ref is not None:
             n = min(len(ref), len(error))
-            excess = 1e3 * np.abs(error[:n] - ref[:n]).max(axis=0) - s.lag_repeat_mrad
+            excess = 1e3 * (np.abs(error[:n]) - np.abs(ref[:n])).max(axis=0) - s.lag_repeat_mrad
         else:
-            excess = 1e3 * (np.abs(error).max(axis=0) - s.lag_model_per_rad * np.abs(command - start).max(axis=0)) \
-                - s.lag_model_mrad
+            excess = 1e3 * (np.abs(error).max(axis=0) - self._lag_fraction() * motion) - s.lag_model_mrad
         joint = int(np.argmax(excess))
         if excess[joint] <= 0:
-            self._lag_refs[key] = error
+            if ref is None or np.abs(error).max() < np.abs(ref).max():
+                self._lag_refs[key] = error  # the least missed of its moves without a lag
+            moved = motion >= s.lag_min_motion_rad
+            self._lag_ratios.append(np.where(moved, np.abs(error).max(axis=0) / np.maximum(motion, 1e-9), np.nan))
             return None
         return joint, float(excess[joint])
+
+    def _lag_fraction(self) -> np.ndarray:
+        """Per joint, the fraction of its motion by which the arm may miss the model's prediction."""
+        s = self.settings
+        out = np.full(7, s.lag_first_per_rad)
+        if self._lag_ratios:
+            ratios = np.array(self._lag_ratios)
+            known = np.sum(~np.isnan(ratios), axis=0) >= s.lag_samples
+            if known.any():
+                out[known] = np.nanmedian(ratios[:, known], axis=0) + s.lag_margin_per_rad
+        return out
 
     def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
         """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model

@@ -79,6 +79,35 @@ def contact_height(heights: np.ndarray, forces: np.ndarray) -> tuple[float, floa
     return best[1], best[2]
 
 
+# A descent step's joints may differ from the last step's by this much (rad, any joint): a 0.2 mm step
+# takes milliradians; more is the arm's IK leaping to another of its postures (near a joint's limit,
+# at the edge of its reach), which the servos would follow at once, slamming the stylus down.
+MAX_STEP_RAD = 0.05
+# A descent the arm makes well: its IK, a millimetre at a time, moves no joint more than this a
+# millimetre (a few milliradians where the arm reaches well) nor takes one this close to its limit.
+SMOOTH_RAD_PER_MM = 0.02
+LIMIT_MARGIN_RAD = 0.02
+
+
+def reachable(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | None = None,
+              step_m: float = 0.001) -> bool:
+    """Can the stylus descend smoothly onto `point` along -normal, from the approach height to
+    max_depth_m below it (the robot's own IK, step_m at a time: no step leaping, no joint at its limit)?"""
+    s = settings or TouchSettings()
+    point = np.asarray(point, dtype=np.float64)
+    normal = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
+    limits = np.asarray(body.world.ctrl_range, dtype=np.float64)[:7]
+    q = body.stylus_q(point + s.approach_m * normal, -normal)
+    for h in np.arange(s.approach_m - step_m, -s.max_depth_m - 1e-9, -step_m):
+        q_next = body.stylus_q(point + h * normal, -normal, q)
+        if np.abs(q_next - q).max() > SMOOTH_RAD_PER_MM * 1e3 * step_m:
+            return False
+        if ((q_next < limits[:, 0] + LIMIT_MARGIN_RAD) | (q_next > limits[:, 1] - LIMIT_MARGIN_RAD)).any():
+            return False
+        q = q_next
+    return True
+
+
 def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | None = None) -> Contact:
     """Lowers the stylus onto the glass at `point` (base frame, on the believed glass) along -normal,
     the tip from start_m above it, until the felt force has risen press_n over the line of the first
@@ -101,6 +130,12 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
     settling = True
     while height > -s.max_depth_m:
         target = body.stylus_q(point + (height - lead) * normal, -normal, q_seed)
+        leap = np.abs(target - q_seed).max()
+        if not first and leap > MAX_STEP_RAD:
+            body.move_to(q_above)
+            raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: the "
+                               f"arm's posture leaps {leap:.2f} rad between two steps of the descent (the edge of "
+                               f"its reach); lifted")
         q_seed = target
         body.move_to(target, duration=0.2 if first else s.step_s, settle=0.2 if first else s.hold_s)
         first = False

@@ -1,0 +1,155 @@
+"""Faults injected mid-game, robot side: each class is noticed from what the robot senses and recovered
+from, and the game goes on as the simulator's (but for the app's own second move of a double gesture);
+the report accounts per class for what the world injected against what the robot noticed; a game that
+cannot go on says which fault and where; the same reality seed gives the same world and game; a
+perturbed world really differs from the model the robot plans on."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from baxter2048 import control, faults, game, policy, reality, robot, sim
+from baxter2048.robot import touch
+from baxter2048.robot.recovery import Notice, RecoverySettings
+from baxter2048.robot.referee import fault_accounts, phone_errors
+from test_world_body import nominal_plan
+
+
+class At(faults.FaultPlan):
+    """A fault of `fault_class` between moves `at` and `at` + 1, none elsewhere."""
+
+    def __init__(self, fault_class: str, at: int):
+        super().__init__(0.0)
+        self.fault_class, self.at, self.draws = fault_class, at, 0
+
+    def draw(self):
+        self.draws += 1
+        return self.fault_class if self.draws == self.at else None
+
+
+def play(fault_class: str, at: int = 2, moves: int = 4, seed: int = 2, recovery=None, reality_=None):
+    player = robot.RobotPlayer(policy.Expectimax(), seed=seed, agent_name="expectimax", reality=reality_,
+                               faults=At(fault_class, at), recovery=recovery)
+    return player.play(max_moves=moves, progress=False)
+
+
+def replay_on_the_engine(rep, seed: int) -> list[int]:
+    """Checks the robot's game against the engine's, move for move; returns the moves the app applied
+    twice (the engine then steps once more to follow)."""
+    g, agent, doubled = game.Game(seed), policy.Expectimax(), []
+    for i, m in enumerate(rep.moves):
+        if not np.array_equal(g.board, np.array(m.true_board)):
+            g.step(rep.moves[i - 1].action)  # the previous gesture was applied a second time
+            doubled.append(i - 1)
+        assert np.array_equal(g.board, np.array(m.true_board)) and agent.act(g.board) == m.action
+        g.step(m.action)
+    return doubled
+
+
+@pytest.mark.parametrize("fault_class", faults.FAULT_CLASSES)
+def test_each_fault_is_noticed_and_recovered_and_the_game_stays_the_simulators(fault_class):
+    rep = play(fault_class)
+    assert rep.failure is None, rep.failure
+    assert rep.moves_applied == 4 and rep.misreads_applied == 0 and rep.unsafe_touches == 0
+    for c in faults.FAULT_CLASSES:
+        expected = {"injected": 1, "detected": 1, "recovered": 1} if c == fault_class else \
+            {"injected": 0, "detected": 0, "recovered": 0}
+        assert rep.faults[c] == {**expected, "unobservable": 0}, c
+    assert not any(rep.faults["unmatched"].values())  # in the ideal world nothing else looks like a fault
+    (notice,) = rep.fault_notices
+    assert notice.move in (2, 3) and notice.recovered
+    assert replay_on_the_engine(rep, seed=2) == ([2] if fault_class == "double_gesture" else [])
+    assert rep.to_json()["fault_notices"][0]["symptom"] == notice.symptom
+
+
+def test_a_game_that_cannot_go_on_says_which_fault_and_where_and_is_still_accounted():
+    rep = play("frame_lost", recovery=RecoverySettings(max_lost_frames=0))
+    assert rep.failure.startswith("move 2 (t = ") and "no frame" in rep.failure and "(frame_lost)" in rep.failure
+    assert rep.faults["frame_lost"] == {"injected": 1, "detected": 1, "recovered": 0, "unobservable": 0}
+    assert rep.moves_applied == 1 and rep.max_tile > 0  # the referee's columns are there all the same
+
+
+def test_the_accounts_match_notices_by_symptom_and_time():
+    log = [{"class": "swipe_dropped", "time": 1.0, "effect_at": 2.0},
+           {"class": "app_freeze", "time": 5.0, "effect_at": 6.0},
+           {"class": "double_gesture", "time": 8.0, "effect_at": 9.0, "moved_again": False},
+           {"class": "frame_lost", "time": 10.0, "effect_at": None}]
+    notices = [Notice("no_change", 1, 1.5, 3.0, recovered=True),   # the lost touch
+               Notice("no_change", 2, 6.5, 7.0),                    # after the freeze began: not it
+               Notice("no_change", 2, 5.5, 7.0),                    # the freeze, not recovered
+               Notice("board_moved", 3, 0.0, 2.5, recovered=True)]  # no nudge came
+    acc = fault_accounts(log, notices)
+    assert acc["swipe_dropped"] == {"injected": 1, "detected": 1, "recovered": 1, "unobservable": 0}
+    assert acc["app_freeze"] == {"injected": 1, "detected": 1, "recovered": 0, "unobservable": 0}
+    assert acc["double_gesture"] == {"injected": 1, "detected": 0, "recovered": 0, "unobservable": 1}
+    assert acc["frame_lost"] == {"injected": 1, "detected": 0, "recovered": 0, "unobservable": 0}  # still waiting
+    assert acc["unmatched"] == {"no_frame": 0, "board_moved": 1, "no_change": 1, "moved_twice": 0, "joint_lag": 0}
+
+
+def test_the_same_reality_seed_gives_the_same_world_and_the_same_game():
+    def run(seed):
+        r = reality.Reality.sample("nominal", seed).with_faults(0.6)
+        player = robot.RobotPlayer(policy.Expectimax(), seed=1, agent_name="expectimax", reality=r)
+        rep = player.play(max_moves=4, progress=False)
+        with player.body.world.referee():
+            log = player.body.world.fault_log
+        return rep, log
+    (a, log_a), (b, log_b), (_, log_c) = run(3), run(3), run(4)
+    assert a.failure is None and len(log_a) >= 2
+    assert log_a == log_b and log_a != log_c
+    def moves(rep):  # all but the wall-clock seconds
+        return [{k: v for k, v in m.__dict__.items() if k != "solve_s"} for m in rep.moves]
+    assert moves(a) == moves(b)
+    assert a.faults == b.faults and [n.to_json() for n in a.fault_notices] == [n.to_json() for n in b.fault_notices]
+    assert a.reality == b.reality
+
+
+def test_a_perturbed_world_tracks_the_same_plan_measurably_worse_than_the_ideal_world():
+    """A swipe planned on the robot's nominal model, open loop (as the robot swipes), the phone where
+    the plan has it: in the ideal world the arm follows the plan's prediction; in a hard world's true
+    arm (its masses, servos, joint loop, backlash) it does not, and the stylus strays on the glass."""
+    plan, model, _ = nominal_plan(sim.World(reality=reality.Reality.sample("ideal", 0)))
+    joints_mrad, contact_mm = {}, {}
+    for level in ("ideal", "hard"):
+        world = sim.World(reality=reality.Reality.sample(level, 3))
+        with world.referee():
+            world.set_body_pose("phone", model.body_pose("phone"))
+        world.set_qpos(sim.VIEWING_Q)
+        world.step(250, ctrl=sim.VIEWING_Q)
+        result = control.execute(world, plan, feedback=False)
+        assert result.gesture == "left" and not result.unsafe_force
+        q, x = np.asarray(result.qpos)[:, :7], np.asarray(plan.x)[1:, :7]
+        n = min(len(q), len(x))
+        joints_mrad[level] = 1e3 * float(np.abs(q[:n] - x[:n]).max())
+        contact_mm[level] = result.tracking_rms_mm
+    assert joints_mrad["ideal"] < 0.05 and joints_mrad["hard"] > 5.0
+    assert contact_mm["hard"] > 0.5 and contact_mm["hard"] > 20 * contact_mm["ideal"]
+
+
+def test_a_phone_pushed_to_the_edge_of_reach_is_felt_elsewhere_without_an_unsafe_touch():
+    """Nudged away, the phone's usual touch points lie where the arm's IK leaps between postures as the
+    stylus descends (the elbow near straight): the robot feels the glass at other points outside the
+    board instead, and finds the phone as well as before."""
+    world = sim.World(reality=reality.Reality.sample("nominal", 3).with_faults(0.1))
+    model = robot.RobotModel(scene=world.scene)
+    body = robot.Body(world, model)
+    localizer = robot.Localizer(body, model)
+    with world.robot_side():
+        localizer.locate()
+    with world.referee():
+        world.inject("phone_nudge")  # 13 mm away from the robot, from the reality's own draws
+    with world.robot_side():
+        estimate = localizer.locate()
+    with world.referee():
+        errors = phone_errors(model.geometry.screen(estimate.board_pose), world.screen_frame, model.nominal_screen)
+        assert not [t for t in world.touches() if t.unsafe]
+    usual = [model.geometry.point(estimate.board_pose, x, y) for x, y in robot.localize.TOUCH_POINTS_PX]
+    assert any(not touch.reachable(body, p, estimate.board_pose[:3, 2]) for p in usual)
+    assert errors["height_error_mm"] < 0.2 and errors["tilt_error_deg"] < 0.2 and errors["position_error_mm"] < 0.2
+
+
+def test_a_fault_rate_outside_a_probability_is_refused_by_name():
+    with pytest.raises(ValueError, match="1.5"):
+        robot.play_game("expectimax", faults=1.5, progress=False)
+    with pytest.raises(ValueError, match="'often'"):
+        robot.play_game("expectimax", faults="often", progress=False)
