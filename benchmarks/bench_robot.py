@@ -12,17 +12,19 @@ import numpy as np
 
 
 def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) -> dict:
+    import torch
     from baxter2048 import policy, robot, sim
 
+    torch.set_num_threads(1)  # as `evaluate --robot` runs its games: the reader's 16-tile batch on one thread
     moves = moves or (15 if quick else 40)
     player = robot.RobotPlayer(policy.Expectimax(), seed=seed + 100, agent_name="expectimax")
     t0 = time.perf_counter()
     player.prepare(plan_swipes=True)
     prepare_s = time.perf_counter() - t0
     split_before = dict(player.report.time_split_s)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rep = player.play(max_moves=moves, progress=False)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if rep.failure:
         raise RuntimeError(f"benchmark game failed: {rep.failure}")
     sim_per_move = rep.sim_s / rep.moves_applied  # the game's simulated time, from play() on
@@ -31,11 +33,11 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
     w = sim.World()
     w.set_qpos(sim.VIEWING_Q)
     steps = int(round(sim_per_move / sim.TIMESTEP))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(rep.moves_applied):
         w.step(steps, ctrl=sim.VIEWING_Q)
         w.hand_image()
-    floor = time.perf_counter() - t0
+    floor, floor_cpu = time.perf_counter() - t0, time.process_time() - c0
     split = {k: (v - split_before.get(k, 0.0)) / rep.moves_applied for k, v in rep.time_split_s.items()}
     loc = rep.localizations[0]
     return {
@@ -44,6 +46,10 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
         "wall_s_per_move": wall / rep.moves_applied,
         "floor_moves_per_s": rep.moves_applied / floor,
         "ratio_to_floor": floor / wall,
+        # The same in CPU seconds of the process (on a shared machine the wall figures carry the load).
+        "robot_moves_per_cpu_s": rep.moves_applied / cpu,
+        "floor_moves_per_cpu_s": rep.moves_applied / floor_cpu,
+        "ratio_to_floor_cpu": floor_cpu / cpu,
         "sim_s_per_move": sim_per_move,
         "real_time_factor": rep.sim_s / wall,
         "moves": rep.moves_applied,
@@ -63,6 +69,8 @@ def format_result(r: dict) -> str:
         f"robot moves/s (wall)         {r['robot_moves_per_s']:6.2f}   (target >= 30)",
         f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f} "
         "(target >= 0.85)",
+        f"per CPU second: robot {r['robot_moves_per_cpu_s']:6.2f} moves, floor {r['floor_moves_per_cpu_s']:6.2f}, "
+        f"robot/floor {r['ratio_to_floor_cpu']:.2f}",
         "ms per move by stage: " + ", ".join(f"{k} {1000 * v:.1f}" for k, v in r["seconds_per_move_by_stage"].items()),
         f"before the game: finding the phone {loc['wall_s']:.2f} s wall ({loc['sim_s']:.1f} s simulated, "
         f"{loc['views']} views, {loc['touches']} touches, {1000 * loc['compute_s']:.0f} ms of image processing and "
