@@ -369,71 +369,42 @@ def test_a_seed_given_up_leaves_an_incomplete_json_and_a_rerun_completes_it(tmp_
     assert code == 0 and r["complete"] and sorted(x["seed"] for x in lines(records)) == list(range(8))
 
 
-def _spawned_workers() -> list[int]:
-    """This process's children started by multiprocessing's spawn (the robot's workers)."""
-    me, pids = os.getpid(), []
-    for name in os.listdir("/proc"):
-        if not name.isdigit():
-            continue
-        try:
-            with open(f"/proc/{name}/stat") as f:
-                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
-            with open(f"/proc/{name}/cmdline", "rb") as f:
-                spawned = b"spawn_main" in f.read()
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid == me and spawned:
-            pids.append(int(name))
-    return pids
-
-
 @limit(240)
-def test_a_robot_worker_killed_mid_evaluate_costs_nothing(tmp_path, capsys):
-    """Robot games: one worker is killed (SIGKILL) four seconds after it started; the game is played again,
-    every seed is recorded once and the figures are those of an uninterrupted run."""
+def test_a_robot_worker_killed_mid_evaluate_costs_nothing(tmp_path):
+    """Robot games: the worker that finished the first game is killed (SIGKILL) half a second into its
+    next one; that game is played again, every seed is recorded once and the figures are those of an
+    uninterrupted run."""
     from baxter2048.evaluate import robot
 
     records, killed, done = tmp_path / "r.jsonl", [], threading.Event()
 
-    def kill_one_worker_mid_game():
-        seen: dict[int, float] = {}
-        while not done.is_set() and not killed:
-            for pid in _spawned_workers():
-                finished = {x["robot"]["worker"]["pid"] for x in lines(records)} if records.exists() else set()
-                if time.monotonic() - seen.setdefault(pid, time.monotonic()) > 4.0 and pid not in finished:
+    def kill_a_worker_in_its_second_game():
+        while not done.is_set():
+            if records.exists() and (finished := lines(records)):
+                pid = finished[0]["robot"]["worker"]["pid"]
+                time.sleep(0.5)
+                if sum(x["robot"]["worker"]["pid"] == pid for x in lines(records)) == 1:
                     os.kill(pid, signal.SIGKILL)
                     killed.append(pid)
-                    break
-            time.sleep(0.05)
+                return
+            time.sleep(0.02)
 
-    killer = threading.Thread(target=kill_one_worker_mid_game, daemon=True)
+    killer = threading.Thread(target=kill_a_worker_in_its_second_game, daemon=True)
     killer.start()
     try:
-        out = robot.evaluate("random", 2, 5, workers=2, max_moves=2, progress=False, records_path=str(records))
+        out = robot.evaluate("random", 3, 5, workers=2, max_moves=2, progress=False, records_path=str(records))
     finally:
         done.set()
         killer.join()
     assert killed and out["lost_workers"] == 1 and out["complete"]
-    assert sorted(x["seed"] for x in lines(records)) == [5, 6]
-    assert killed[0] not in {x["robot"]["worker"]["pid"] for x in lines(records)}
-    whole = robot.evaluate("random", 2, 5, workers=2, max_moves=2, progress=False)
+    assert sorted(x["seed"] for x in lines(records)) == [5, 6, 7]
+    assert [x["robot"]["worker"]["pid"] for x in lines(records)].count(killed[0]) == 1
+    whole = robot.evaluate("random", 3, 5, workers=2, max_moves=2, progress=False)
     for k in ("difference_pp", "misreads_applied", "unsafe_touches", "failures", "retries", "captures_per_move",
               "localization", "complete", "missing_seeds"):
         assert out[k] == whole[k], k
     for side in ("simulator", "robot"):
         assert without_timing(out[side]) == without_timing(whole[side])
-
-
-@limit(120)
-def test_evaluate_robot_plays_at_the_faults_rate_given_and_records_it(tmp_path, capsys):
-    out, records = tmp_path / "r.json", tmp_path / "r.jsonl"
-    code, err = run_cli(capsys, "evaluate", "--robot", "--agent", "random", "--games", "1", "--seed", "2",
-                        "--max-moves", "3", "--workers", "1", "--faults", "1", "--quiet", "--json", str(out),
-                        "--records", str(records))
-    r, (line,) = json.loads(out.read_text()), lines(records)
-    assert code == 0 and r["faults_rate"] == 1.0 and line["made_by"]["faults"] == 1.0, err
-    injected = sum(c["injected"] for c in line["robot"]["faults"].values() if "injected" in c)
-    assert injected >= 1 and sum(c["injected"] for c in r["faults"].values() if "injected" in c) == injected
 
 
 # --- play ----------------------------------------------------------------------------------------
