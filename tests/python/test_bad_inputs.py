@@ -237,11 +237,10 @@ def test_a_duplicated_record_counts_once(tmp_path):
     assert out["games"] == 3 and sum(out["max_tile_hist"].values()) == 3 and len(lines(path)) == 4
 
 
-@pytest.mark.parametrize("tail", ['{"seed": 2, "agent": "ran', "garbage\n"])
-def test_a_torn_last_line_is_reported_dropped_and_its_game_played_again(tmp_path, capsys, tail):
+def test_a_torn_last_line_is_reported_dropped_and_its_game_played_again(tmp_path, capsys):
     path = tmp_path / "r.jsonl"
     evaluate.evaluate("random", 2, 0, max_moves=10, progress=False, records_path=str(path))
-    path.write_text(path.read_text() + tail)
+    path.write_text(path.read_text() + '{"seed": 2, "agent": "ran')
     out = evaluate.evaluate("random", 3, 0, max_moves=10, progress=False, records_path=str(path))
     assert f"records {path}: line 3 is torn" in capsys.readouterr().err
     assert out["complete"] and out["games"] == 3 and sorted(x["seed"] for x in lines(path)) == [0, 1, 2]
@@ -254,6 +253,15 @@ def test_a_garbage_line_before_the_last_is_an_error_naming_it(tmp_path):
     path.write_text(first + "not json\n" + second)
     with pytest.raises(ValueError, match="line 2 is not a game record"):
         evaluate.evaluate("random", 2, 0, max_moves=10, progress=False, records_path=str(path))
+
+
+@pytest.mark.parametrize("content", [b"garbage\n", b"\x80\x02}q\x00(X\x06\x00\x00\x00format", b"hello"])
+def test_a_file_that_is_not_records_is_refused_and_left_as_it_is(tmp_path, content):
+    path = tmp_path / "weights.pt"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match="weights.pt: line 1 is not a game record"):
+        evaluate.evaluate("random", 2, 0, progress=False, records_path=str(path))
+    assert path.read_bytes() == content
 
 
 def test_a_last_line_without_its_newline_is_kept_and_the_next_starts_clean(tmp_path):

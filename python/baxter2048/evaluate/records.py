@@ -106,9 +106,9 @@ def _differences(theirs: dict, ours: dict) -> list[str]:
 def resume(path: str | None, key: RunKey, seeds, world_seed=lambda s: None) -> dict[int, GameRecord]:
     """seed -> record of the games of this run (`key`, seeds among `seeds`, game s's world drawn from
     world_seed(s)) already in the records file at `path`: each seed once (its first line). A file with
-    a line of another run, or one that is not a record, is refused (ValueError naming the line); a torn
-    last line is reported, cut off the file (the next line appended starts clean) and its game played
-    again."""
+    a line of another run, or one that is not a record, is refused (ValueError naming the line) and left
+    as it is; a torn last line (a record's start without its end) is reported, cut off the file (the next
+    line appended starts clean) and its game played again."""
     if not path or not os.path.exists(path):
         return {}
     wanted = set(seeds)
@@ -126,7 +126,8 @@ def resume(path: str | None, key: RunKey, seeds, world_seed=lambda s: None) -> d
         try:
             record = GameRecord.from_json(json.loads(raw))
         except (ValueError, KeyError, TypeError, AttributeError) as exc:
-            if number == last_number:
+            # torn: a write cut short - the file's very end, no newline, the start of one of our lines
+            if number == last_number and not data.endswith(b"\n") and raw.lstrip().startswith(b'{"seed"'):
                 print(f"warning: records {path}: line {number} is torn (an interrupted write?); it is dropped "
                       "and its game played again", file=sys.stderr)
                 with open(path, "r+b") as f:
