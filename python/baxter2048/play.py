@@ -144,15 +144,19 @@ def play_terminal(agent_name: str, seed: int, max_moves: int = -1, delay: float 
 def play_robot(agent_name: str, seed: int, max_moves: int = -1, video: str | None = None, reality: str = "ideal",
                reality_seed: int | None = None, faults: float = 0.0) -> tuple[dict, bool]:
     """(the game's report as JSON, failed): one robot game, its outcome printed. Ctrl-C ends it with
-    what is known here (seed, agent, options, wall time), marked "interrupted"."""
+    the game's report so far where the KeyboardInterrupt carries it (`.report`), else what is known
+    here (seed, agent, options, wall time), marked "interrupted"."""
     from baxter2048 import robot  # MuJoCo, the renderer and torch: only for the robot game
 
     t0 = time.perf_counter()
     try:
         rep = robot.play_game(agent_name, seed, max_moves, video, reality=reality, reality_seed=reality_seed,
                               faults=faults)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print("\ninterrupted", file=sys.stderr)
+        partial = getattr(exc, "report", None)  # the game's report so far, where the robot attached it
+        if partial is not None:
+            return {**partial.to_json(), "interrupted": True}, True
         return {"seed": seed, "agent": agent_name, "max_moves": max_moves,
                 "reality": {"level": reality, "seed": seed if reality_seed is None else reality_seed},
                 "faults": faults, "wall_s": time.perf_counter() - t0, "interrupted": True}, True

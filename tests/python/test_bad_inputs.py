@@ -129,7 +129,7 @@ def test_more_workers_than_cpus_is_a_warning_and_the_cpus_are_used(capsys, tmp_p
     out = tmp_path / "r.json"
     code, err = run_cli(capsys, "evaluate", "--agent", "random", "--games", "6", "--seed", "3", "--workers", "1000",
                         "--quiet", "--json", str(out))
-    cpus = os.cpu_count()
+    cpus = executor.local_cpus()
     assert code == 0 and f"warning: --workers 1000 is more than this machine's {cpus} CPUs; using {cpus}" in err
     assert without_timing(json.loads(out.read_text())) == without_timing(evaluate.evaluate("random", 6, 3, 1,
                                                                                            progress=False))
@@ -469,6 +469,22 @@ def test_ctrl_c_during_a_robot_game_writes_its_record_marked(tmp_path, capsys, m
     r = json.loads(out.read_text())
     assert code == 130 and r["interrupted"] is True and r["seed"] == 4 and r["reality"] == {"level": "nominal",
                                                                                            "seed": 4}
+
+
+def test_ctrl_c_during_a_robot_game_writes_the_report_so_far_where_the_robot_attaches_it(tmp_path, capsys,
+                                                                                          monkeypatch):
+    from baxter2048 import robot
+
+    def interrupted(*a, **k):
+        exc = KeyboardInterrupt()
+        exc.report = robot.GameReport(seed=4, agent="random", max_tile=8, score=20, moves_applied=3)
+        raise exc
+
+    monkeypatch.setattr(robot, "play_game", interrupted)
+    out = tmp_path / "game.json"
+    code, _ = run_cli(capsys, "play", "--agent", "random", "--seed", "4", "--json", str(out))
+    r = json.loads(out.read_text())
+    assert code == 130 and r["interrupted"] is True and (r["moves_applied"], r["max_tile"]) == (3, 8)
 
 
 # --- weights -------------------------------------------------------------------------------------

@@ -13,7 +13,6 @@ be replayed alone.
 from __future__ import annotations
 
 import json
-import os
 import sys
 
 from baxter2048.evaluate import executor
@@ -33,7 +32,7 @@ def add_arguments(p) -> None:
                         "dqn:PATH (other weights, e.g. a train-dqn output)")
     p.add_argument("--games", type=whole_number(1), default=100)
     p.add_argument("--seed", type=seed_number, default=1_000_000, help="game i uses seed SEED + i")
-    p.add_argument("--workers", type=whole_number(1), default=os.cpu_count() or 1,
+    p.add_argument("--workers", type=whole_number(1), default=executor.local_cpus(),
                    help="worker processes (local: at most this machine's CPUs)")
     p.add_argument("--max-moves", type=max_moves_limit, default=-1,
                    help="stop a game after this many moves (-1: never)")

@@ -41,6 +41,14 @@ class GameError(RuntimeError):
     """A game raised in its worker (the worker's traceback is in the message)."""
 
 
+def local_cpus() -> int:
+    """The CPUs this process may run on (its affinity, where the system says; else the machine's)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
 def check_workers(workers: int, backend: str = "local", what: str = "--workers") -> int:
     """`workers` as the run will use it: below 1 is an error; above this machine's CPUs (local) a
     warning, and the CPUs' count is used. Ray's cluster caps its own (its backend knows the CPUs)."""
@@ -48,7 +56,7 @@ def check_workers(workers: int, backend: str = "local", what: str = "--workers")
         raise TypeError(f"{what} must be a whole number, got {workers!r}")
     if workers < 1:
         raise ValueError(f"{what} must be at least 1, got {workers}")
-    cpus = os.cpu_count() or 1
+    cpus = local_cpus()
     if backend == "local" and workers > cpus:
         print(f"warning: {what} {workers} is more than this machine's {cpus} CPUs; using {cpus}", file=sys.stderr)
         return cpus

@@ -203,6 +203,7 @@ class _RayRun:
         self.pending: dict = {}   # object ref -> (actor, the chunk it plays, or None for its start)
         self.actors: list = []
         self.pids: dict = {}      # actor -> its process id, once it has started
+        self.replacements = workers * (max_retries + 1)  # actors started in place of dead ones, at most
 
     def run(self) -> RayOutcome:
         ray = self.ray
@@ -214,7 +215,7 @@ class _RayRun:
                 done, _ = ray.wait(list(self.pending), num_returns=1, timeout=10.0)
                 if not done:
                     if not self._busy() and time.monotonic() - last_event > STALL_S:
-                        self._give_up("no Ray worker could start")
+                        self._give_up(f"no Ray worker could start in {STALL_S:.0f} s")
                     continue
                 last_event = time.monotonic()
                 ref = done[0]
@@ -231,6 +232,8 @@ class _RayRun:
                     for s, record in value:
                         self._accept(s, record)
                 self._give_task(actor)
+            if self.queue:  # every actor dead and no more replacements
+                self._give_up(f"no Ray worker left after {self.outcome.lost_workers} deaths")
             self.outcome.missing.sort()
             return self.outcome
         finally:
@@ -278,12 +281,13 @@ class _RayRun:
         self.outcome.missing += given_up
         self.queue.extendleft([s] for s in reversed(again))  # one at a time: a seed that kills its actor
         # takes no other with it
-        if self.queue and len(self.actors) < self.n_workers:
+        if self.queue and len(self.actors) < self.n_workers and self.replacements > 0:
+            self.replacements -= 1
             self._start_actor()
 
     def _give_up(self, why: str) -> None:
         left = sorted(s for task in self.queue for s in task)
-        print(f"warning: {why} in {STALL_S:.0f} s; seeds not played: {_seed_list(left)}", file=sys.stderr)
+        print(f"warning: {why}; seeds not played: {_seed_list(left)}", file=sys.stderr)
         self.outcome.missing += left
         self.queue.clear()
 
