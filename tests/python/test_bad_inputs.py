@@ -507,6 +507,19 @@ def test_dqn_weights_that_are_not_finite_are_refused_before_any_game(tmp_path, c
     assert not played
 
 
+@pytest.mark.parametrize("command", ["evaluate", "play"])
+@pytest.mark.parametrize("content", [b"\x00not weights", "pickle"])
+def test_dqn_weights_that_are_not_weights_get_our_message_not_torchs(tmp_path, capsys, command, content):
+    path = tmp_path / "w.pt"
+    if content == "pickle":
+        torch.save({"x": _NotWeights()}, path)
+    else:
+        path.write_bytes(content)
+    code, err = run_cli(capsys, command, "--agent", f"dqn:{path}", "--max-moves", "2")
+    assert code == 2 and f"cannot read DQN weights {path}: the file is damaged or not a baxter2048 weights" in err
+    assert "weights_only" not in err
+
+
 def _digits_checkpoint(tmp_path, change):
     from baxter2048.vision import tile_model
 

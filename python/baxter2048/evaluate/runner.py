@@ -5,6 +5,7 @@ come back - a seed given up after its workers died, or the games left by Ctrl-C 
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -65,6 +66,9 @@ def check_agent(name: str):
     error now, not in a worker (ValueError / FileNotFoundError naming the file)."""
     from baxter2048 import policy
 
+    base, _, path = name.partition(":")
+    if base == "dqn" and path and os.path.isfile(path):
+        _check_torch_file(path)
     agent = policy.make_agent(name)
     network = getattr(agent, "network", None)
     if network is not None:
@@ -72,6 +76,17 @@ def check_agent(name: str):
 
         check_weights(agent.path, "the DQN network", network.state_dict(), network)
     return agent
+
+
+def _check_torch_file(path: str) -> None:
+    """A file torch's safe loader reads (ValueError, our words: torch's own suggest an unsafe load)."""
+    import torch
+
+    try:
+        torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for a damaged or foreign file
+        raise ValueError(f"cannot read DQN weights {path}: the file is damaged or not a baxter2048 weights file "
+                         f"({type(exc).__name__})") from None
 
 
 def play_recorded(factory: Callable, seeds: list[int], key: RunKey, *, workers: int, records_path: str | None,
