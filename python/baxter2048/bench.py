@@ -4,6 +4,7 @@ and `format_result(dict) -> str`) and prints, or writes, its figures."""
 from __future__ import annotations
 
 import importlib.util
+import inspect
 import json
 import sys
 
@@ -30,8 +31,11 @@ def load(name: str):
 def add_arguments(p) -> None:
     p.add_argument("name", nargs="?", default="game", help="game, kinematics, sim, control, vision, dqn, ... or all")
     p.add_argument("--quick", action="store_true", help="shorter measurements")
-    p.add_argument("--seed", type=int, default=0, help="seed of any random inputs the benchmark draws")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of any random inputs the benchmark draws (default: the benchmark's own)")
     p.add_argument("--json", metavar="PATH", help="write the figures as JSON")
+    p.add_argument("--reality", choices=["ideal", "nominal", "hard"], default=None,
+                   help="the reality level of the benchmarks that measure under one (vision, localize)")
 
 
 def run(args) -> int:
@@ -42,7 +46,13 @@ def run(args) -> int:
     results = {}
     for name in names:
         module = load(name)
-        res = module.run_benchmark(quick=args.quick)
+        accepts = inspect.signature(module.run_benchmark).parameters
+        options = {k: v for k, v in (("seed", args.seed), ("reality", args.reality), ("level", args.reality))
+                   if k in accepts and v is not None}
+        if args.reality is not None and "reality" not in options and "level" not in options and args.name != "all":
+            print(f"bench {name}: --reality is not an option of this benchmark", file=sys.stderr)
+            return 2
+        res = module.run_benchmark(quick=args.quick, **options)
         results[name] = res
         print(f"== {name}")
         print(module.format_result(res) if hasattr(module, "format_result") else json.dumps(res, indent=1))
