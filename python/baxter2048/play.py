@@ -5,6 +5,7 @@ drawing the board after every move."""
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 
@@ -186,6 +187,8 @@ def check_arguments(args) -> None:
                 raise ValueError(f"{option} is for the robot's game, not --terminal")
     check_output_path(args.json, "--json")
     check_output_path(args.video, "--video", (".mp4", ".gif"))
+    if args.json and args.video and os.path.realpath(args.json) == os.path.realpath(args.video):
+        raise ValueError(f"--json and --video are the same file ({args.json})")
     from baxter2048.evaluate.runner import check_agent
 
     check_agent(args.agent or ("expectimax" if args.terminal else "dqn"))  # before the world is built

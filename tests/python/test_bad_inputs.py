@@ -94,13 +94,14 @@ def test_evaluate_refuses_a_bad_option_at_the_door(capsys, argv, message):
     ("--records", "missing/r.jsonl", "the directory {tmp}/missing does not exist"),
     ("--records", ".", "is a directory; give a file name"),
     ("--json", "/proc/version", "cannot be written"),
+    ("--json", "r.jsonl --records {tmp}/r.jsonl", "--json and --records are the same file"),
 ])
 def test_evaluate_checks_its_output_paths_before_any_game(capsys, tmp_path, monkeypatch, option, where, message):
     (tmp_path / "file.txt").write_text("a file")
     played = []
     monkeypatch.setattr(executor, "run_games", lambda *a, **k: played.append(1))
-    path = where if where.startswith("/") else str(tmp_path / where)
-    code, err = run_cli(capsys, "evaluate", "--games", "2", "--quiet", option, path)
+    path, *more = (where if where.startswith("/") else str(tmp_path / where)).format(tmp=tmp_path).split()
+    code, err = run_cli(capsys, "evaluate", "--games", "2", "--quiet", option, path, *more)
     assert code == 2 and message.format(tmp=tmp_path) in err and not played
 
 
@@ -423,6 +424,7 @@ def test_a_robot_worker_killed_mid_evaluate_costs_nothing(tmp_path):
     (["--video", "{tmp}/missing/game.gif"], "the directory {tmp}/missing does not exist"),
     (["--json", "{tmp}/missing/game.json"], "--json {tmp}/missing/game.json: the directory {tmp}/missing does not"),
     (["--json", "{tmp}"], "is a directory; give a file name"),
+    (["--json", "{tmp}/game.gif", "--video", "{tmp}/game.gif"], "--json and --video are the same file"),
     (["--faults", "2"], "--faults: must be a rate between 0 and 1, got 2"),
     (["--max-moves", "-5"], "--max-moves: must be at least -1"),
     (["--seed", "-3"], "--seed: must be at least 0, got -3"),

@@ -13,6 +13,7 @@ be replayed alone.
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 from baxter2048.evaluate import executor
@@ -62,6 +63,9 @@ def check_arguments(args) -> None:
     check_run(args.games, args.max_moves, args.seed)
     check_output_path(args.json, "--json")
     check_output_path(args.records, "--records")
+    if args.json and args.records and os.path.realpath(args.json) == os.path.realpath(args.records):
+        raise ValueError(f"--json and --records are the same file ({args.json}): the figures would overwrite the "
+                         "records")
     if args.backend == "local":
         args.workers = executor.check_workers(args.workers)
 
