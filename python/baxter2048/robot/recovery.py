@@ -42,19 +42,17 @@ class RecoverySettings:
     # about a second); wait this long before the next swipe.
     freeze_wait_s: float = 1.0
     # A joint lagging its command: after a move, its encoders differ from the robot's model's
-    # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad plus a
-    # fraction of the joint's motion: the fraction the true arm's moves without a lag have shown
-    # (their median, once lag_samples moves have moved the joint lag_min_motion_rad; a true arm off
-    # its model misses its model by up to about 16 % of the motion, the same joint alike from move to
-    # move) plus lag_margin_per_rad; before that, lag_first_per_rad ...
-    lag_model_mrad: float = 4.0
-    lag_margin_per_rad: float = 0.05
+    # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad (the
+    # encoders' noise, backlash) plus a fraction of the move's size (its largest joint motion; the
+    # joints pull on each other): the fraction the true arm's earlier moves in about the same
+    # direction (cosine at least lag_alike) have shown for that joint, their median (a true arm off
+    # its model misses by up to about 16 % of a move, alike from one such move to the next), and
+    # lag_margin of it more; with no such move yet, lag_first_per_rad ...
+    lag_model_mrad: float = 1.5
+    lag_alike: float = 0.95
+    lag_margin: float = 0.5
     lag_first_per_rad: float = 0.2
-    lag_samples: int = 2
-    lag_min_motion_rad: float = 0.01
-    # ... or, once the same move (same start, same target) was made, miss the prediction by more than
-    # the time it missed it least, by this much (a lag only adds to the miss).
-    lag_repeat_mrad: float = 2.0
+    lag_min_motion_rad: float = 0.01  # moves smaller than this teach nothing
     rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
     rest_hold_s: float = 0.1        # ... of this long
     max_rest_holds: int = 5         # holds before the move is made again
@@ -108,9 +106,8 @@ class Recovery:
         self.settings = settings or RecoverySettings()
         self.notices: list[Notice] = notices if notices is not None else []
         self._move_number = move_number
-        self._lag_refs: dict[bytes, np.ndarray] = {}  # a move's error profile, by (start, target)
         self.last_lag: tuple[np.ndarray, np.ndarray] | None = None  # (command, error) of the last watched move
-        self._lag_ratios: list[np.ndarray] = []  # per clean move, each joint's miss over its motion (nan: still)
+        self._lag_moves: list[tuple[np.ndarray, np.ndarray]] = []  # (direction, each joint's miss / size)
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -186,35 +183,24 @@ class Recovery:
             return None
         command = np.array(watch.command)
         error = np.array(watch.measured) - self._predict(q0, qdot0, start, command)
-        motion = np.abs(command - start).max(axis=0)
+        motion = float(np.abs(command - start).max())  # the move's size
+        direction = (q_target - start) / max(float(np.linalg.norm(q_target - start)), 1e-12)
         self.last_lag = (command, error)
-        key = np.round(np.concatenate([start, q_target]), 5).tobytes()
-        ref = self._lag_refs.get(key)
         s = self.settings
-        if ref is not None:
-            n = min(len(ref), len(error))
-            excess = 1e3 * (np.abs(error[:n]) - np.abs(ref[:n])).max(axis=0) - s.lag_repeat_mrad
-        else:
-            excess = 1e3 * (np.abs(error).max(axis=0) - self._lag_fraction() * motion) - s.lag_model_mrad
+        excess = 1e3 * (np.abs(error).max(axis=0) - self._lag_fraction(direction) * motion) - s.lag_model_mrad
+        if motion >= s.lag_min_motion_rad:  # every move (a rare lag barely moves the median)
+            self._lag_moves.append((direction, np.abs(error).max(axis=0) / motion))
         joint = int(np.argmax(excess))
-        if excess[joint] <= 0:
-            if ref is None or np.abs(error).max() < np.abs(ref).max():
-                self._lag_refs[key] = error  # the least missed of its moves without a lag
-            moved = motion >= s.lag_min_motion_rad
-            self._lag_ratios.append(np.where(moved, np.abs(error).max(axis=0) / np.maximum(motion, 1e-9), np.nan))
-            return None
-        return joint, float(excess[joint])
+        return (joint, float(excess[joint])) if excess[joint] > 0 else None
 
-    def _lag_fraction(self) -> np.ndarray:
-        """Per joint, the fraction of its motion by which the arm may miss the model's prediction."""
+    def _lag_fraction(self, direction: np.ndarray) -> np.ndarray:
+        """Per joint, the fraction of a move's size by which the arm may miss the model's prediction
+        in a move along `direction` (unit, joint space)."""
         s = self.settings
-        out = np.full(7, s.lag_first_per_rad)
-        if self._lag_ratios:
-            ratios = np.array(self._lag_ratios)
-            known = np.sum(~np.isnan(ratios), axis=0) >= s.lag_samples
-            if known.any():
-                out[known] = np.nanmedian(ratios[:, known], axis=0) + s.lag_margin_per_rad
-        return out
+        alike = [ratio for d, ratio in self._lag_moves if float(d @ direction) >= s.lag_alike]
+        if not alike:
+            return np.full(7, s.lag_first_per_rad)
+        return (1.0 + s.lag_margin) * np.median(np.array(alike), axis=0)
 
     def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
         """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
