@@ -206,6 +206,18 @@ def run(args) -> int:
     if args.address is not None and args.backend != "ray":
         print("--address is the Ray cluster's: add --backend ray", file=sys.stderr)
         return 2
+    if args.workers < 1:
+        print(f"--workers must be at least 1, got {args.workers}", file=sys.stderr)
+        return 2
+    if args.backend == "ray" and args.trials:  # a bad --address or no Ray: said now, not after the nominal swipes
+        from baxter2048.evaluate import executor, ray_backend
+
+        try:
+            executor.check_backend("ray")
+            ray_backend.connect(args.address)
+        except (ValueError, RuntimeError) as exc:
+            print(f"baxter2048 swipes: error: {exc}", file=sys.stderr)
+            return 2
     scene = sim.scene_path(args.scene)
     report: dict = {"directions": {}, "scene": str(scene), "reality": args.reality}
     if args.reality != "ideal":

@@ -73,6 +73,21 @@ def test_an_address_where_nothing_answers_fails_within_seconds_naming_it():
     assert time.monotonic() - t0 < 10
 
 
+@pytest.mark.parametrize("argv", [
+    ["evaluate", "--games", "2", "--quiet", "--backend", "ray"],
+    ["swipes", "--trials", "1", "--backend", "ray"],
+    ["train-dqn", "--sweep", "seed=0,1", "--steps", "10"],
+])
+def test_each_command_refuses_an_address_where_nothing_answers_naming_it(argv, capsys, tmp_path):
+    from baxter2048 import cli
+
+    address = f"127.0.0.1:{free_port()}"
+    t0 = time.monotonic()
+    assert cli.main([*argv, "--address", address, *(["--out", str(tmp_path / "dqn.pt")] if "--sweep" in argv
+                                                      else [])]) == 2
+    assert address in capsys.readouterr().err and time.monotonic() - t0 < 10
+
+
 def test_address_auto_without_a_cluster_says_how_to_start_one(tmp_path, monkeypatch):
     monkeypatch.delenv("RAY_ADDRESS", raising=False)
     monkeypatch.setenv("RAY_TMPDIR", str(tmp_path))  # where Ray looks for the cluster `ray start` made
