@@ -9,8 +9,9 @@ whether it recovered):
   an app that froze: wait, then swipe again;
 - "moved_twice": the board changed as two moves in the swipe's direction would -> go on from the
   board the camera sees;
-- "joint_lag": a joint lagged its command during a move far more than its servo does, seen in the
-  encoders (`Recovery.move`) -> hold until the arm is at rest, then move again where it did not arrive.
+- "joint_lag": during a move to a view, a joint's encoders missed the robot's own model's prediction
+  for the same joint targets far more than the true arm's moves alike have missed it
+  (`Recovery.move`) -> hold until the arm is at rest (else move again).
 The referee matches the notices with the faults the world injected (by class and time window) for the
 report's per-class counts (`referee.fault_accounts`).
 """
@@ -59,7 +60,6 @@ class RecoverySettings:
     max_lag_retries: int = 2        # moves made again before giving up
 
 
-@dataclass
 class _JointWatch:
     """The world as a watched move sees it: every knot it follows is stepped alone (the same physics)
     and recorded with the encoders' reading after it; the rest is the world's."""
@@ -145,8 +145,9 @@ class Recovery:
     # ------------------------------------------------------------------ a joint that lags
     def move(self, q_target: np.ndarray) -> None:
         """Body.move_to(q_target) with the encoders watched at every knot (the same joint targets, so
-        the same motion): a joint that lagged its command is noticed, the arm held until it is at
-        rest, and the move made again where the arm did not arrive."""
+        the same motion): a joint that lagged is noticed and the arm held until it is at rest (a
+        stalled joint lets go and its servo brings it to its target), or the move made again, at most
+        max_lag_retries times (then RobotFailure naming the joint and where)."""
         s = self.settings
         q_target = np.asarray(q_target, dtype=np.float64)
         lagged: list[Notice] = []
@@ -158,8 +159,8 @@ class Recovery:
                     n.recovered = True
                 return
             joint, mrad = lag
-            n = self.notice("joint_lag", t0, detail=f"joint {self.body.world.joint_names[joint]} lagged its "
-                                                    f"command by {mrad:.1f} mrad more than the model predicts")
+            n = self.notice("joint_lag", t0, detail=f"joint {self.body.world.joint_names[joint]} missed the model's "
+                                                    f"prediction by {mrad:.1f} mrad beyond its moves alike")
             lagged.append(n)
             if self._rest():
                 n.recovered = True
