@@ -102,32 +102,60 @@ def masked_argmax(q: torch.Tensor, legal: torch.Tensor) -> torch.Tensor:
 
 
 def load_file(path: Path) -> dict:
-    """A weights file or a checkpoint, checked to be one; errors name the file."""
+    """A weights file or a checkpoint, checked to be one: FileNotFoundError or ValueError naming the file
+    (in our words: torch's own suggest an unsafe load)."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"DQN weights file not found: {path}")
     try:
         obj = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises several types for a damaged file
-        raise ValueError(
-            f"cannot read DQN weights/checkpoint {path}: the file is damaged or not a torch "
-            f"file ({type(exc).__name__}: {str(exc)[:200]})"
-        ) from exc
+    except Exception as exc:  # torch raises several types for a damaged or foreign file
+        raise ValueError(f"cannot read DQN weights/checkpoint {path}: the file is damaged or not a baxter2048 DQN "
+                         f"weights or checkpoint file ({type(exc).__name__})") from None
     if not isinstance(obj, dict) or obj.get("format") not in (WEIGHTS_FORMAT, CHECKPOINT_FORMAT):
         raise ValueError(f"{path} is not a baxter2048 DQN weights or checkpoint file")
     return obj
 
 
-def network_from_file(path: Path) -> tuple[QNetwork, dict]:
-    """The network a weights file or a checkpoint describes (in eval mode), and the file's contents."""
-    obj = load_file(path)
-    arch = obj["architecture"]
-    net = QNetwork(int(arch["history"]), int(arch["num_values"]), tuple(int(h) for h in arch["hidden"]))
-    state = obj["state_dict"] if obj["format"] == WEIGHTS_FORMAT else obj["online"]
+def network_of(path: Path, arch) -> QNetwork:
+    """The (untrained) QNetwork of a file's architecture entry: ValueError naming the file if it is not one."""
     try:
-        net.load_state_dict({k: v.float() for k, v in state.items()})
-    except (RuntimeError, KeyError) as exc:
-        raise ValueError(f"{path}: its weights do not fit the network it describes ({exc})") from exc
+        return QNetwork(int(arch["history"]), int(arch["num_values"]), tuple(int(h) for h in arch["hidden"]))
+    except (KeyError, TypeError, ValueError, RuntimeError) as exc:
+        raise ValueError(f"{path}: its architecture {arch!r} is not one of a Q-network "
+                         f"({type(exc).__name__}: {exc})") from None
+
+
+def check_weights(path: Path, what: str, weights, net: nn.Module) -> None:
+    """`weights` (a state_dict read from `path`) fit `net` - the same names, the same shapes - and are
+    all finite: ValueError naming the file, `what`, and the first tensor that is not right."""
+    if not isinstance(weights, dict):
+        raise ValueError(f"{path}: {what} is not a set of weights")
+    expected = {k: v.shape for k, v in net.state_dict().items()}
+    missing, extra = sorted(expected.keys() - weights.keys()), sorted(weights.keys() - expected.keys())
+    if missing or extra:
+        raise ValueError(f"{path}: {what} does not fit its architecture"
+                         + (f"; missing {', '.join(missing)}" if missing else "")
+                         + (f"; unknown {', '.join(map(str, extra))}" if extra else ""))
+    for k, shape in expected.items():
+        v = weights[k]
+        if not isinstance(v, torch.Tensor) or tuple(v.shape) != tuple(shape):
+            got = tuple(v.shape) if isinstance(v, torch.Tensor) else type(v).__name__
+            raise ValueError(f"{path}: {what}'s {k} has shape {got}, its architecture needs {tuple(shape)}")
+        if not v.is_floating_point() or not bool(torch.isfinite(v).all()):
+            raise ValueError(f"{path}: {what}'s {k} holds values that are not finite numbers (NaN or infinite)")
+
+
+def network_from_file(path: Path) -> tuple[QNetwork, dict]:
+    """The network a weights file or a checkpoint describes (in eval mode), and the file's contents; a file
+    whose weights do not fit its architecture or are not finite is refused (ValueError naming the file)."""
+    obj = load_file(path)
+    net = network_of(path, obj.get("architecture"))
+    weights_file = obj["format"] == WEIGHTS_FORMAT
+    what = "the DQN network" if weights_file else "its online network"
+    state = obj.get("state_dict" if weights_file else "online")
+    check_weights(path, what, state, net)
+    net.load_state_dict({k: v.float() for k, v in state.items()})
     net.eval()
     return net, obj
 
