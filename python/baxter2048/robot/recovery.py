@@ -47,11 +47,13 @@ class RecoverySettings:
     # encoders' noise, backlash) plus a fraction of the move's size (its largest joint motion; the
     # joints pull on each other): the fraction the true arm's earlier moves in about the same
     # direction (cosine at least lag_alike) have shown for that joint, their median (a true arm off
-    # its model misses by up to about 16 % of a move, alike from one such move to the next), and
-    # lag_margin of it more; with no such move yet, lag_first_per_rad ...
+    # its model misses by up to about 16 % of a move, alike from one such move to the next), lag_margin
+    # of it more, and lag_spread times their median absolute deviation (an arm whose backlash and
+    # noise make its misses vary); with no such move yet, lag_first_per_rad ...
     lag_model_mrad: float = 1.5
     lag_alike: float = 0.95
     lag_margin: float = 0.5
+    lag_spread: float = 3.0
     lag_first_per_rad: float = 0.2
     lag_min_motion_rad: float = 0.01  # moves smaller than this teach nothing
     rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
@@ -201,7 +203,9 @@ class Recovery:
         alike = [ratio for d, ratio in self._lag_moves if float(d @ direction) >= s.lag_alike]
         if not alike:
             return np.full(7, s.lag_first_per_rad)
-        return (1.0 + s.lag_margin) * np.median(np.array(alike), axis=0)
+        ratios = np.array(alike)
+        median = np.median(ratios, axis=0)
+        return (1.0 + s.lag_margin) * median + s.lag_spread * np.median(np.abs(ratios - median), axis=0)
 
     def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
         """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
