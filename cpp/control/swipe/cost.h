@@ -34,7 +34,10 @@ struct SwipeCostWeights {
   double velocity = 1e-3;        // per (rad/s)^2: a little damping of the joint motion
   double contact_normal_velocity = 1e3;  // per (m/s)^2 of tip speed along the normal while touching:
                                          // damps hopping on the stiff glass
-  double effort = 1.0;           // R, per rad^2 of target increment per knot
+  // R, per rad^2 of target increment per knot. 10: at 1 the short swipe's first knots kicked the arm
+  // off from rest past the joints' acceleration limits (s0 to 22 rad/s^2 in 9 of 400 trials; 10 keeps
+  // every joint within them: robot/settings.py JOINT_ACCELERATION_LIMITS).
+  double effort = 10.0;
   double posture = 1e-2;         // per rad^2 from the IK joint path (resolves the 2 redundant DOF)
   double force_band = 30;        // per N^2 outside [force_min, force_max] while touching
   double clearance = 1e5;        // per m^2 below `clearance_height` on the approach and the hold

@@ -148,11 +148,14 @@ SwipePlan SwipePlanner::plan_with(const mjData* data, game::Direction direction,
         ref.phase[t] == SwipePhase::kContact ? Eigen::Vector3d(ref.tip[t] - task.target_depth * screen.normal) : ref.tip[t];
     posture[t] = ik_->solve(scratch_, target, axis, posture[t - 1]).q;
   }
-  // Initial servo targets follow the IK path, leading it by the servo lag.
+  // Initial servo targets follow the IK path, leading it by the servo lag; the lead builds up a knot
+  // at a time (a target that jumped the whole lead at once would kick the arm off at rest beyond
+  // the joints' acceleration limits).
   std::vector<Eigen::VectorXd> u(N);
   Eigen::VectorXd target = x0.tail(model_->nu);
   for (int t = 0; t < N; ++t) {
-    const Eigen::VectorXd next = posture[std::min(N, t + 1 + settings_.servo_lead_knots)];
+    const int lead = std::min(settings_.servo_lead_knots, t);
+    const Eigen::VectorXd next = posture[std::min(N, t + 1 + lead)];
     u[t] = next - target;
     target = next;
   }

@@ -60,7 +60,7 @@ struct SwipePlannerSettings {
   // control/mujoco/planning_model.h.
   std::vector<std::string> collision_bodies = {"stylus", "stylus_tip", "phone"};
   double reach_tolerance = 0.001;  // m: an IK residual above this makes a waypoint unreachable
-  int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms)
+  int servo_lead_knots = 3;        // the initial targets lead the IK path by the servos' lag (~40 ms), built up a knot at a time
   // The touchscreen the plan is validated against (thresholds, pixel ratio); the World's own.
   sim::TouchscreenConfig touchscreen;
   // Validate the optimized plan by simulating it; if it does not make exactly one gesture, the

@@ -125,7 +125,8 @@ TEST(ContactGate, GatedDynamicsAreBitIdenticalThroughContact) {
     ASSERT_TRUE(plain.linearize(plan.ilqr.x[t], plan.ilqr.u[t], fd, Ab, Bb, 0));
     ASSERT_TRUE(Aa == Ab && Ba == Bb) << "knot " << t;
   }
-  EXPECT_GT(touching, 40) << "the swipe touches the glass";
+  const SwipeTaskSettings task;
+  EXPECT_GT(touching, (task.knot_touch_end - task.knot_touch_start) / 3) << "the swipe touches the glass";
   EXPECT_GT(gated.gated_steps(0), gated.steps(0) / 3) << "most of the approach skips collision detection";
   EXPECT_GT(gated.pairs_only_steps(0), 0) << "on the glass only the stylus-screen pair is tested";
   EXPECT_EQ(plain.gated_steps(0), 0);
