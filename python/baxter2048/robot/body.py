@@ -186,15 +186,18 @@ class Body:
         return self.image_speed(q, qdot) <= self.settings.steady_px_s
 
     def move_to(self, q_target: np.ndarray, duration: float | None = None, settle: float | None = None) -> None:
-        """A smooth joint trajectory from the servo targets to q_target (`duration`: by default the
-        shortest within the joints' limits), then a hold: `settle` seconds, or by default until the view
-        is steady (at most settings.settle_s)."""
+        """A smooth joint trajectory from the servo targets to q_target, then a hold: `settle` seconds,
+        or by default until the view is steady (at most settings.settle_s). By default the move is the
+        shortest within the joints' limits, with servo targets that lead it (servo_targets); a given
+        `duration` (the touch's slow probing steps) plays the minimum-jerk targets themselves."""
         t0 = time.perf_counter()
         s = self.settings
         q_target = np.asarray(q_target, dtype=np.float64)
         q_from = np.asarray(self.world.ctrl, dtype=np.float64)[:7]
-        duration = self.move_time(q_from, q_target) if duration is None else duration
-        traj = self.servo_targets(q_from, q_target, duration)
+        if duration is None:
+            traj = self.servo_targets(q_from, q_target, self.move_time(q_from, q_target))
+        else:
+            traj = min_jerk(q_from, q_target, duration)
         if settle is not None:
             hold = np.repeat(q_target[None], max(1, int(round(settle / KNOT_S))), axis=0)
             self.world.follow(np.vstack([traj, hold]))  # what it returns is the touch log: the world's, unread
