@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from baxter2048 import control, faults, game, policy, reality, robot, sim
+from baxter2048.robot import reading as rules
 from baxter2048.robot import touch
 from baxter2048.robot.recovery import Notice, RecoverySettings
 from baxter2048.robot.referee import fault_accounts, phone_errors
@@ -84,6 +85,20 @@ def test_the_accounts_match_notices_by_symptom_and_time():
     assert acc["double_gesture"] == {"injected": 1, "detected": 0, "recovered": 0, "unobservable": 1}
     assert acc["frame_lost"] == {"injected": 1, "detected": 0, "recovered": 0, "unobservable": 0}  # still waiting
     assert acc["unmatched"] == {"no_frame": 0, "board_moved": 1, "no_change": 1, "moved_twice": 0, "joint_lag": 0}
+
+
+def test_a_board_partly_hidden_is_taken_as_unchanged_only_when_no_move_explains_what_is_seen():
+    prev = np.array([[2, 0, 0, 0], [0] * 4, [0] * 4, [0] * 4])
+    trusted = np.ones((4, 4), dtype=bool)
+    trusted[3, 3] = False  # glare over a corner no move of this board can fill alone
+    assert rules.unchanged_only(prev, prev.copy(), trusted)
+    trusted[0, 3] = False  # now "right (the 2 to a hidden cell), a new 2 where it was" fits as well
+    assert not rules.unchanged_only(prev, prev.copy(), trusted)
+    board = np.array([[2, 4, 0, 0], [0] * 4, [0] * 4, [0, 0, 0, 2]])
+    hidden_top_right = np.ones((4, 4), dtype=bool)
+    hidden_top_right[0, 3] = False  # "up, a new 2 where the 2 was" fits
+    assert not rules.unchanged_only(board, board.copy(), hidden_top_right)
+    assert not rules.unchanged_only(prev, prev.copy(), np.ones((4, 4), dtype=bool))  # nothing hidden: not this rule
 
 
 def test_the_same_reality_seed_gives_the_same_world_and_the_same_game():

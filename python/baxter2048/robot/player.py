@@ -37,6 +37,7 @@ touch log, the drawn reality) raises there. The truth is read by the `Referee` a
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -44,6 +45,7 @@ import numpy as np
 
 from baxter2048 import game as game_mod
 from baxter2048 import sim
+from baxter2048.robot import reading as rules
 from baxter2048.robot.body import Body
 from baxter2048.robot.localize import Localizer
 from baxter2048.robot.model import RobotModel
@@ -234,6 +236,12 @@ class RobotPlayer:
             if prev is not None and np.array_equal(reading.values, prev) and not uncertain.any():
                 self._check_place(reading)
                 return reading, captures
+            if prev is not None and rules.unchanged_only(prev, reading.values, ~uncertain):
+                # The cells read confidently are the previous board's and no move explains them: the
+                # board did not change (a glare patch hides the rest; the rules fill it in).
+                self._check_place(reading)
+                rep.model_assisted_reads += 1
+                return dataclasses.replace(reading, values=prev.copy()), captures
             if prev is not None and is_successor(prev, action, reading.values):
                 spawn_cell = reading.values != slid
                 if not (uncertain & spawn_cell).any():

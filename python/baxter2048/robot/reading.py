@@ -68,6 +68,32 @@ def repeated_successor(prev: np.ndarray, action: int, reading: np.ndarray, max_r
     return 0
 
 
+def unchanged_only(prev: np.ndarray, reading: np.ndarray, trusted: np.ndarray, max_repeats: int = 2) -> bool:
+    """Do the `trusted` cells of `reading` (some, not all) say the board is still `prev`: they equal
+    prev's, and no board that one move of any direction, or the same move repeated up to max_repeats
+    times (a gesture the app applied more than once), can lead to from prev agrees with them?"""
+    trusted = np.asarray(trusted, dtype=bool)
+    if trusted.all() or not trusted.any() or not np.array_equal(reading[trusted], prev[trusted]):
+        return False
+    for action in range(4):
+        level = [np.asarray(prev, dtype=np.int64)]
+        for _ in range(max_repeats):
+            nxt = []
+            for board in level:
+                after, moved = legal_successors(board, action)
+                if not moved:
+                    continue
+                for r, c in np.argwhere(after == 0):
+                    for v in (2, 4):
+                        b = after.copy()
+                        b[r, c] = v
+                        if np.array_equal(b[trusted], reading[trusted]):
+                            return False
+                        nxt.append(b)
+            level = nxt
+    return True
+
+
 def fuse(fused: BoardReading | None, reading: BoardReading, threshold: float) -> BoardReading:
     """Two readings of the same board as one: per cell the more confident. When both read a cell
     confidently and disagree, the board changed between them: the new reading alone."""
