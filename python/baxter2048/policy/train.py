@@ -10,7 +10,8 @@ bottom, like CleanRL's dqn.py:
      - batch (the default): num_envs games stepped in one call of the C++ engine (`collect`), their
        moves from one forward pass; then a learning iteration for each of those steps, the target
        network's values of all their next states from one forward pass (it changes only at its copies),
-       the first layer read at the input's ones (network.OneHotQNetwork);
+       the first layer read at the input's ones (network.OneHotQNetwork), the forward and backward pass
+       written out (`backprop`), denormal floats flushed to zero (`denormals_flushed`);
      - single: one game, one step and one dense learning iteration at a time (the loop before the
        batch loop: `bench dqn`'s baseline);
   4. train(): the whole run.
@@ -30,6 +31,7 @@ import shlex
 import sys
 import time
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,6 +42,7 @@ from tqdm import tqdm
 
 from baxter2048 import game
 from baxter2048.policy import checkpoint
+from baxter2048.policy.backprop import LearningStep
 from baxter2048.policy.collect import BatchCollector
 from baxter2048.policy.curves import plot_learning_curve
 from baxter2048.policy.encoding import ACTION_IMAGE, History, active_inputs, encode_boards
@@ -191,6 +194,20 @@ def value_of_best(picks: torch.Tensor, values: torch.Tensor, legal: torch.Tensor
     return values.gather(1, masked_argmax(picks, legal)[:, None]).squeeze(1)
 
 
+@contextmanager
+def denormals_flushed():
+    """Float results below 2^-126 (1.2e-38) made 0, and such inputs read as 0, as the CPU's flush-to-zero
+    does, for the batch loop's steps (then back to IEEE gradual underflow). Adam's first moment of a weight
+    whose gradient stays 0 decays into that range, where every operation on it is many times slower; the
+    update it then makes (under 1e-4 x 1e-38 / 1e-8 = 1e-34) is below the rounding of any weight, so the
+    weights are the same (tests/python/test_dqn_backprop.py)."""
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+
+
 # --------------------------------------------------------------------------------------------------
 # 3. The trainer.
 # --------------------------------------------------------------------------------------------------
@@ -213,6 +230,8 @@ class Trainer:
         self.optimizer = torch.optim.Adam(
             self.online.parameters(), lr=cfg.learning_rate, fused=bool(cfg.fused_adam) or None
         )
+        # the batch loop's learning iteration by hand: forward, backward and Adam a layer at a time
+        self.learning_step = LearningStep(self.online, self.optimizer, cfg.loss) if cfg.loop == "batch" else None
         self.memory = ReplayMemory(cfg.replay_size, cfg.history, self.rng, cfg.replay_replacement)
         self.step = 0
         self.learning_iterations = 0
@@ -253,15 +272,16 @@ class Trainer:
         cfg, first = self.cfg, self.step
         everies = (1000, cfg.eval_every, cfg.checkpoint_every)
         m = min(cfg.num_envs, cfg.steps - first, *(every - first % every for every in everies))
-        self.collector.step(self.choose_actions(m), first, self.log["episodes"])
-        self.step += m
-        at = [s for s in range(first + 1, first + m + 1) if s >= cfg.learning_starts and s % cfg.train_every == 0]
-        while at:  # the target network changes only at its copies: between two, its values come from one pass
-            to_copy = cfg.target_update_every - self.learning_iterations % cfg.target_update_every
-            for loss in self.learn_iterations(at[:to_copy]):
-                self.loss_sum += loss
-                self.loss_count += 1
-            at = at[to_copy:]
+        with denormals_flushed():
+            self.collector.step(self.choose_actions(m), first, self.log["episodes"])
+            self.step += m
+            at = [s for s in range(first + 1, first + m + 1) if s >= cfg.learning_starts and s % cfg.train_every == 0]
+            while at:  # the target network changes only at its copies: between two, its values come from one pass
+                to_copy = cfg.target_update_every - self.learning_iterations % cfg.target_update_every
+                for loss in self.learn_iterations(at[:to_copy]):
+                    self.loss_sum += loss
+                    self.loss_count += 1
+                at = at[to_copy:]
 
     def learn_iterations(self, at_steps: list[int]) -> list[float]:
         """learn() for each of these steps, in order, with no target copy in between: every minibatch
@@ -291,13 +311,8 @@ class Trainer:
                     v_next = value_of_best(picks, q_next[rows], legal_next[rows])
                     y[rows] = reward[rows] + discount[rows] * torch.where(alive[rows], v_next, 0.0)
             self.set_learning_rate(step)
-            q = self.online(x_now.block(j * b, (j + 1) * b)).gather(1, action[rows, None]).squeeze(1)
-            loss = F.mse_loss(q, y[rows]) if cfg.loss == "mse" else F.smooth_l1_loss(q, y[rows])
-            self.optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            self.optimizer.step()
+            losses.append(self.learning_step(x_now.block(j * b, (j + 1) * b), action[rows], y[rows]))
             self.learning_iterations += 1
-            losses.append(loss.item())
         if self.learning_iterations % cfg.target_update_every == 0:
             self.target_net.load_state_dict(self.online.state_dict())
         return losses
