@@ -9,8 +9,10 @@ baseline measured in the same run.
   "un-optimised encoding" baseline — and against the raw forward pass alone (the ceiling);
 - training steps/s (environment step + replay + one learning iteration a step, the paper's ratio) of
   the shipped recipe (MODELS.md's train-dqn command) in the batch loop (train-dqn's default: 8 games
-  stepped in one engine call, see policy/train.py) against the single loop (one game, one step at a
-  time: the loop before), measured in alternating blocks of the same run; then, in the batch loop,
+  stepped in one engine call, the learning iteration's forward and backward written out, denormals
+  flushed to zero; see policy/train.py and policy/backprop.py) against the single loop (one game, one
+  step at a time, autograd: the loop before), measured in alternating blocks of the same run; then, in
+  the batch loop,
   torch's fused CPU Adam against the default (for-loop) Adam, and what --symmetry-augment with
   --double-dqn costs on top of the paper's defaults.
 Timings use one torch thread, as training does, and this process's CPU time (time.process_time), so
@@ -165,6 +167,8 @@ def run_benchmark(quick: bool = False, weights: str | None = None, seed: int = 0
         "train_steps_per_s_old_loop": old,
         "ratio_new_vs_old_loop": new / old,
         "ratio_new_vs_old_loop_per_round": [n / o for n, o in zip(loops["new"], loops["old"], strict=True)],
+        "ms_per_step_new_loop": 1e3 / new,
+        "ms_per_step_old_loop": 1e3 / old,
         "decisions_per_s": act,
         "decisions_per_s_naive_encoding": naive,
         "ratio_vs_naive": act / naive,
@@ -185,7 +189,8 @@ def format_result(r: dict) -> str:
             f"  baseline, naive Python bitmap:              {r['decisions_per_s_naive_encoding']:9.0f}"
             f"   ratio {r['ratio_vs_naive']:.2f}x",
             f"  forward pass alone (ceiling):               {r['forward_only_per_s']:9.0f}",
-            f"training steps/s, shipped recipe, batch loop: {r['train_steps_per_s_new_loop']:9.1f}",
+            f"training steps/s, shipped recipe, batch loop: {r['train_steps_per_s_new_loop']:9.1f}"
+            f"   ({r['ms_per_step_new_loop']:.2f} ms a step; the single loop's {r['ms_per_step_old_loop']:.2f})",
             f"  baseline, the single loop (the loop before): {r['train_steps_per_s_old_loop']:8.1f}"
             f"   ratio {r['ratio_new_vs_old_loop']:.2f}x (per round: "
             + ", ".join(f"{x:.2f}" for x in r["ratio_new_vs_old_loop_per_round"]) + ")",
