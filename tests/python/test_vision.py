@@ -27,20 +27,40 @@ def reader():
     return vision.BoardReader()
 
 
-def test_reads_web_game_screenshots_without_confident_errors(web2048, reader):
-    d, labels, _ = web2048
-    names = sorted(labels)[::5]  # 20 of the 100, every layout and scale among them
-    correct = total = confident_wrong = 0
-    for name in names:
-        r = reader.read(vision.load_bgr(str(d / name)))
-        assert r.found, f"{name}: {r.reason}"
-        truth = np.array(labels[name])
-        ok = r.values == truth
-        correct += ok.sum()
-        total += ok.size
+def _web_figures(reader, views, channels="bgr"):
+    right = total = uncertain = confident_wrong = found = large = large_right = 0
+    for v in views:
+        image = np.ascontiguousarray(v.image_bgr[..., ::-1]) if channels == "rgb" else v.image_bgr
+        r = reader.read(image, channels)
+        total += 16
+        if not r.found:
+            continue
+        found += 1
+        ok = r.values == v.board
+        right += ok.sum()
+        uncertain += r.uncertain.sum()
         confident_wrong += (~ok & ~r.uncertain).sum()
-    assert confident_wrong == 0
-    assert correct / total >= 0.98
+        large += (v.board >= 4096).sum()
+        large_right += (ok & (v.board >= 4096)).sum()
+    return found, right / total, uncertain / total, confident_wrong, large, large_right
+
+
+def test_reads_the_web_games_screenshots_confidently_in_either_channel_order(web2048, reader):
+    from baxter2048.vision.screen_camera import web2048_views
+
+    for channels in ("bgr", "rgb"):
+        found, right, uncertain, confident_wrong, large, large_right = _web_figures(reader, web2048_views(), channels)
+        assert found == 100
+        assert right >= 0.999 and uncertain <= 0.01 and confident_wrong == 0
+        assert large == large_right > 40  # every 4096 and 8192 (the screenshots hold no larger tile)
+
+
+def test_reads_the_web_games_screenshots_through_a_drawn_nominal_camera_and_light(web2048, reader):
+    from baxter2048.vision.reality_camera import web2048_optics_views
+
+    found, right, uncertain, confident_wrong, large, large_right = _web_figures(reader, web2048_optics_views("nominal"))
+    assert found == 100
+    assert right >= 0.999 and uncertain <= 0.01 and confident_wrong == 0 and large == large_right
 
 
 def test_reads_a_hand_camera_render_exactly():
@@ -236,3 +256,31 @@ def test_the_viewing_pose_figures_are_fractions_beside_an_ideal_baseline(reader)
     assert res["level"] == "nominal" and sum(res["largest_tiles"].values()) == 3
     with pytest.raises(ValueError, match="levels"):
         measure(reader, "extreme", count=1)
+
+
+def test_images_that_are_no_upright_board_are_never_read_confidently_wrong(reader):
+    from baxter2048.vision.fuzz import run_fuzz
+
+    try:
+        out = run_fuzz(random_images=300, transformed_images=90, seed=3, reader=reader)
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo hand camera here: {exc}")
+    assert out["crashes"] == 0, out["examples"]
+    assert out["confident_errors"] == 0, out["examples"]
+    assert out["transformed"]["found"] >= 80  # the boards are found: it is the reading that must doubt
+
+
+def test_a_transposed_hand_camera_image_of_an_opening_is_not_read_confidently(reader):
+    from baxter2048.vision.fuzz import transform
+
+    try:
+        source = HandCameraSource()
+    except (ImportError, RuntimeError) as exc:
+        pytest.skip(f"no MuJoCo hand camera here: {exc}")
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        board = np.where(rng.random((4, 4)) < 0.3, 2, 0)
+        view = source.view(board, rng)
+        for op in (1, 2, 3, 4, 5, 7):  # every symmetry that changes a 2
+            r = reader.read(transform(view.image_bgr, op))
+            assert not r.confident or np.array_equal(r.values, transform(board, op)), op
