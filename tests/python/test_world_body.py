@@ -86,8 +86,10 @@ def test_a_plan_made_on_the_model_goes_astray_in_the_true_world():
     plan, model, start = nominal_plan(true)
     in_model = control.execute(model, plan, feedback=False)
     in_true = control.execute(true, plan, feedback=False)
-    assert in_model.registered_intended and deviation_mm(plan, in_model) < 0.5
-    assert deviation_mm(plan, in_true) > 1.5
+    # In the model the tip follows the plan to within the distance it covers in one 2 ms step (the
+    # tip is sampled at each step's start; the swipe's approach moves it up to ~0.75 m/s).
+    assert in_model.registered_intended and deviation_mm(plan, in_model) < 2.0
+    assert deviation_mm(plan, in_true) > 5 * deviation_mm(plan, in_model)
     assert in_true.tracking_rms_mm > 20 * in_model.tracking_rms_mm
 
 
@@ -98,7 +100,7 @@ def test_feedback_takes_up_the_backlash_that_open_loop_leaves():
     for feedback in (False, True):
         true.set_state(start)
         rms[feedback] = control.execute(true, plan, feedback=feedback).tracking_rms_mm
-    assert rms[False] > 0.2
+    assert rms[False] > 0.05  # 1 mrad of backlash at the shoulder is ~0.1 mm at the tip
     assert rms[True] < 0.5 * rms[False]
 
 
