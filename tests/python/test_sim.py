@@ -589,18 +589,23 @@ def test_set_body_pose_moves_the_phone_and_its_screen(world):
 # ------------------------------------------------------------------------ one thread at a time
 def test_two_threads_on_one_world_raise_instead_of_crashing():
     """The bindings release the GIL inside step and render: a second thread's call while the first is
-    inside raises ConcurrentUseError (it used to crash in mj_step). Each thread keeps trying until it
-    has seen both outcomes or runs out of tries."""
+    inside raises ConcurrentUseError (it used to crash in mj_step). Each thread keeps trying until both
+    outcomes have been seen (or 60 s have passed: then the two threads never overlapped)."""
     import threading
+    import time
 
     world = sim.World()
     refused, stepped, errors = [0, 0], [0, 0], []
+    deadline = time.monotonic() + 60.0
+
+    def seen_both() -> bool:
+        return sum(refused) > 0 and min(stepped) > 0
 
     def work(i):
         try:
-            for _ in range(400):
+            while not seen_both() and time.monotonic() < deadline:
                 try:
-                    world.step(20) if i == 0 else world.hand_image(160, 100)
+                    world.step(200) if i == 0 else world.hand_image(160, 100)
                     stepped[i] += 1
                 except sim.ConcurrentUseError as e:
                     assert "a World is used by one thread at a time" in str(e)
