@@ -7,7 +7,8 @@ views and the fit of the board with the camera's errors -- without the touch ref
 height by touch; `touched` poses add it). Figures: the in-plane position and yaw error (median, 99th
 percentile), the height error, and the time per localization: the image processing and fitting (the
 robot's computing; its arm's moves and the camera's renders are the simulator's time, reported
-apart). Baselines in the same run: one view's PnP alone (its errors and its time, the first step of
+apart), in wall and in the thread's CPU seconds (on a shared machine the wall time counts the other
+jobs' turns). Baselines in the same run: one view's PnP alone (its errors and its time, the first step of
 the same localization) and one hand-camera render.
 """
 
@@ -64,7 +65,8 @@ def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | 
         with world.referee():
             truth = world.screen_frame
         rows.append({"seed": seed + i, "touched": bool(settings.localize.feel_glass), "scan_poses": est.scan_poses,
-                     "views": est.views, "compute_s": est.compute_s, "wall_s": wall, "pnp_s": pnp_s,
+                     "views": est.views, "compute_s": est.compute_s,
+                     "compute_cpu_s": est.compute_cpu_s, "wall_s": wall, "pnp_s": pnp_s,
                      "fit": _errors(model, est.board_pose, truth),
                      "single_view": _errors(model, est.single_view_pose, truth)})
 
@@ -84,6 +86,7 @@ def run_benchmark(quick: bool = False, poses: int | None = None, touched: int | 
         "true_offset_mm": stat([r["fit"]["true_offset_mm"] for r in rows]),
         "scanned": sum(r["scan_poses"] > 0 for r in rows),
         "compute_ms_per_localization": stat([1e3 * r["compute_s"] for r in vision]),
+        "compute_cpu_ms_per_localization": stat([1e3 * r["compute_cpu_s"] for r in vision]),
         "wall_s_per_localization": stat([r["wall_s"] for r in vision]),
         "baseline": {
             "single_view_position_error_mm": stat([r["single_view"]["position_error_mm"] for r in rows]),
@@ -109,7 +112,8 @@ def format_result(r: dict) -> str:
         f"yaw error deg      {ms(r['yaw_error_deg'])}   (one view's PnP: {ms(b['single_view_yaw_error_deg'])})",
         f"height error mm    by vision {ms(r['height_error_mm_by_vision'])}; with touch "
         f"{ms(r['height_error_mm_with_touch'])}   (one view's PnP: {ms(b['single_view_height_error_mm'])})",
-        f"computing per localization ms {ms(r['compute_ms_per_localization'])}   (one view's PnP "
+        f"computing per localization ms {ms(r['compute_ms_per_localization'])}, in this thread's CPU "
+        f"{ms(r['compute_cpu_ms_per_localization'])}   (one view's PnP "
         f"{ms(b['single_view_pnp_ms'])}; one hand-camera render {ms(b['render_ms'])})",
         f"wall s per localization (with the arm's moves and renders) {ms(r['wall_s_per_localization'])}",
     ]

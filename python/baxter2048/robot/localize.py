@@ -74,6 +74,8 @@ class PhoneEstimate:
     compute_s: float                       # seconds of image processing and fitting
     single_view_pose: np.ndarray = field(repr=False, default=None)  # step 2's estimate
     sag: np.ndarray = field(default_factory=lambda: np.zeros(3))     # the arm's, felt by the touches (m)
+    compute_cpu_s: float = 0.0             # the same computing in this thread's CPU seconds (a shared
+                                           # machine's wall time counts the other jobs' turns too)
 
 
 def _rotation_about(point: np.ndarray, rvec_world: np.ndarray) -> np.ndarray:
@@ -99,7 +101,7 @@ class Localizer:
         # board estimate is this camera carried along with the board.
         self.view_in_board = np.linalg.inv(model.nominal_board) @ body.camera_pose(body.home_q)
         self.estimate: PhoneEstimate | None = None
-        self.compute_s = 0.0
+        self.compute_s = self.compute_cpu_s = 0.0
 
     # ------------------------------------------------------------------ camera model
     @property
@@ -135,21 +137,30 @@ class Localizer:
         return self.body.camera_q(believed, self.body.home_q if seed is None else seed)
 
     # ------------------------------------------------------------------ one picture
+    @staticmethod
+    def _clock() -> tuple[float, float]:
+        return time.perf_counter(), time.thread_time()
+
+    def _spent(self, t0: tuple[float, float]) -> None:
+        """Adds the computing since t0 (wall and this thread's CPU) to the localization's."""
+        self.compute_s += time.perf_counter() - t0[0]
+        self.compute_cpu_s += time.thread_time() - t0[1]
+
     def look(self) -> tuple[np.ndarray, object]:
         """(measured joints, extraction) of one picture from where the arm is."""
         rgb = self.body.capture()
         q, _ = self.body.joints()
-        t0 = time.perf_counter()
+        t0 = self._clock()
         extraction = self.extractor.extract(rgb, "rgb")
-        self.compute_s += time.perf_counter() - t0
+        self._spent(t0)
         return q, extraction
 
     def single_view(self, q: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
         """The board's pose in the base frame from one picture's corners (image TL = the board's TL)
         and the camera's pose from forward kinematics, or None when PnP cannot explain the corners."""
-        t0 = time.perf_counter()
+        t0 = self._clock()
         loc = self.pnp.locate_corners(np.asarray(corners, dtype=np.float64))
-        self.compute_s += time.perf_counter() - t0
+        self._spent(t0)
         if not loc.found:
             return None
         return self.body.camera_pose(q) @ self.correction @ np.asarray(loc.board_in_camera)
@@ -202,7 +213,7 @@ class Localizer:
     def locate(self) -> PhoneEstimate:
         """Finds the phone, calibrates, feels the glass; places the model's phone and returns the
         estimate. RobotFailure when the phone cannot be found or the views cannot be explained."""
-        self.compute_s = 0.0
+        self.compute_s = self.compute_cpu_s = 0.0
         self.estimate = None
         board, scanned = self.find()
         # The viewing pose over the first estimate, and a second look from there (or, if the light
@@ -230,7 +241,8 @@ class Localizer:
             contacts = self._feel(fit.board_pose)
             fit = self._fit(views, fit.board_pose, np.array([c.point for c in contacts]))
         self.estimate = PhoneEstimate(board_pose=fit.board_pose, fit=fit, contacts=contacts, views=len(views),
-                                      scan_poses=scanned, compute_s=self.compute_s, single_view_pose=single,
+                                      scan_poses=scanned, compute_s=self.compute_s, compute_cpu_s=self.compute_cpu_s,
+                                      single_view_pose=single,
                                       sag=np.mean([c.sag for c in contacts], axis=0) if contacts else np.zeros(3))
         margin = self.body.settings.press_margin_m * fit.board_pose[:3, 2]
         self.model.place_phone(fit.board_pose, aim=-self.estimate.sag - margin)
@@ -261,9 +273,9 @@ class Localizer:
         return out
 
     def _fit(self, views, board0, touches) -> camera_fit.Fit:
-        t0 = time.perf_counter()
+        t0 = self._clock()
         fit = camera_fit.fit(views, self.k, self.geometry.side, board0, touches, fit_camera=len(views) >= 5)
-        self.compute_s += time.perf_counter() - t0
+        self._spent(t0)
         if fit.rms_px > self.settings.max_fit_rms_px:
             raise RobotFailure(f"phone localization: {len(views)} views of the board do not agree (corner residual "
                                f"{fit.rms_px:.2f} px rms)")
