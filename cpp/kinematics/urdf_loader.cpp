@@ -38,7 +38,9 @@ std::mutex& parse_mutex() {
 
 // urdfdom accepts a joint whose parent is its own child, and longer loops, as long as some other link
 // is the root; everything that walks up the tree would then loop forever. Walk up from every link, at
-// most as many steps as there are links, and name the joint that closes a loop.
+// most as many steps as there are links, and name the joint that closes a loop. urdfdom's links hold
+// their children by shared_ptr, so a loop is also a reference cycle: it is cut before the model is
+// dropped, or the refused model would leak.
 void reject_cycles(const urdf::ModelInterface& model, const std::string& source) {
   std::vector<urdf::LinkSharedPtr> links;
   model.getLinks(links);
@@ -48,6 +50,10 @@ void reject_cycles(const urdf::ModelInterface& model, const std::string& source)
       const urdf::JointConstSharedPtr joint = l->parent_joint;
       l = model.getLink(joint->parent_link_name);
       if (l && !seen.insert(l->name).second) {
+        for (const urdf::LinkSharedPtr& link : links) {
+          link->child_links.clear();
+          link->child_joints.clear();
+        }
         throw std::invalid_argument("URDF file '" + source + "' is malformed: joint '" + joint->name +
                                     "' closes a loop (link '" + l->name + "' is its own ancestor)");
       }
