@@ -20,6 +20,8 @@ import numpy as np
 from baxter2048 import control, kinematics, sim
 from baxter2048.robot.settings import RobotSettings
 
+RECAPTURE_DRAWS = 8  # re-capture poses drawn before looking again from the viewing pose itself
+
 KNOT_S = 0.012  # one joint target per servo knot
 
 
@@ -147,15 +149,23 @@ class Body:
 
     def recapture_q(self) -> np.ndarray:
         """A viewing pose moved across the board (settings.recapture_shift_m, a random direction in
-        the image plane) and tilted a little (recapture_tilt_rad), solved by IK."""
+        the image plane) and tilted a little (recapture_tilt_rad), solved by IK. A phone near the
+        edge of the arm's reach can put a drawn pose out of it: up to RECAPTURE_DRAWS draws, then the
+        viewing pose itself (the next picture still differs: the light, the noise, the app)."""
         s = self.settings
-        angle = self.rng.uniform(0.0, 2.0 * np.pi)
-        axis = self.rng.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        pose = self.camera_arm.fk(self.view_q)
-        pose[:3, 3] += s.recapture_shift_m * (np.cos(angle) * pose[:3, 0] + np.sin(angle) * pose[:3, 1])
-        pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
-        return self.camera_arm.ik(pose, self.view_q)
+        pose0 = self.camera_arm.fk(self.view_q)
+        for _ in range(RECAPTURE_DRAWS):
+            angle = self.rng.uniform(0.0, 2.0 * np.pi)
+            axis = self.rng.normal(size=3)
+            axis /= np.linalg.norm(axis)
+            pose = pose0.copy()
+            pose[:3, 3] += s.recapture_shift_m * (np.cos(angle) * pose[:3, 0] + np.sin(angle) * pose[:3, 1])
+            pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
+            try:
+                return self.camera_arm.ik(pose, self.view_q)
+            except kinematics.UnreachablePoseError:
+                continue
+        return self.view_q.copy()
 
     def move_time(self, q0: np.ndarray, q1: np.ndarray) -> float:
         """Seconds of the joint move from q0 to q1: the shortest within the joints' limits, at least
