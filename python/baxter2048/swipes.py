@@ -314,8 +314,11 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         report["trial_details"] = details
         once = sum(1 for e in details if e.get("gestures") == [control.DIRECTIONS.index(e["direction"])])
         report["registered_exactly_once"] = once
+        report["not_localized"] = [{"trial": e["trial"], "error": e["error"]} for e in details
+                                   if e["outcome"] == "not_localized"]
         print(f"trials: {args.trials}, registered correctly {counts['correct']} (exactly once {once}), wrong "
-              f"{counts['wrong']}, not registered {counts['none']}, unsafe force {unsafe}")
+              f"{counts['wrong']}, not registered {counts['none']} (phone not localized in "
+              f"{len(report['not_localized'])}), unsafe force {unsafe}")
     return _finish(args, nominal, report, counts)
 
 
@@ -344,7 +347,7 @@ def _play_trials(args, factory) -> list[dict]:
 def _count(details: list[dict]) -> tuple[dict, int]:
     counts = {"correct": 0, "wrong": 0, "none": 0}
     for e in details:
-        counts["none" if e["outcome"] == "unreachable" else e["outcome"]] += 1
+        counts["none" if e["outcome"] in ("unreachable", "not_localized") else e["outcome"]] += 1
     return counts, sum(int(e.get("unsafe_force", False)) for e in details)
 
 
@@ -390,6 +393,7 @@ def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed:
     import warnings
 
     from baxter2048 import control
+    from baxter2048.robot.settings import RobotFailure
 
     warnings.simplefilter("ignore", RuntimeWarning)
     ilqr = parse_ilqr(ilqr_items)
@@ -398,7 +402,11 @@ def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed:
         d = directions[i % len(directions)]
         dq = np.array(draws[i])
         entry = {"trial": i, "direction": d, "dq": dq.tolist(), "reality_seed": reality_seed + 1 + i}
-        rs = RobotSwipe(scene, reality, reality_seed + 1 + i, threads, max_iterations, ilqr)
+        try:
+            rs = RobotSwipe(scene, reality, reality_seed + 1 + i, threads, max_iterations, ilqr)
+        except RobotFailure as e:  # the phone of this world not found or not felt: a failed trial, named
+            entry.update(outcome="not_localized", error=str(e))
+            return entry
         entry["localization"] = rs.localization
         try:
             plan, result = rs.swipe(d, dq)

@@ -70,3 +70,12 @@ def test_swipes_at_a_reality_level_are_the_robots_and_record_where_it_found_the_
     assert report["trial_details"][0]["reality_seed"] == 3 and "localization" in report["trial_details"][0]
     assert d["registered_intended"] and d["peak_force_n"] < 5.0
     assert rc == (0 if report["registered_correct"] == 1 else 1)
+
+
+def test_a_trial_whose_phone_is_not_localized_counts_as_not_registered_and_says_why():
+    from baxter2048 import swipes
+
+    details = [{"outcome": "correct"}, {"outcome": "not_localized", "error": "touch: no contact felt"},
+               {"outcome": "unreachable"}, {"outcome": "wrong", "unsafe_force": True}]
+    counts, unsafe = swipes._count(details)
+    assert counts == {"correct": 1, "wrong": 1, "none": 2} and unsafe == 1
