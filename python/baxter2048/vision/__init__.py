@@ -19,6 +19,7 @@ Modules, along the data flow:
   harvest       labelled tiles from views: augmentation and outlier tiles
   evaluation    scores of a model on views; every figure of MODELS.md (evaluate_all)
   robustness    no board, a board cut off, glare, the stylus over tiles
+  fuzz          random images and transformed board images: never a crash, never confidently wrong
   confusion     the confusion-matrix plot and the per-class accuracy table
   train         fitting the MLP and the `baxter2048 train-digits` command
 
