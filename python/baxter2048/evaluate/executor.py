@@ -19,22 +19,12 @@ import sys
 import traceback
 from collections import deque
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from multiprocessing.connection import wait
+
+from baxter2048.evaluate.outcome import RunOutcome, seed_list
 
 BACKENDS = ("local", "ray")
 _PARENT_POLL_S = 1.0  # how often an idle worker checks that its parent is still alive
-
-
-@dataclass
-class RunOutcome:
-    results: dict[int, dict]      # seed -> the game's JSON-able record (a GameRecord.to_json() dict)
-    missing: list[int]            # seeds that never came back (after the retries)
-    lost_workers: int             # worker deaths seen (a signal, OOM, a lost node)
-
-    @property
-    def complete(self) -> bool:
-        return not self.missing
 
 
 class GameError(RuntimeError):
@@ -252,8 +242,8 @@ class _LocalPool:
         again = [s for s in w.task if self.attempts[s] < self.max_retries]
         given_up = [s for s in w.task if self.attempts[s] >= self.max_retries]
         print(f"warning: a worker (pid {w.process.pid}) died ({_death(w.process.exitcode)}) playing seeds "
-              f"{_seed_list(w.task)}" + (f"; played again: {_seed_list(again)}" if again else "")
-              + (f"; given up after {self.max_retries} retries: {_seed_list(given_up)}" if given_up else ""),
+              f"{seed_list(w.task)}" + (f"; played again: {seed_list(again)}" if again else "")
+              + (f"; given up after {self.max_retries} retries: {seed_list(given_up)}" if given_up else ""),
               file=sys.stderr)
         for s in w.task:
             self.attempts[s] += 1
@@ -264,13 +254,8 @@ class _LocalPool:
             self._start_worker()
 
     def _accept(self, seed: int, record: dict) -> None:
-        if seed in self.outcome.results or seed not in self.attempts:
-            return  # never twice
-        self.outcome.results[seed] = record
-        if self.on_result is not None:
-            self.on_result(seed, record)
-        if self.progress is not None:
-            self.progress(len(self.outcome.results))
+        if seed in self.attempts:
+            self.outcome.take(seed, record, self.on_result, self.progress)
 
 
 def _death(exitcode: int | None) -> str:
@@ -281,6 +266,3 @@ def _death(exitcode: int | None) -> str:
             return f"signal {-exitcode}"
     return f"exit status {exitcode}"
 
-
-def _seed_list(seeds: list[int]) -> str:
-    return ", ".join(map(str, seeds)) if len(seeds) <= 8 else f"{seeds[0]} .. {seeds[-1]} ({len(seeds)} seeds)"

@@ -20,7 +20,8 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+
+from baxter2048.evaluate.outcome import RunOutcome, seed_list
 
 # Ray reads these when it starts; set before any `import ray` in this process and its children.
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
@@ -35,19 +36,6 @@ INSTALL_HINT = "--backend ray needs Ray: pip install 'baxter2048[ray]'"
 class RayConnectError(ConnectionError, ValueError, RuntimeError):
     """No Ray cluster at the address given, or it would not let this process join: a bad --address,
     which the commands report as they report a bad option (hence ValueError and RuntimeError too)."""
-
-
-@dataclass
-class RayOutcome:
-    """What came back, in the executor's RunOutcome fields (kept apart from executor.py, which
-    imports this module: the two would import each other)."""
-    results: dict[int, dict]
-    missing: list[int]
-    lost_workers: int
-
-    @property
-    def complete(self) -> bool:
-        return not self.missing
 
 
 class GameActor:
@@ -172,13 +160,13 @@ def cluster_cpus(ray) -> int:
 
 def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
                   on_result: Callable[[int, dict], None] | None = None, address: str | None = None,
-                  max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None) -> RayOutcome:
+                  max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None) -> RunOutcome:
     """Plays every seed once on `workers` Ray actors of one CPU each; see the module's docstring."""
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
     seeds = list(seeds)
     if not seeds:
-        return RayOutcome({}, [], 0)
+        return RunOutcome({}, [], 0)
     ray = connect(address)
     cpus = cluster_cpus(ray)
     if workers > cpus:
@@ -199,13 +187,13 @@ class _RayRun:
         self.max_retries = max_retries
         self.queue = deque(seeds[i : i + chunk] for i in range(0, len(seeds), chunk))
         self.attempts = dict.fromkeys(seeds, 0)
-        self.outcome = RayOutcome({}, [], 0)
+        self.outcome = RunOutcome({}, [], 0)
         self.pending: dict = {}   # object ref -> (actor, the chunk it plays, or None for its start)
         self.actors: list = []
         self.pids: dict = {}      # actor -> its process id, once it has started
         self.replacements = workers * (max_retries + 1)  # actors started in place of dead ones, at most
 
-    def run(self) -> RayOutcome:
+    def run(self) -> RunOutcome:
         ray = self.ray
         try:
             for _ in range(self.n_workers):
@@ -273,10 +261,10 @@ class _RayRun:
         for s in task:
             self.attempts[s] += 1
         who = "a Ray worker" + ("" if pid is None else f" (pid {pid})")
-        what = f"playing seeds {_seed_list(task)}" if task else "before its first game"
+        what = f"playing seeds {seed_list(task)}" if task else "before its first game"
         print(f"warning: {who} died ({type(exc).__name__}) {what}"
-              + (f"; played again: {_seed_list(again)}" if again else "")
-              + (f"; given up after {self.max_retries} retries: {_seed_list(given_up)}" if given_up else ""),
+              + (f"; played again: {seed_list(again)}" if again else "")
+              + (f"; given up after {self.max_retries} retries: {seed_list(given_up)}" if given_up else ""),
               file=sys.stderr)
         self.outcome.missing += given_up
         self.queue.extendleft([s] for s in reversed(again))  # one at a time: a seed that kills its actor
@@ -287,19 +275,11 @@ class _RayRun:
 
     def _give_up(self, why: str) -> None:
         left = sorted(s for task in self.queue for s in task)
-        print(f"warning: {why}; seeds not played: {_seed_list(left)}", file=sys.stderr)
+        print(f"warning: {why}; seeds not played: {seed_list(left)}", file=sys.stderr)
         self.outcome.missing += left
         self.queue.clear()
 
     def _accept(self, seed: int, record: dict) -> None:
-        if seed in self.outcome.results or seed not in self.attempts:
-            return  # never twice
-        self.outcome.results[seed] = record
-        if self.on_result is not None:
-            self.on_result(seed, record)
-        if self.progress is not None:
-            self.progress(len(self.outcome.results))
+        if seed in self.attempts:
+            self.outcome.take(seed, record, self.on_result, self.progress)
 
-
-def _seed_list(seeds: list[int]) -> str:
-    return ", ".join(map(str, seeds)) if len(seeds) <= 8 else f"{seeds[0]} .. {seeds[-1]} ({len(seeds)} seeds)"
