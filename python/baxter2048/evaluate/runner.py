@@ -69,13 +69,7 @@ def check_agent(name: str):
     base, _, path = name.partition(":")
     if base == "dqn" and path and os.path.isfile(path):
         _check_torch_file(path)
-    agent = policy.make_agent(name)
-    network = getattr(agent, "network", None)
-    if network is not None:
-        from baxter2048.policy.checkpoint import check_weights
-
-        check_weights(agent.path, "the DQN network", network.state_dict(), network)
-    return agent
+    return policy.make_agent(name)  # a DQN's weights are checked (shapes, finite) as they load
 
 
 def _check_torch_file(path: str) -> None:

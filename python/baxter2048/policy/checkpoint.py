@@ -18,7 +18,13 @@ import numpy as np
 import torch
 
 from baxter2048 import game
-from baxter2048.policy.network import CHECKPOINT_FORMAT, WEIGHTS_FORMAT, OneHotQNetwork, QNetwork
+from baxter2048.policy.network import (
+    CHECKPOINT_FORMAT,
+    WEIGHTS_FORMAT,
+    OneHotQNetwork,
+    check_weights,
+    network_of,
+)
 
 
 def _weights(trainer, net) -> dict:
@@ -98,38 +104,10 @@ def read(path: Path) -> dict:
     if missing:
         raise ValueError(f"training checkpoint {path} lacks {', '.join(missing)} (damaged, or not written by "
                          "train-dqn)")
-    net = _network_of(path, state["architecture"])
+    net = network_of(f"training checkpoint {path}", state["architecture"])
     for part in ("online", "target"):
         check_weights(path, f"its {part} network", state[part], net)
     return state
-
-
-def _network_of(path: Path, arch) -> QNetwork:
-    try:
-        return QNetwork(int(arch["history"]), int(arch["num_values"]), tuple(int(h) for h in arch["hidden"]))
-    except (KeyError, TypeError, ValueError, RuntimeError) as exc:
-        raise ValueError(f"training checkpoint {path}: its architecture {arch!r} is not one of a Q-network "
-                         f"({type(exc).__name__}: {exc})") from None
-
-
-def check_weights(path: Path, what: str, weights, net: torch.nn.Module) -> None:
-    """`weights` (a state_dict read from `path`) fit `net` - the same names, the same shapes - and are
-    all finite: ValueError naming the file, `what`, and the first tensor that is not right."""
-    if not isinstance(weights, dict):
-        raise ValueError(f"{path}: {what} is not a set of weights")
-    expected = {k: v.shape for k, v in net.state_dict().items()}
-    missing, extra = sorted(expected.keys() - weights.keys()), sorted(weights.keys() - expected.keys())
-    if missing or extra:
-        raise ValueError(f"{path}: {what} does not fit its architecture"
-                         + (f"; missing {', '.join(missing)}" if missing else "")
-                         + (f"; unknown {', '.join(map(str, extra))}" if extra else ""))
-    for k, shape in expected.items():
-        v = weights[k]
-        if not isinstance(v, torch.Tensor) or tuple(v.shape) != tuple(shape):
-            got = tuple(v.shape) if isinstance(v, torch.Tensor) else type(v).__name__
-            raise ValueError(f"{path}: {what}'s {k} has shape {got}, its architecture needs {tuple(shape)}")
-        if not v.is_floating_point() or not bool(torch.isfinite(v).all()):
-            raise ValueError(f"{path}: {what}'s {k} holds values that are not finite numbers (NaN or infinite)")
 
 
 def restore(trainer, state: dict, path: Path) -> None:
