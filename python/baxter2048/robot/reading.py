@@ -45,6 +45,19 @@ def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
     return after[r, c] == 0 and reading[r, c] in (2, 4)
 
 
+def _spawned(board: np.ndarray, action: int):
+    """Every board `action` can lead to from `board`: its slide and merges, then a new 2 or 4 on one
+    of the empty cells (none when the move changes nothing)."""
+    after, moved = legal_successors(board, action)
+    if not moved:
+        return
+    for r, c in np.argwhere(after == 0):
+        for v in (2, 4):
+            b = after.copy()
+            b[r, c] = v
+            yield b
+
+
 def repeated_successor(prev: np.ndarray, action: int, reading: np.ndarray, max_repeats: int = 3) -> int:
     """How many times `action` was applied to `prev` (each followed by a new 2 or 4) to give `reading`,
     for 2 .. max_repeats; 0 if no such sequence. A swipe the touchscreen splits into pieces (the
@@ -54,14 +67,8 @@ def repeated_successor(prev: np.ndarray, action: int, reading: np.ndarray, max_r
     for repeats in range(1, max_repeats + 1):
         nxt = {}
         for board in level.values():
-            after, moved = legal_successors(board, action)
-            if not moved:
-                continue
-            for r, c in np.argwhere(after == 0):
-                for v in (2, 4):
-                    b = after.copy()
-                    b[r, c] = v
-                    nxt[b.tobytes()] = b
+            for b in _spawned(board, action):
+                nxt[b.tobytes()] = b
         if repeats >= 2 and target in nxt:
             return repeats
         level = nxt
@@ -80,16 +87,10 @@ def unchanged_only(prev: np.ndarray, reading: np.ndarray, trusted: np.ndarray, m
         for _ in range(max_repeats):
             nxt = []
             for board in level:
-                after, moved = legal_successors(board, action)
-                if not moved:
-                    continue
-                for r, c in np.argwhere(after == 0):
-                    for v in (2, 4):
-                        b = after.copy()
-                        b[r, c] = v
-                        if np.array_equal(b[trusted], reading[trusted]):
-                            return False
-                        nxt.append(b)
+                for b in _spawned(board, action):
+                    if np.array_equal(b[trusted], reading[trusted]):
+                        return False
+                    nxt.append(b)
             level = nxt
     return True
 
