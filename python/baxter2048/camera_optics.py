@@ -79,9 +79,11 @@ class CameraModel:
             [math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
 
     def settings(self, camera_pose=None, screen=None, image_velocity_px_s=(0.0, 0.0), frame_seed: int = 0,
-                 shake_px=(0.0, 0.0)):
+                 shake_px=(0.0, 0.0), exposure_ev: float = 0.0):
         """The optics settings of one frame. The glare needs the camera's true pose (4x4, MuJoCo's
-        camera frame) and the glass (sim.ScreenFrame); without them there is none."""
+        camera frame) and the glass (sim.ScreenFrame); without them there is none. exposure_ev: the
+        camera's exposure compensation (a setting the robot may change), added to the auto-exposure's
+        own error."""
         c, li = self.reality.camera, self.reality.light
         s = _v.OpticsSettings()
         s.focal_scale = c.focal_scale
@@ -89,7 +91,7 @@ class CameraModel:
         s.k1, s.k2 = c.k1, c.k2
         s.intensity, s.colour_temp_k = li.intensity, li.colour_temp_k
         s.auto_exposure = bool(c.auto_exposure)
-        s.ae_target, s.ae_bias_ev = AE_TARGET, c.ae_bias_ev
+        s.ae_target, s.ae_bias_ev = AE_TARGET, c.ae_bias_ev + float(exposure_ev)
         s.shot_noise, s.read_noise = c.shot_noise, c.read_noise
         s.seed = int(frame_seed)
         exposure = c.exposure_ms / 1000.0
@@ -107,10 +109,11 @@ class CameraModel:
                     s.glare_sigma_px = float(self.k[0, 0] * li.glare_radius_mm / 1000.0 / x[2])
         return s
 
-    def see(self, render_rgb, camera_pose=None, screen=None, image_velocity_px_s=(0.0, 0.0)) -> np.ndarray:
+    def see(self, render_rgb, camera_pose=None, screen=None, image_velocity_px_s=(0.0, 0.0),
+            exposure_ev: float = 0.0) -> np.ndarray:
         """The camera's H x W x 3 uint8 RGB image of the world's pinhole render (RGB, as sim renders);
         camera_pose and screen place the glare, image_velocity_px_s (the scene's motion across the
-        image during the exposure) blurs it."""
+        image during the exposure) blurs it, exposure_ev compensates the auto-exposure."""
         image = np.ascontiguousarray(render_rgb, dtype=np.uint8)
         if image.shape != (self.size[1], self.size[0], 3):
             raise ValueError(f"the render must be {self.size[1]} x {self.size[0]} x 3, got {image.shape}")
@@ -118,6 +121,6 @@ class CameraModel:
         length = self._frames.uniform(0.0, self.reality.camera.shake_px)
         angle = self._frames.uniform(0.0, 2 * math.pi)
         s = self.settings(camera_pose, screen, image_velocity_px_s, seed,
-                          (length * math.cos(angle), length * math.sin(angle)))
+                          (length * math.cos(angle), length * math.sin(angle)), exposure_ev)
         self.last_settings = s
         return self._optics.apply(image, s, "rgb")

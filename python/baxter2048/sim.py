@@ -38,6 +38,7 @@ world raises `ConcurrentUseError` (never a crash).
 
 from __future__ import annotations
 
+import math
 import os
 from contextlib import contextmanager
 from pathlib import Path
@@ -70,6 +71,7 @@ HAND_CAMERA = "right_hand_camera"
 OVERVIEW_CAMERA = "overview"
 # Baxter's cuff camera in its 640 x 400 mode (16:10; fovy 52.7 deg in the scene, see make_scene.py).
 HAND_CAMERA_SIZE = (640, 400)
+EXPOSURE_EV_LIMIT = 4.0  # the hand camera's exposure compensation, either way (its gain spans 1/16-16)
 # Viewing pose: the hand camera 17 cm above the screen's centre looking straight down, the screen
 # upright in the image (its top at the image's top), the whole screen in view; found by IK on the
 # scene (tests/python/test_sim.py::test_viewing_pose_sees_the_whole_screen checks it).
@@ -135,6 +137,7 @@ class World:
         self._lut = brightness_lut(reality.light.screen_brightness) if reality is not None else None
         self._optics = reality is not None and any(reality.group(g)[n] != v for g, n, v in _OPTICS)
         self._cameras: dict[tuple[int, int], camera_optics.CameraModel] = {}
+        self._exposure_ev = 0.0  # the hand camera's exposure compensation (set_exposure_ev)
         self._gains = np.array(self._w.servo_gains)  # the model's, before the true body's
         if reality is not None:
             placement.place(self._w, reality, HAND_CAMERA)
@@ -432,7 +435,24 @@ class World:
             cam = self._cameras[(width, height)] = camera_optics.CameraModel(self._reality, k, (width, height))
         pose, screen = self._w.camera_pose(HAND_CAMERA), self._w.screen_frame
         return cam.see(rgb, camera_pose=pose, screen=screen,
-                       image_velocity_px_s=self._image_velocity(cam.k, pose, screen.center))
+                       image_velocity_px_s=self._image_velocity(cam.k, pose, screen.center),
+                       exposure_ev=self._exposure_ev)
+
+    @property
+    def exposure_ev(self) -> float:
+        """The hand camera's exposure compensation in EV (0: its auto-exposure as it meters)."""
+        return self._exposure_ev
+
+    def set_exposure_ev(self, ev: float) -> None:
+        """Sets the hand camera's exposure compensation: its auto-exposure's gain times 2^ev, in
+        [-EXPOSURE_EV_LIMIT, EXPOSURE_EV_LIMIT]. A setting of the camera (a real one has it), not the
+        world's truth: the robot side may call it. A camera of the ideal world (exact, no optics drawn)
+        has no auto-exposure and ignores it."""
+        ev = float(ev)
+        if not math.isfinite(ev) or abs(ev) > EXPOSURE_EV_LIMIT:
+            raise ValueError(f"exposure compensation must be a finite EV in [-{EXPOSURE_EV_LIMIT:g}, "
+                             f"{EXPOSURE_EV_LIMIT:g}], got {ev}")
+        self._exposure_ev = ev
 
     def _image_velocity(self, k, pose, point) -> tuple[float, float]:
         """px/s at which `point` (the screen's centre) moves across the hand camera's image now."""

@@ -6,7 +6,8 @@ swipes are planned on the robot's own model with the phone where it was found). 
   1. move the arm to the viewing pose (over the phone as the robot believes it lies: a smooth joint
      trajectory through the world's servos) and let it settle; the app is given its settle time
      after the swipe's lift (the slide and the new tile's pop);
-  2. render the hand camera and read the board. Not found (a banner over the screen, the board in
+  2. render the hand camera and read the board (the camera's exposure set by metering the board's
+     gaps when the board comes out too bright: robot/exposure.py). Not found (a banner over the screen, the board in
      motion): wait in place and look again, for as long as a banner lasts. Found but a tile below
      the confidence threshold: re-capture from a slightly different pose (a few mm and a little
      tilt, by IK), at most `max_captures` times, then fail clearly;
@@ -47,6 +48,7 @@ from baxter2048 import game as game_mod
 from baxter2048 import sim
 from baxter2048.robot import reading as rules
 from baxter2048.robot.body import Body
+from baxter2048.robot.exposure import ExposureControl
 from baxter2048.robot.localize import Localizer
 from baxter2048.robot.model import RobotModel
 from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
@@ -87,6 +89,7 @@ class RobotPlayer:
         self.body = Body(world, self.model, self.settings, rng=np.random.default_rng(seed ^ 0x0B0), plans=plans,
                          timings=self.report.time_split_s, witness=self.referee)
         self.localizer = Localizer(self.body, self.model, self.settings.localize)
+        self.exposure = ExposureControl(world, self.settings.exposure, world.layout)
         self.recovery = Recovery(self.body, recovery, self.report.fault_notices,
                                  move_number=lambda: self.report.moves_applied + 1)
         self._lift_time: float | None = None  # world time when the last swipe's stylus left the glass
@@ -223,6 +226,11 @@ class RobotPlayer:
                 self.view()
             reading, n = self._look_settled()
             captures += n
+            if self.exposure.update(self.body.last_image, reading):
+                # The board is clipped white (the camera meters the whole frame): the same view again at
+                # the exposure the robot set (once a game, as a rule: the light stays).
+                reading, n = self._look_settled()
+                captures += n
             was_in_place, in_place = in_place, False
             moving = was_in_place and reading.found and not np.array_equal(reading.values, previous_values)
             previous_values = reading.values if reading.found else previous_values

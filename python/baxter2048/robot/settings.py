@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from baxter2048.robot.exposure import ExposureSettings
 from baxter2048.vision import CONFIDENCE_THRESHOLD
 
 
@@ -95,3 +96,4 @@ class RobotSettings:
     overlay_waits: int = 2
     max_relocalizations: int = 3      # per reading: the board moved in the image
     localize: LocalizeSettings = field(default_factory=LocalizeSettings)
+    exposure: ExposureSettings = field(default_factory=ExposureSettings)
