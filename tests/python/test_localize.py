@@ -124,3 +124,27 @@ def test_no_board_in_view_is_not_a_localization(world):
     result = localizer(world).locate(np.full((400, 640, 3), 90, np.uint8), "rgb")
     assert not result.found
     assert "board not found" in result.reason
+
+
+def test_camera_moves_go_round_when_the_wrist_would_sweep_the_stylus_into_the_glass():
+    # A phone far off and turned (a `hard` draw): the roll of the wrist between two calibration views
+    # takes the straight joint path's stylus tip below the glass; Body.move_clear lifts over it, and
+    # the world's glass is not touched.
+    from baxter2048.policy import make_agent
+    from baxter2048.robot.localize import CALIBRATION_VIEWS
+    from baxter2048.robot.player import RobotPlayer
+
+    player = RobotPlayer(make_agent("random"), seed=0, reality=Reality.sample("hard", 4000000))
+    world, body, localizer = player.body.world, player.body, player.localizer
+    board = player.model.geometry.board_pose(world.screen_frame)
+    player.model.place_phone(board)  # as if localized exactly
+    q_view = localizer.view_q(board)
+    (_, s0, r0, roll0), (_, s1, r1, roll1) = CALIBRATION_VIEWS[:2]
+    q_a = localizer.view_q(board, s0, r0, roll0, seed=q_view)
+    q_b = localizer.view_q(board, s1, r1, roll1, seed=q_view)
+    assert body.tip_clearance(q_a, q_b) < 0.0  # straight in joint space: through the glass
+    body.move_clear(q_a)
+    touches = len(world.touches())
+    body.move_clear(q_b)
+    assert len(world.touches()) == touches
+    assert np.abs(body.joints()[0] - q_b).max() < 0.02

@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from baxter2048 import control, kinematics, sim
-from baxter2048.robot.settings import RobotSettings
+from baxter2048.robot.settings import RobotFailure, RobotSettings
 
 RECAPTURE_DRAWS = 8  # re-capture poses drawn before looking again from the viewing pose itself
 
@@ -219,6 +219,48 @@ class Body:
                 self.world.follow(q_target[None])
         self.witness.arm_moved()
         self._time("move_to_view", time.perf_counter() - t0)
+
+    def tip_clearance(self, q0: np.ndarray, q1: np.ndarray, samples: int = 25) -> float:
+        """m: the lowest the stylus tip comes over the plane of the believed glass along the straight
+        joint path from q0 to q1 (the robot's own kinematics)."""
+        screen = self.model.screen
+        n, c = np.asarray(screen.normal, np.float64), np.asarray(screen.center, np.float64)
+        q0, q1 = np.asarray(q0, np.float64), np.asarray(q1, np.float64)
+        return min(float((self.stylus_tip(q0 + (q1 - q0) * a) - c) @ n) for a in np.linspace(0.0, 1.0, samples))
+
+    def _lifted(self, q: np.ndarray, lift: float) -> np.ndarray:
+        """q with the camera moved `lift` m along the believed glass' normal (same orientation)."""
+        pose = self.camera_arm.fk(q)
+        pose[:3, 3] += lift * np.asarray(self.model.screen.normal, np.float64)
+        return self.camera_arm.ik(pose, q)
+
+    def move_clear(self, q_target: np.ndarray) -> None:
+        """move_to(q_target), by way of lifted poses when the straight joint path would bring the stylus
+        tip nearer the believed glass than settings.tip_clearance_m (a roll of the wrist sweeps the stylus
+        round under the camera: 21 mm into the glass between two calibration views of a phone, before):
+        the start lifted along the glass' normal, over to the target lifted alike, down to it.
+        RobotFailure when no lift up to 0.2 m clears it."""
+        q_target = np.asarray(q_target, dtype=np.float64)
+        q_from = np.asarray(self.world.ctrl, dtype=np.float64)[:7]
+        need = self.settings.tip_clearance_m
+        if self.tip_clearance(q_from, q_target) >= need:
+            self.move_to(q_target)
+            return
+        for lift in (0.05, 0.1, 0.2):
+            try:
+                path = [q_from, self._lifted(q_from, lift), self._lifted(q_target, lift), q_target]
+            except kinematics.UnreachablePoseError:
+                continue
+            # The segments up and down may start or end below the clearance (a pose near the glass):
+            # they must not go lower than their ends.
+            ends = [self.tip_clearance(a, a, 1) for a in path]
+            if all(self.tip_clearance(a, b) >= min(need, ea, eb) - 1e-4
+                   for a, b, ea, eb in zip(path, path[1:], ends, ends[1:])):
+                for q in path[1:]:
+                    self.move_to(q)
+                return
+        raise RobotFailure(f"no path to the pose keeps the stylus {1e3 * need:.0f} mm over the glass "
+                           f"(lifted up to 0.2 m)")
 
     def hold(self, seconds: float) -> None:
         """Keeps the arm where it is for `seconds` (waiting for the screen)."""

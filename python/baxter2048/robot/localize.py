@@ -191,7 +191,7 @@ class Localizer:
         for q_target in itertools.chain([None], self._scan_qs()):
             if q_target is not None:
                 tried += 1
-                self.body.move_to(q_target)
+                self.body.move_clear(q_target)
             q, e = self.look()
             levels.append(float(np.mean(self.body.last_image)))
             if not e.found:
@@ -221,7 +221,7 @@ class Localizer:
         seen = []
         for shift in LOOK_AGAIN_SHIFTS:
             q_view = self.view_q(board, shift=shift)
-            self.body.move_to(q_view)
+            self.body.move_clear(q_view)
             q, e = self.look()
             second = self.single_view(q, e.corners) if e.found else None
             if second is not None:
@@ -259,7 +259,7 @@ class Localizer:
                     q_target = self.view_q(board, shift, rotate, roll, seed=q_view)
                 except ValueError:
                     continue
-                self.body.move_to(q_target)
+                self.body.move_clear(q_target)
                 q, e = self.look()
                 if not e.found:
                     continue
@@ -269,7 +269,7 @@ class Localizer:
                 if np.max(np.linalg.norm(corners - predicted, axis=1)) < 40.0:
                     out.append(camera_fit.View(camera, corners))
                     break
-        self.body.move_to(q_view)
+        self.body.move_clear(q_view)
         return out
 
     def _fit(self, views, board0, touches) -> camera_fit.Fit:

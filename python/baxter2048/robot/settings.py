@@ -16,6 +16,7 @@ class RobotFailure(RuntimeError):
 class TouchSettings:
     """How the stylus feels the glass (robot/touch.py)."""
 
+    clearance_m: float = 0.04      # travel to and from a touch point this high over the glass
     approach_m: float = 0.012      # start above the believed glass
     start_m: float = 0.0018        # first probing height above the believed glass (the first is settling)
     step_m: float = 0.0002         # lowered by this per step
@@ -67,6 +68,9 @@ class RobotSettings:
     # A re-capture pose: the camera moved this far across the board (a random direction in the image
     # plane; the board stays in view) and tilted a little. Far enough that a glare patch on the glass
     # (where the lamp mirrors towards the camera, which moves with it) leaves the cells it covered.
+    # Camera moves (the localization's views, its scan) go round by lifted poses where the straight
+    # joint path would bring the stylus tip nearer the believed glass than this (Body.move_clear).
+    tip_clearance_m: float = 0.015
     recapture_shift_m: float = 0.02
     recapture_tilt_rad: float = 0.02
     # Each direction is planned once, from the viewing pose, and reused: the arm starts every swipe

@@ -117,6 +117,11 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
     point = np.asarray(point, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
     q_above = body.stylus_q(point + s.approach_m * normal, -normal)
+    # From wherever the arm is (the last touch point, the view), over the point at the clearance
+    # height first: a joint-space move between two approach poses 12 mm over a tilted glass dips into
+    # it (a 390 px drag at 24 N between two touch points of a phone on a stand, before this).
+    q_clear = body.stylus_q(point + s.clearance_m * normal, -normal, q_above)
+    body.move_to(q_clear)
     body.move_to(q_above, settle=0.2)
     _, sag = _sense(body, q_above, normal, s.approach_samples)
     # The descent is commanded so that the tip itself (sagging by `sag`) passes the heights wanted.
@@ -133,6 +138,7 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
         leap = np.abs(target - q_seed).max()
         if not first and leap > MAX_STEP_RAD:
             body.move_to(q_above)
+            body.move_to(q_clear)
             raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: the "
                                f"arm's posture leaps {leap:.2f} rad between two steps of the descent (the edge of "
                                f"its reach); lifted")
@@ -154,6 +160,7 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
             if pressed >= 2:
                 break
     body.move_to(q_above)
+    body.move_to(q_clear)
     if pressed < 2:
         raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: "
                            f"no contact felt down to {1e3 * s.max_depth_m:.1f} mm below where the glass was "
