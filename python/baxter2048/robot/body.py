@@ -63,6 +63,10 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
+class NoClearPath(RobotFailure):
+    """Body.move_clear found no way to a pose that keeps the stylus off the glass."""
+
+
 class _NoWitness:
     def arm_moved(self) -> None: ...
     def captured(self, rgb) -> None: ...
@@ -147,19 +151,26 @@ class Body:
         """The viewing pose from now on (where the phone is believed to be)."""
         self.view_q = np.asarray(q, dtype=np.float64).copy()
 
-    def recapture_q(self) -> np.ndarray:
-        """A viewing pose moved across the board (settings.recapture_shift_m, a random direction in
-        the image plane) and tilted a little (recapture_tilt_rad), solved by IK. A phone near the
-        edge of the arm's reach can put a drawn pose out of it: up to RECAPTURE_DRAWS draws, then the
+    def recapture_q(self, away: np.ndarray | None = None) -> np.ndarray:
+        """A viewing pose moved across the board (settings.recapture_shift_m) and tilted a little
+        (recapture_tilt_rad), solved by IK. The shift's direction in the image plane is `away` (image
+        px, x right, y down: from the board's centre towards the cells the last pictures could not
+        read) when given -- the glare patch on the glass moves with the camera, so it slides off them
+        and off the board -- else random. A phone near the edge of the arm's reach can put a drawn
+        pose out of it: up to RECAPTURE_DRAWS draws (random directions after the first), then the
         viewing pose itself (the next picture still differs: the light, the noise, the app)."""
         s = self.settings
         pose0 = self.camera_arm.fk(self.view_q)
-        for _ in range(RECAPTURE_DRAWS):
+        for draw in range(RECAPTURE_DRAWS):
             angle = self.rng.uniform(0.0, 2.0 * np.pi)
+            shift = s.recapture_shift_m
+            if draw == 0 and away is not None and np.linalg.norm(away) > 0:
+                angle = float(np.arctan2(away[1], away[0]))  # the arm's camera frame: x right, y down in the image
+                shift = s.recapture_away_shift_m
             axis = self.rng.normal(size=3)
             axis /= np.linalg.norm(axis)
             pose = pose0.copy()
-            pose[:3, 3] += s.recapture_shift_m * (np.cos(angle) * pose[:3, 0] + np.sin(angle) * pose[:3, 1])
+            pose[:3, 3] += shift * (np.cos(angle) * pose[:3, 0] + np.sin(angle) * pose[:3, 1])
             pose[:3, :3] = pose[:3, :3] @ _rotation(axis, s.recapture_tilt_rad)
             try:
                 return self.camera_arm.ik(pose, self.view_q)
@@ -259,8 +270,8 @@ class Body:
                 for q in path[1:]:
                     self.move_to(q)
                 return
-        raise RobotFailure(f"no path to the pose keeps the stylus {1e3 * need:.0f} mm over the glass "
-                           f"(lifted up to 0.2 m)")
+        raise NoClearPath(f"no path to the pose keeps the stylus {1e3 * need:.0f} mm over the glass "
+                          f"(lifted up to 0.2 m)")
 
     def hold(self, seconds: float) -> None:
         """Keeps the arm where it is for `seconds` (waiting for the screen)."""

@@ -31,7 +31,7 @@ import numpy as np
 
 from baxter2048 import _core, camera_optics
 from baxter2048.robot import camera_fit, touch
-from baxter2048.robot.body import Body
+from baxter2048.robot.body import Body, NoClearPath
 from baxter2048.robot.settings import LocalizeSettings, RobotFailure
 
 # Calibration views, relative to the viewing pose over the board (the camera straight above the
@@ -259,7 +259,10 @@ class Localizer:
                     q_target = self.view_q(board, shift, rotate, roll, seed=q_view)
                 except ValueError:
                     continue
-                self.body.move_clear(q_target)
+                try:
+                    self.body.move_clear(q_target)
+                except NoClearPath:
+                    continue  # this view would take the stylus into the glass: its alternative, or none
                 q, e = self.look()
                 if not e.found:
                     continue

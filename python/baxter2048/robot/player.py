@@ -64,6 +64,20 @@ class _Relocalize(Exception):
     """The board moved in the image: localize again and read again."""
 
 
+def _away_from(reading: BoardReading | None, threshold: float) -> np.ndarray | None:
+    """Image px: from the board's centre to the centroid of the cells not yet read confidently (None:
+    no board seen, or every cell read)."""
+    if reading is None or not reading.found:
+        return None
+    cells = np.argwhere(reading.confidence < threshold)
+    if len(cells) == 0:
+        return None
+    c = np.asarray(reading.corners, np.float64)  # TL TR BR BL
+    u, v = (cells[:, 1].mean() + 0.5) / 4.0, (cells[:, 0].mean() + 0.5) / 4.0
+    top, bottom = c[0] + u * (c[1] - c[0]), c[3] + u * (c[2] - c[3])
+    return top + v * (bottom - top) - c.mean(axis=0)
+
+
 # ---------------------------------------------------------------------- the player
 class RobotPlayer:
     """One robot, one phone, one game. `agent` has reset() and act(board) -> action. `reality`: the
@@ -221,7 +235,7 @@ class RobotPlayer:
                 self.body.hold(s.motion_wait_s)
             elif attempt > 0:
                 rep.retries["capture"] += 1
-                self.view(self.body.recapture_q())
+                self.view(self.body.recapture_q(away=_away_from(fused, s.confidence)))
             else:
                 self.view()
             reading, n = self._look_settled()
