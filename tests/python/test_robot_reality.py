@@ -89,7 +89,25 @@ def test_touch_feels_the_glass_where_it_is_not_where_it_was_believed_without_a_g
             assert 0.5 < contact.peak_force_n < 1.5
     with world.referee():
         touches = world.touches()
-    assert len(touches) == 3 and all(t.gesture < 0 and not t.unsafe for t in touches)
+    # The second point's glass lies 1.5 mm over the belief: its first descent, from 1.8 mm over the
+    # belief, presses from its first samples and is made again from higher up (a fourth touch).
+    assert len(touches) == 4 and all(t.gesture < 0 and not t.unsafe for t in touches)
+
+
+def test_touch_started_in_the_glass_descends_again_from_higher_up():
+    # The glass 3 mm over the belief: the descent begins 1.2 mm into it, and its first samples, which
+    # should be the free line, already press.
+    world = sim.World()
+    model = robot.RobotModel(scene=world.scene)
+    body = robot.Body(world, model, witness=Recorder())
+    board = model.nominal_board
+    point = model.geometry.point(board, *robot.localize.TOUCH_POINTS_PX[0])
+    with world.robot_side():
+        contact = touch.feel(body, point - 0.003 * board[:3, 2], board[:3, 2])
+    assert abs((contact.point - point) @ board[:3, 2]) < 1e-4
+    with world.referee():
+        touches = world.touches()
+    assert len(touches) == 2 and not any(t.unsafe or t.gesture >= 0 for t in touches)
 
 
 def test_touch_feels_the_glass_through_an_arm_that_sags_against_its_gravity_model():

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baxter2048 import _core, camera_optics
-from baxter2048.robot import camera_fit, touch
+from baxter2048.robot import camera_fit, glare, touch
 from baxter2048.robot.body import Body, NoClearPath
 from baxter2048.robot.settings import LocalizeSettings, RobotFailure
 
@@ -53,6 +53,18 @@ ALTERNATIVE_VIEWS = {
 }
 # The second look, over the first estimate: the camera's shifts (its own frame, m) tried in turn.
 LOOK_AGAIN_SHIFTS = ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (-0.02, 0.0, 0.0), (0.0, 0.02, 0.0), (0.0, -0.02, 0.0))
+# A calibration view whose picture shows no board is taken again with the camera moved this far away
+# from the brightest spot where the board should be (a glare patch on its outline).
+GLARE_SHIFT_M = 0.03
+
+
+class _NotSeen:
+    found = False
+    reason = "no board"
+
+
+_NOT_SEEN = _NotSeen()
+
 # Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one),
 # and for each the points tried in its place, in turn, where the arm reaches it only at the edge of
 # its reach (touch.reachable: a phone that lies far off, or was pushed away).
@@ -265,6 +277,8 @@ class Localizer:
                     continue  # this view would take the stylus into the glass: its alternative, or none
                 q, e = self.look()
                 if not e.found:
+                    q, e = self._look_beside_glare(board, q, shift, rotate, roll, q_view)
+                if not e.found:
                     continue
                 camera = self.body.camera_pose(q)
                 predicted = camera_fit.predict(board, camera, self.k, self.geometry.side)
@@ -274,6 +288,23 @@ class Localizer:
                     break
         self.body.move_clear(q_view)
         return out
+
+    def _look_beside_glare(self, board, q, shift, rotate, roll, q_view):
+        """A view that did not find the board, taken again with the camera moved GLARE_SHIFT_M away from
+        the brightest spot where the board should be (a glare patch that whitened its outline slides
+        off it): (joints, reading), the reading not found when that did not help either."""
+        k, k1, k2 = self.camera_k()
+        expected = camera_fit.predict(board, self.body.camera_pose(q), k, self.geometry.side, k1, k2)
+        away = glare.away_from_glare(self.body.last_image, expected)
+        if away is None or not np.linalg.norm(away) > 0:
+            return q, _NOT_SEEN
+        d = GLARE_SHIFT_M * away / np.linalg.norm(away)  # the camera's frame: x right, y down in the image
+        try:
+            q_target = self.view_q(board, np.asarray(shift) + np.array([d[0], d[1], 0.0]), rotate, roll, seed=q_view)
+            self.body.move_clear(q_target)
+        except (ValueError, NoClearPath):
+            return q, _NOT_SEEN
+        return self.look()
 
     def _fit(self, views, board0, touches) -> camera_fit.Fit:
         t0 = self._clock()

@@ -49,6 +49,7 @@ from baxter2048 import sim
 from baxter2048.robot import reading as rules
 from baxter2048.robot.body import Body
 from baxter2048.robot.exposure import ExposureControl
+from baxter2048.robot.glare import away_from_glare, away_from_unread
 from baxter2048.robot.localize import Localizer
 from baxter2048.robot.model import RobotModel
 from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
@@ -62,20 +63,6 @@ from baxter2048.vision import BoardReader, BoardReading, default_reader
 
 class _Relocalize(Exception):
     """The board moved in the image: localize again and read again."""
-
-
-def _away_from(reading: BoardReading | None, threshold: float) -> np.ndarray | None:
-    """Image px: from the board's centre to the centroid of the cells not yet read confidently (None:
-    no board seen, or every cell read)."""
-    if reading is None or not reading.found:
-        return None
-    cells = np.argwhere(reading.confidence < threshold)
-    if len(cells) == 0:
-        return None
-    c = np.asarray(reading.corners, np.float64)  # TL TR BR BL
-    u, v = (cells[:, 1].mean() + 0.5) / 4.0, (cells[:, 0].mean() + 0.5) / 4.0
-    top, bottom = c[0] + u * (c[1] - c[0]), c[3] + u * (c[2] - c[3])
-    return top + v * (bottom - top) - c.mean(axis=0)
 
 
 # ---------------------------------------------------------------------- the player
@@ -230,12 +217,16 @@ class RobotPlayer:
         in_place = False  # the next look is from the same pose (the board may have been in motion)
         previous_values = None
         fused = None
+        not_found = False
         for attempt in range(s.max_captures):
             if in_place:
                 self.body.hold(s.motion_wait_s)
             elif attempt > 0:
                 rep.retries["capture"] += 1
-                self.view(self.body.recapture_q(away=_away_from(fused, s.confidence)))
+                away = away_from_unread(fused, s.confidence)
+                if away is None and not_found and self.localizer.estimate is not None:
+                    away = away_from_glare(self.body.last_image, self.localizer.predicted_corners(self._last_q))
+                self.view(self.body.recapture_q(away=away))
             else:
                 self.view()
             reading, n = self._look_settled()
@@ -248,6 +239,7 @@ class RobotPlayer:
             was_in_place, in_place = in_place, False
             moving = was_in_place and reading.found and not np.array_equal(reading.values, previous_values)
             previous_values = reading.values if reading.found else previous_values
+            not_found = not reading.found
             if not reading.found:
                 last = f"board not found ({reading.reason})"
                 continue

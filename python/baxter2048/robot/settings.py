@@ -19,10 +19,14 @@ class TouchSettings:
     clearance_m: float = 0.04      # travel to and from a touch point this high over the glass
     approach_m: float = 0.012      # start above the believed glass
     start_m: float = 0.0018        # first probing height above the believed glass (the first is settling)
+    restart_step_m: float = 0.004  # pressing already at the first heights: descend again this much higher
+    start_press_n: float = 0.45    # ... told by the force rising this much along the free samples
     step_m: float = 0.0002         # lowered by this per step
     step_s: float = 0.036          # a step's move (three servo knots) ...
     hold_s: float = 0.1            # ... and its hold before the joints are read (Baxter's loop lags)
     samples: int = 5               # joint readings averaged per step (a knot apart) ...
+    noise_n: float = 0.1           # ... at least; more (up to max_samples) where single readings spread
+    max_samples: int = 20          #     by more than noise_n * sqrt(samples / 5) (noisy encoders)
     approach_samples: int = 12     # ... and at the approach height (where the sag is measured)
     free_samples: int = 5          # the first samples (above the believed glass) give the free line
     press_n: float = 0.8           # stop when the felt force rose this much over it, twice (unsafe: 5 N)

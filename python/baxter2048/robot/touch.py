@@ -63,6 +63,19 @@ def _sense(body, target: np.ndarray, normal: np.ndarray, samples: int) -> tuple[
     return float(np.mean(forces)), np.mean(offsets, axis=0)
 
 
+def _spread(body, target: np.ndarray, normal: np.ndarray, samples: int) -> float:
+    """N: the standard deviation of single readings of the felt force along `normal`, the arm
+    holding `target` (the encoders' noise, seen through the servo stiffness)."""
+    kp = body.gains[:, 0]
+    forces = []
+    for i in range(samples):
+        if i:
+            body.hold(body.knot_s)
+        q, _ = body.joints()
+        forces.append(tip_force(body.stylus_jacobian(q), kp, target, q) @ normal)
+    return float(np.std(forces, ddof=1))
+
+
 def contact_height(heights: np.ndarray, forces: np.ndarray) -> tuple[float, float]:
     """(h0, stiffness): the hinge f = a + k max(0, h0 - h) that fits the samples best (least squares,
     h0 searched on a fine grid between the samples); k is the felt stiffness (N/m). Above the glass
@@ -124,11 +137,57 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
     body.move_to(q_clear)
     body.move_to(q_above, settle=0.2)
     _, sag = _sense(body, q_above, normal, s.approach_samples)
+    spread = _spread(body, q_above, normal, s.approach_samples)
+    # Noisy encoders (the felt force's spread at rest, a sample to the next): more samples a step, so
+    # that the mean keeps the noise of noise_n (the contact's height is found to a tenth of a mm).
+    samples = int(np.clip(np.ceil(s.samples * (spread / s.noise_n) ** 2), s.samples, s.max_samples))
     # The descent is commanded so that the tip itself (sagging by `sag`) passes the heights wanted.
     lead = float(sag @ normal)
-    forces, commanded, offsets = [], [], [sag]
+    start = s.start_m
+    while True:
+        forces, commanded, offsets, pressed, rise = _descend(body, point, normal, lead, start, q_above, q_clear, s,
+                                                             samples)
+        if len(forces) < 2 or not _pressing_from_start(forces, commanded, s) or \
+                start + s.restart_step_m > s.approach_m - 0.002:
+            break
+        # Pressing already at the first heights: the glass lies higher than believed, and the free line
+        # (and the sag taken there) would be the contact's. Lift, and descend again from higher up.
+        body.move_to(q_above, settle=0.2)
+        start += s.restart_step_m
+    offsets = [sag] + offsets
+    body.move_to(q_above)
+    body.move_to(q_clear)
+    if pressed < 2:
+        raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: "
+                           f"no contact felt down to {1e3 * s.max_depth_m:.1f} mm below where the glass was "
+                           f"believed to be (the felt force rose {rise:.2f} N)")
+    h0, _ = contact_height(np.asarray(commanded), np.asarray(forces))
+    sag = np.mean(offsets, axis=0)
+    return Contact(point=point + h0 * normal + sag, sag=sag, forces=np.asarray(forces),
+                   commanded=np.asarray(commanded), peak_force_n=float(rise))
+
+
+def _pressing_from_start(forces: list[float], commanded: list[float], s: TouchSettings) -> bool:
+    """Did the descent press on the glass from its first samples? The force rises along the free
+    samples by start_press_n (in the air it is flat to the encoders' noise and the slow change of the
+    arm's weight with its posture: about 0.1 N over them), or the contact the samples fit begins above
+    the first of them."""
+    free = np.asarray(forces[:s.free_samples], dtype=np.float64)
+    if len(free) < 2:
+        return False
+    slope = np.polyfit(np.arange(len(free)), free, 1)[0]
+    if slope * (len(free) - 1) >= s.start_press_n:
+        return True
+    h0, _ = contact_height(np.asarray(commanded), np.asarray(forces))
+    return bool(h0 >= commanded[0] - s.step_m)
+
+
+def _descend(body, point, normal, lead, start, q_above, q_clear, s, samples):
+    """One descent from `start` above the believed glass: (forces, commanded heights, the free samples'
+    tip offsets, consecutive pressed samples at the end, the last rise over the free line)."""
+    forces, commanded, offsets = [], [], []
     q_seed = q_above
-    height = s.start_m
+    height = start
     first = True
     rise = 0.0
     pressed = 0
@@ -145,7 +204,7 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
         q_seed = target
         body.move_to(target, duration=0.2 if first else s.step_s, settle=0.2 if first else s.hold_s)
         first = False
-        f, offset = _sense(body, target, normal, s.samples)
+        f, offset = _sense(body, target, normal, samples)
         height -= s.step_m
         if settling:  # the first hold after the approach's longer move: the arm is still settling
             settling = False
@@ -159,13 +218,4 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
             pressed = pressed + 1 if rise >= s.press_n else 0
             if pressed >= 2:
                 break
-    body.move_to(q_above)
-    body.move_to(q_clear)
-    if pressed < 2:
-        raise RobotFailure(f"touch at ({1e3 * point[0]:.1f}, {1e3 * point[1]:.1f}, {1e3 * point[2]:.1f}) mm: "
-                           f"no contact felt down to {1e3 * s.max_depth_m:.1f} mm below where the glass was "
-                           f"believed to be (the felt force rose {rise:.2f} N)")
-    h0, _ = contact_height(np.asarray(commanded), np.asarray(forces))
-    sag = np.mean(offsets, axis=0)
-    return Contact(point=point + h0 * normal + sag, sag=sag, forces=np.asarray(forces),
-                   commanded=np.asarray(commanded), peak_force_n=float(rise))
+    return forces, commanded, offsets, pressed, rise
