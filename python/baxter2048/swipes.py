@@ -123,7 +123,7 @@ class RobotSwipe:
         from baxter2048 import control
 
         with self.world.robot_side():
-            q_view = self.localizer.view_q(self.model.board)
+            q_view = self.localizer.viewing_q(self.model.board)
             self.body.move_to(q_view if dq is None else q_view + dq)
             q, qdot = self.body.joints()
             self.model.sync_arm(q, qdot, self.world.ctrl)

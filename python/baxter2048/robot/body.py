@@ -18,11 +18,15 @@ import time
 import numpy as np
 
 from baxter2048 import control, kinematics, sim
-from baxter2048.robot.settings import RobotFailure, RobotSettings
+from baxter2048.robot.settings import NoClearPath, RobotSettings, StylusUnreachable
 
 RECAPTURE_DRAWS = 8  # re-capture poses drawn before looking again from the viewing pose itself
 
 KNOT_S = 0.012  # one joint target per servo knot
+# A stylus IK answer further off than this is no answer (its best try may put the arm anywhere); within
+# it the touch's sensing absorbs the difference (a quarter of a descent step, a tenth of a degree).
+STYLUS_IK_TOLERANCE_M = 5e-5
+STYLUS_IK_TOLERANCE_RAD = 2e-3
 
 
 # The camera's distance to the glass at the viewing pose: turns the camera's speed into image speed.
@@ -61,10 +65,6 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues: the rotation by `angle` about the unit vector `axis`."""
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-
-
-class NoClearPath(RobotFailure):
-    """Body.move_clear found no way to a pose that keeps the stylus off the glass."""
 
 
 class _NoWitness:
@@ -141,9 +141,16 @@ class Body:
         return self.stylus_arm.jacobian(q)
 
     def stylus_q(self, position: np.ndarray, axis: np.ndarray, seed: np.ndarray | None = None) -> np.ndarray:
-        """Joints that put the stylus tip at `position` pointing along `axis` (the robot's model's IK)."""
-        r = self._stylus_ik.solve(np.asarray(position, np.float64), np.asarray(axis, np.float64),
+        """Joints that put the stylus tip at `position` pointing along `axis` (the robot's model's IK).
+        StylusUnreachable (a RobotFailure) when the IK does not converge: its best try may put the arm
+        anywhere (a metre off, for a phone at the edge of reach)."""
+        position = np.asarray(position, np.float64)
+        r = self._stylus_ik.solve(position, np.asarray(axis, np.float64),
                                   self.view_q if seed is None else np.asarray(seed, np.float64))
+        if not (r.position_error <= STYLUS_IK_TOLERANCE_M and r.axis_error <= STYLUS_IK_TOLERANCE_RAD):
+            raise StylusUnreachable(f"the stylus cannot reach ({1e3 * position[0]:.1f}, {1e3 * position[1]:.1f}, "
+                                    f"{1e3 * position[2]:.1f}) mm (IK: {1e3 * r.position_error:.2f} mm, "
+                                    f"{np.degrees(r.axis_error):.2f} deg off)")
         return np.asarray(r.q, dtype=np.float64)
 
     # ------------------------------------------------------------------ arm and camera

@@ -27,12 +27,13 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from baxter2048 import _core, camera_optics
 from baxter2048.robot import camera_fit, glare, touch
-from baxter2048.robot.body import Body, NoClearPath
-from baxter2048.robot.settings import LocalizeSettings, RobotFailure
+from baxter2048.robot.body import Body
+from baxter2048.robot.settings import LocalizeSettings, NoClearPath, RobotFailure
 
 # Calibration views, relative to the viewing pose over the board (the camera straight above the
 # board's centre at the nominal viewing distance, image up = the screen's up): (name, shift of the
@@ -56,6 +57,14 @@ LOOK_AGAIN_SHIFTS = ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (-0.02, 0.0, 0.0), (0.0,
 # A calibration view whose picture shows no board is taken again with the camera moved this far away
 # from the brightest spot where the board should be (a glare patch on its outline).
 GLARE_SHIFT_M = 0.03
+# Viewing poses where the arm cannot reach the one over the board: (the camera backed off along its
+# axis (m), rotated about the board's centre (rotation vector in the board's frame, rad)), in turn.
+VIEWING_ALTERNATIVES = ((0.0, (0.0, 0.0, 0.0)), (0.03, (0.0, 0.0, 0.0)), (0.0, (0.15, 0.0, 0.0)),
+                        (0.0, (-0.15, 0.0, 0.0)), (0.0, (0.0, 0.15, 0.0)), (0.0, (0.0, -0.15, 0.0)),
+                        (0.06, (0.0, 0.0, 0.0)), (0.03, (0.15, 0.0, 0.0)), (0.03, (-0.15, 0.0, 0.0)))
+# How far beyond the middle of each side of the board (a fraction of its side) the picture is sampled
+# to tell the page (above and below the board) from the phone's edge (beside it): 100 CSS px.
+PAGE_PROBE = 100.0 / 280.0
 
 
 class _NotSeen:
@@ -72,6 +81,11 @@ TOUCH_POINTS_PX = ((120.0, 200.0), (520.0, 200.0), (320.0, 1170.0))
 TOUCH_ALTERNATIVES_PX = (((120.0, 320.0), (240.0, 200.0), (120.0, 1100.0)),
                          ((520.0, 320.0), (400.0, 200.0), (520.0, 1100.0)),
                          ((120.0, 1170.0), (520.0, 1170.0), (320.0, 200.0)))
+# Where none of those is reached well, the nearest of these (the page above and below the board, off
+# its buttons) that is, and lies at least TOUCH_SPREAD_PX from the points already felt.
+TOUCH_FALLBACK_PX = tuple((x, y) for y in (90.0, 200.0, 320.0, 1040.0, 1170.0, 1300.0)
+                          for x in (60.0, 160.0, 260.0, 360.0, 460.0, 580.0))
+TOUCH_SPREAD_PX = 200.0
 
 
 @dataclass
@@ -148,6 +162,20 @@ class Localizer:
         believed = cam @ np.linalg.inv(self.correction)
         return self.body.camera_q(believed, self.body.home_q if seed is None else seed)
 
+    def viewing_q(self, board_pose: np.ndarray, seed: np.ndarray | None = None, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """The viewing pose over `board_pose` (moved by `shift`), or where the arm cannot reach it (a
+        phone at the edge of its reach) the first of VIEWING_ALTERNATIVES it reaches. RobotFailure when
+        it reaches none."""
+        for back, rotate in VIEWING_ALTERNATIVES:
+            try:
+                return self.view_q(board_pose, np.asarray(shift, dtype=np.float64) + np.array([0.0, 0.0, -back]),
+                                   rotate, seed=seed)
+            except ValueError:
+                continue
+        p = board_pose[:3, 3]
+        raise RobotFailure(f"phone out of reach: the arm reaches no viewing pose over the board at ({1e3 * p[0]:.0f}, "
+                           f"{1e3 * p[1]:.0f}, {1e3 * p[2]:.0f}) mm (tried {len(VIEWING_ALTERNATIVES)})")
+
     # ------------------------------------------------------------------ one picture
     @staticmethod
     def _clock() -> tuple[float, float]:
@@ -166,6 +194,33 @@ class Localizer:
         extraction = self.extractor.extract(rgb, "rgb")
         self._spent(t0)
         return q, extraction
+
+    def oriented(self, corners: np.ndarray) -> np.ndarray:
+        """The last picture's board corners (image TL, TR, BR, BL) renumbered so that the board's top
+        and bottom face the page of the phone and its sides the phone's edges: the board is square, and a
+        phone turned near 45 degrees in the image leaves the extractor's order a quarter turn off. The
+        page (bright) runs on 200 CSS px above and below the board, the phone's edge lies 20 px beside
+        it: the image is sampled PAGE_PROBE of the board's side beyond the middle of each side. Of the
+        two orders a quarter turn apart, the one whose sides face the page less is dropped; of the
+        remaining two (half a turn apart) the one nearer the phone's nominal orientation is kept."""
+        c = np.asarray(corners, dtype=np.float64)
+        luma = cv2.cvtColor(self.body.last_image, cv2.COLOR_RGB2GRAY).astype(np.float64)
+        unit = np.float32([[0, 0], [1, 0], [1, 1], [0, 1]])
+        h = cv2.getPerspectiveTransform(unit, np.float32(c))
+        probes = np.float32([[[0.5, -PAGE_PROBE], [1 + PAGE_PROBE, 0.5], [0.5, 1 + PAGE_PROBE], [-PAGE_PROBE, 0.5]]])
+        level = []
+        for x, y in cv2.perspectiveTransform(probes, h)[0]:
+            xi, yi = int(round(x)), int(round(y))
+            if not (2 <= xi < luma.shape[1] - 2 and 2 <= yi < luma.shape[0] - 2):
+                return c  # a probe outside the picture: no evidence, the extractor's order stands
+            level.append(luma[yi - 2:yi + 3, xi - 2:xi + 3].mean())
+        top_bottom, sides = level[0] + level[2], level[1] + level[3]
+        if top_bottom >= sides:
+            return c
+        # A quarter turn off: of the two quarter turns, the one whose board up lies nearer the image's up
+        # (the camera looks at the phone in its nominal orientation).
+        options = [np.roll(c, -1, axis=0), np.roll(c, 1, axis=0)]
+        return min(options, key=lambda o: float(np.mean(o[2:], axis=0)[1] - np.mean(o[:2], axis=0)[1]) * -1.0)
 
     def single_view(self, q: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
         """The board's pose in the base frame from one picture's corners (image TL = the board's TL)
@@ -209,7 +264,7 @@ class Localizer:
             if not e.found:
                 seen[e.reason or "no board"] += 1
                 continue
-            board = self.single_view(q, e.corners)
+            board = self.single_view(q, self.oriented(e.corners))
             if board is not None:
                 return board, tried
             seen["a quadrilateral that no board pose explains"] += 1
@@ -232,10 +287,14 @@ class Localizer:
         # hides the board there, from a little beside it).
         seen = []
         for shift in LOOK_AGAIN_SHIFTS:
-            q_view = self.view_q(board, shift=shift)
+            try:
+                q_view = self.viewing_q(board, shift=shift)
+            except RobotFailure as exc:
+                seen.append(str(exc))
+                continue
             self.body.move_clear(q_view)
             q, e = self.look()
-            second = self.single_view(q, e.corners) if e.found else None
+            second = self.single_view(q, self.oriented(e.corners)) if e.found else None
             if second is not None:
                 break
             seen.append(e.reason if not e.found else "no board pose explains the corners")
@@ -317,18 +376,37 @@ class Localizer:
 
     def _feel(self, board: np.ndarray) -> list:
         """The glass felt at TOUCH_POINTS_PX of the board estimate (or, where the arm reaches one only
-        at the edge of its reach, at the first of its TOUCH_ALTERNATIVES_PX it reaches well), each
-        point corrected by the touch's own offset (`touch_offset`)."""
+        at the edge of its reach, at the first of its TOUCH_ALTERNATIVES_PX it reaches well, else the
+        nearest of TOUCH_FALLBACK_PX), each point corrected by the touch's own offset (`touch_offset`).
+        RobotFailure when the arm reaches none of them well."""
         normal = board[:3, 2]
         offset = self.touch_offset()
-        out = []
+        out, felt = [], []
         for primary, alternatives in zip(TOUCH_POINTS_PX, TOUCH_ALTERNATIVES_PX):
-            chosen = [self.geometry.point(board, x, y) for x, y in (primary, *alternatives)]
-            point = next((p for p in chosen if touch.reachable(self.body, p, normal, self.settings.touch)), chosen[0])
-            contact = touch.feel(self.body, point, normal, self.settings.touch)
+            px = self._touch_point(board, normal, primary, alternatives, felt)
+            felt.append(px)
+            contact = touch.feel(self.body, self.geometry.point(board, *px), normal, self.settings.touch)
             contact.point = contact.point - offset * normal
             out.append(contact)
         return out
+
+    def _touch_point(self, board, normal, primary, alternatives, felt) -> tuple[float, float]:
+        """The screen pixel to feel in place of `primary`: it, or the first of `alternatives`, or the
+        nearest fallback far enough from the pixels already `felt`, that the arm reaches well."""
+        def reached(px) -> bool:
+            return touch.reachable(self.body, self.geometry.point(board, *px), normal, self.settings.touch)
+
+        for px in (primary, *alternatives):
+            if reached(px):
+                return px
+        spread = [px for px in TOUCH_FALLBACK_PX
+                  if all(np.hypot(px[0] - f[0], px[1] - f[1]) >= TOUCH_SPREAD_PX for f in felt)]
+        for px in sorted(spread, key=lambda p: np.hypot(p[0] - primary[0], p[1] - primary[1])):
+            if reached(px):
+                return px
+        raise RobotFailure(f"phone localization: the arm reaches no point of the page near screen pixel "
+                           f"({primary[0]:.0f}, {primary[1]:.0f}) well enough to feel the glass there (the "
+                           f"phone lies at the edge of its reach)")
 
     def touch_offset(self) -> float:
         """How far (m, along the normal) a felt point lies from the glass when the procedure runs on the

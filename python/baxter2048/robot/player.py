@@ -105,7 +105,7 @@ class RobotPlayer:
         t0, s0 = time.perf_counter(), self.body.world.time
         est = self.localizer.locate()
         self.body.phone_placed()
-        self.body.set_view(self.localizer.view_q(est.board_pose, seed=self.body.view_q))
+        self.body.set_view(self.localizer.viewing_q(est.board_pose, seed=self.body.view_q))
         self.referee.localized(self.model.geometry.screen(est.board_pose), self.model.nominal_screen)
         fit = est.fit
         self.report.localizations.append({

@@ -12,6 +12,14 @@ class RobotFailure(RuntimeError):
     """The robot could not go on (board unreadable, swipes keep failing, ...); says why and where."""
 
 
+class StylusUnreachable(RobotFailure):
+    """The stylus IK found no joints for a tip position (Body.stylus_q)."""
+
+
+class NoClearPath(RobotFailure):
+    """Body.move_clear found no way to a pose that keeps the stylus off the glass."""
+
+
 @dataclass
 class TouchSettings:
     """How the stylus feels the glass (robot/touch.py)."""

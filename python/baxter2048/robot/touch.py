@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baxter2048.robot.settings import RobotFailure, TouchSettings
+from baxter2048.robot.settings import RobotFailure, StylusUnreachable, TouchSettings
 
 
 @dataclass
@@ -110,9 +110,16 @@ def reachable(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettin
     point = np.asarray(point, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
     limits = np.asarray(body.world.ctrl_range, dtype=np.float64)[:7]
-    q = body.stylus_q(point + s.approach_m * normal, -normal)
+    try:
+        q = body.stylus_q(point + s.clearance_m * normal, -normal)
+        q = body.stylus_q(point + s.approach_m * normal, -normal, q)
+    except StylusUnreachable:
+        return False
     for h in np.arange(s.approach_m - step_m, -s.max_depth_m - 1e-9, -step_m):
-        q_next = body.stylus_q(point + h * normal, -normal, q)
+        try:
+            q_next = body.stylus_q(point + h * normal, -normal, q)
+        except StylusUnreachable:
+            return False
         if np.abs(q_next - q).max() > SMOOTH_RAD_PER_MM * 1e3 * step_m:
             return False
         if ((q_next < limits[:, 0] + LIMIT_MARGIN_RAD) | (q_next > limits[:, 1] - LIMIT_MARGIN_RAD)).any():
