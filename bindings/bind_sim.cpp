@@ -199,6 +199,9 @@ void bind_sim(py::module_& m) {
         return py::make_tuple(w.max_render_width(), w.max_render_height());
       })
       .def_property_readonly("render_backend", &World::render_backend)
+      .def_property_readonly("screen_upload", &World::screen_upload,
+                             "How the screen texture reaches GL: 'partial' (the changed rectangles), 'full' "
+                             "(mjr_uploadTexture), '' until the first render.")
       .def("set_ctrl", [](World& w, const py::handle& c) { w.set_ctrl(vector_from(c, "ctrl")); }, py::arg("ctrl"))
       .def("step", [](World& w, int n) {
         py::gil_scoped_release release;

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -41,6 +42,7 @@ struct World::Renderer {
   mjvCamera camera;
   mjrContext context;
   std::vector<std::uint8_t> pixels;  // the last frame as GL reads it (bottom-up), reused
+  std::unique_ptr<ScreenTexture> screen;
 
   explicit Renderer(const mjModel* m) : gl(OffscreenContext::create()) {
     mjv_defaultScene(&scene);
@@ -500,13 +502,23 @@ void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
   }
   auto use = claim("set_screen_texture");
   std::uint8_t* tex = model_->tex_rgb + model_->tex_adr[screen_texture_];
-  const std::size_t bytes = std::size_t(width) * height * 3;
-  if (std::memcmp(tex, rgb, bytes) == 0) return;  // the same picture: nothing to upload
-  std::memcpy(tex, rgb, bytes);
-  texture_dirty_ = true;
+  auto changed = changed_rects(tex, rgb, width, height);
+  if (changed.empty()) return;  // the same picture: nothing to upload
+  for (const TexelRect& r : changed) {
+    for (int y = r.y0; y < r.y1; ++y) {
+      const std::size_t at = (std::size_t(y) * width + r.x0) * 3;
+      std::memcpy(tex + at, rgb + at, std::size_t(r.x1 - r.x0) * 3);
+    }
+  }
+  add_changes(screen_changes_, changed);
 }
 
 std::string World::render_backend() const { return renderer_ ? renderer_->gl->backend() : ""; }
+
+std::string World::screen_upload() const {
+  if (!renderer_) return "";
+  return renderer_->screen->partial() ? "partial" : "full";
+}
 
 std::vector<std::uint8_t> World::render(const std::string& camera, int width, int height) {
   std::vector<std::uint8_t> image(std::size_t(width > 0 ? width : 0) * (height > 0 ? height : 0) * 3);
@@ -523,18 +535,21 @@ void World::render_into(const std::string& camera, int width, int height, std::u
                                 std::to_string(max_render_height()) + " (the scene's offscreen buffer)");
   }
   if (!renderer_) {
-    renderer_ = std::make_unique<Renderer>(model_);
-    texture_dirty_ = false;  // mjr_makeContext uploaded every texture as it is now
+    auto made = std::make_unique<Renderer>(model_);
+    const char* upload = std::getenv("BAXTER2048_SCREEN_UPLOAD");
+    made->screen = std::make_unique<ScreenTexture>(model_, &made->context, screen_texture_, made->gl->backend(),
+                                                   upload && std::string(upload) == "full");
+    renderer_ = std::move(made);
+    screen_changes_.clear();  // mjr_makeContext uploaded every texture as it is now
   }
   Renderer& r = *renderer_;
   r.gl->make_current();
   const mjModel* m = model_;
   mjData* d = data_;
   mjrContext* con = &r.context;
-  if (texture_dirty_) {
-    int tex = screen_texture_;
-    call_guarded("mjr_uploadTexture", [m, con, tex] { mjr_uploadTexture(m, con, tex); });
-    texture_dirty_ = false;
+  if (!screen_changes_.empty()) {
+    r.screen->upload(m, con, screen_changes_);
+    screen_changes_.clear();
   }
   r.camera.type = mjCAMERA_FIXED;
   r.camera.fixedcamid = cam;

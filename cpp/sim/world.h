@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sim/body_reality.h"
+#include "sim/gl_screen_texture.h"
 #include "sim/joint_loop.h"
 #include "sim/mujoco_errors.h"
 #include "sim/single_user.h"
@@ -110,10 +111,14 @@ class World {
   int max_render_width() const { return model_->vis.global.offwidth; }
   int max_render_height() const { return model_->vis.global.offheight; }
   std::string render_backend() const;  // "" until the first render
+  // How the screen texture goes to GL: "partial" (the changed rectangles, gl_screen_texture.h),
+  // "full" (mjr_uploadTexture), "" until the first render.
+  std::string screen_upload() const;
 
   // The phone display: replaces the screen texture (width x height x 3 RGB, row 0 = top of the
-  // screen); uploaded to the GL context (mjr_uploadTexture) before the next render, and only if the
-  // picture differs from the one there.
+  // screen); uploaded to the GL context before the next render, only where the picture differs from
+  // the one there (gl_screen_texture.h: the texture GL holds is the one mjr_uploadTexture would make;
+  // BAXTER2048_SCREEN_UPLOAD=full in the environment of a World's first render: mjr_uploadTexture).
   void set_screen_texture(const std::uint8_t* rgb, int width, int height);
   int screen_width_px() const;
   int screen_height_px() const;
@@ -173,7 +178,7 @@ class World {
   mjData* data_ = nullptr;
   mutable mjData* scratch_ = nullptr;  // inverse_dynamics', made at its first call
   int screen_texture_ = -1;
-  bool texture_dirty_ = false;
+  std::vector<TexelRect> screen_changes_;  // where the screen texture differs from GL's copy
   std::unique_ptr<Touchscreen> touchscreen_;
   std::unique_ptr<Renderer> renderer_;
   JointLoop loop_;

@@ -199,7 +199,7 @@ class PhoneApp:
         """The screen at world time `time`: H x W x 3 uint8 RGB."""
         time = self._shown_at(time)
         if self.settled(time):
-            img = display.draw(self._board, self._score, over=self._over, layout=self.layout)
+            img = display.draw_cached(self._board, self._score, over=self._over, layout=self.layout)
         else:
             img = self._moving(self._move.time + self._frame(time) / FRAME_HZ)
         if self.banner_on(time):
@@ -234,22 +234,44 @@ class PhoneApp:
         return img
 
     def _with_banner(self, img: np.ndarray) -> np.ndarray:
-        h, w = img.shape[:2]
-        s = self.layout.pixel_ratio
-        pil = Image.fromarray(img)
-        d = ImageDraw.Draw(pil)
-        d.rounded_rectangle((4 * s, 4 * s, w - 4 * s, h // 3), radius=12 * s, fill=BANNER)
-        d.text((16 * s, 30 * s), "Messages  now", font=display._font(12 * s), fill=BANNER_TEXT, anchor="ls")
-        d.text((16 * s, 56 * s), "New message", font=display._font(16 * s), fill=BANNER_TEXT, anchor="ls")
-        d.text((16 * s, 80 * s), "Are you still playing 2048?", font=display._font(13 * s), fill=BANNER_TEXT,
-               anchor="ls")
-        return np.asarray(pil, dtype=np.uint8).copy()
+        rgb, mask = _banner(self.layout, img.shape[:2])
+        np.copyto(img[: mask.shape[0]], rgb, where=mask)
+        return img
+
+
+def draw_banner(img: np.ndarray, layout: display.Layout = display.LAYOUT) -> np.ndarray:
+    """The notification banner drawn over `img` (a new array): a rounded box over the top third with
+    its text."""
+    h, w = img.shape[:2]
+    s = layout.pixel_ratio
+    pil = Image.fromarray(img)
+    d = ImageDraw.Draw(pil)
+    d.rounded_rectangle((4 * s, 4 * s, w - 4 * s, h // 3), radius=12 * s, fill=BANNER)
+    d.text((16 * s, 30 * s), "Messages  now", font=display._font(12 * s), fill=BANNER_TEXT, anchor="ls")
+    d.text((16 * s, 56 * s), "New message", font=display._font(16 * s), fill=BANNER_TEXT, anchor="ls")
+    d.text((16 * s, 80 * s), "Are you still playing 2048?", font=display._font(13 * s), fill=BANNER_TEXT,
+           anchor="ls")
+    return np.asarray(pil, dtype=np.uint8).copy()
+
+
+@functools.lru_cache(maxsize=4)
+def _banner(layout: display.Layout, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(rgb, mask) of the banner over the screen's top rows, mask per channel: where it covers them
+    (the box is drawn opaque and without anti-aliasing, its text on the box), drawn over black and over
+    white."""
+    rows = shape[0] // 3 + 1
+    black = draw_banner(np.zeros((*shape, 3), np.uint8), layout)[:rows]
+    white = draw_banner(np.full((*shape, 3), 255, np.uint8), layout)[:rows]
+    mask = np.repeat(np.all(black == white, axis=2, keepdims=True), 3, axis=2)
+    for a in (black, mask):
+        a.setflags(write=False)
+    return black, mask
 
 
 # -------------------------------------------------------------------- tiles cut out of the display's drawing
 @functools.lru_cache(maxsize=8)
 def _empty_board(score: int, layout: display.Layout) -> np.ndarray:
-    img = display.draw(np.zeros((4, 4), np.int64), score, layout=layout)
+    img = display.draw_cached(np.zeros((4, 4), np.int64), score, layout=layout)
     img.setflags(write=False)
     return img
 
@@ -291,6 +313,6 @@ def _paste(img: np.ndarray, sprite: tuple[np.ndarray, np.ndarray], x: float, y: 
     m = mask[a0:a1, b0:b1]
     src = rgb[a0:a1, b0:b1]
     if alpha >= 1.0:
-        dst[m] = src[m]
+        np.copyto(dst, src, where=np.repeat(m[..., None], 3, axis=2))
     else:
         dst[m] = np.round(dst[m] * (1 - alpha) + src[m] * alpha).astype(np.uint8)

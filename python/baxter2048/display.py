@@ -42,6 +42,7 @@ TILE_COLORS = {
 }
 SUPER_TILE = "#3c3a32"  # every value beyond 2048
 GAME_OVER_OVERLAY = (238, 228, 218, 186)  # rgba(238, 228, 218, 0.73)
+HEADING_CSS = 80  # the title and the score boxes lie above this; nothing else is drawn there
 
 
 @dataclass(frozen=True)
@@ -210,17 +211,9 @@ def _draw_glow(img: Image.Image, box, alpha: float, px_per_css: float, radius: f
     return out
 
 
-def draw(board, score: int = 0, best: int | None = None, over: bool = False,
-         layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:
-    """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB, in `style`
-    (BAXTER, the default, is the phone's look; ORIGINAL is the web game's on a small screen)."""
-    values = _board_values(board)
+def _draw_heading(d: ImageDraw.ImageDraw, layout: Layout, score: int, best: int | None) -> None:
+    """The title on the left, the score boxes on the right: all above HEADING_CSS."""
     s = layout.pixel_ratio
-    w, h = layout.size_px
-    img = Image.new("RGB", (w, h), BACKGROUND)
-    d = ImageDraw.Draw(img)
-
-    # Heading: the title on the left, the score boxes on the right.
     d.text((layout.board_left * s, 62 * s), "2048", font=_font(40 * s), fill=DARK_TEXT, anchor="ls")
     boxes = [("SCORE", int(score))] + ([("BEST", int(best))] if best is not None else [])
     right = (layout.board_left + layout.board_size) * s
@@ -232,6 +225,19 @@ def draw(board, score: int = 0, best: int | None = None, over: bool = False,
         d.text(((x0 + right) / 2, 33 * s), label, font=_font(11 * s), fill=SCORE_LABEL, anchor="mm")
         d.text(((x0 + right) / 2, 54 * s), str(number), font=_font(18 * s), fill="white", anchor="mm")
         right = x0 - 5 * s
+
+
+def draw(board, score: int = 0, best: int | None = None, over: bool = False,
+         layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:
+    """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB, in `style`
+    (BAXTER, the default, is the phone's look; ORIGINAL is the web game's on a small screen)."""
+    values = _board_values(board)
+    s = layout.pixel_ratio
+    w, h = layout.size_px
+    img = Image.new("RGB", (w, h), BACKGROUND)
+    d = ImageDraw.Draw(img)
+
+    _draw_heading(d, layout, score, best)
     d.text((layout.board_left * s, 110 * s), "Join the tiles, get to 2048!", font=_font(15 * s), fill=DARK_TEXT,
            anchor="ls")
     d.text((layout.board_left * s, 134 * s), "Swipe to move the tiles.", font=_font(13 * s), fill=DARK_TEXT,
@@ -279,6 +285,59 @@ def draw(board, score: int = 0, best: int | None = None, over: bool = False,
         d.rounded_rectangle((cx - bw / 2, cy + 20 * s, cx + bw / 2, cy + 20 * s + bh), radius=3 * s, fill=BUTTON)
         d.text((cx, cy + 20 * s + bh / 2), "Try again", font=_font(16 * s), fill=LIGHT_TEXT, anchor="mm")
     return np.asarray(img, dtype=np.uint8).copy()
+
+
+# -------------------------------------------------------------------- the same pictures from cached parts
+def draw_cached(board, score: int = 0, over: bool = False, layout: Layout = LAYOUT) -> np.ndarray:
+    """draw(board, score, over=over, layout=layout), pixel for pixel, put together from cached parts (a
+    fraction of a millisecond where draw takes several): the page with an empty board, the heading of
+    this score, and each tile cut from a drawing of a board full of its value (a tile's pixels depend on
+    its value and cell only: the default style draws no glow beyond the cell). A game-over screen is
+    drawn afresh."""
+    values = _board_values(board)
+    if over:
+        return draw(values, score, over=True, layout=layout)
+    img = _blank_page(layout).copy()
+    heading = _heading(int(score), layout)
+    img[: heading.shape[0]] = heading
+    for r, c in zip(*np.nonzero(values)):
+        rows, cols = _cell_window(layout, r, c)
+        img[rows, cols] = _tiles(int(values[r, c]), layout)[rows, cols]
+    return img
+
+
+def _cell_window(layout: Layout, row: int, col: int) -> tuple[slice, slice]:
+    """Rows and columns of a cell with a margin of board around it (less than half the gap)."""
+    margin = max(0, int(layout.gap * layout.pixel_ratio / 2) - 1)
+    x0, y0, x1, y1 = layout.cell_px(row, col)
+    return (slice(max(0, math.floor(y0) - margin), math.ceil(y1) + margin),
+            slice(max(0, math.floor(x0) - margin), math.ceil(x1) + margin))
+
+
+@functools.lru_cache(maxsize=4)
+def _blank_page(layout: Layout) -> np.ndarray:
+    img = draw(np.zeros((4, 4), np.int64), 0, layout=layout)
+    img.setflags(write=False)
+    return img
+
+
+@functools.lru_cache(maxsize=32)
+def _heading(score: int, layout: Layout) -> np.ndarray:
+    """The rows above HEADING_CSS as draw() draws them for `score`."""
+    w, _ = layout.size_px
+    img = Image.new("RGB", (w, HEADING_CSS * layout.pixel_ratio), BACKGROUND)
+    _draw_heading(ImageDraw.Draw(img), layout, score, None)
+    out = np.asarray(img, dtype=np.uint8).copy()
+    out.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _tiles(value: int, layout: Layout) -> np.ndarray:
+    """The screen with every cell holding `value` (each tile is cut out of it)."""
+    img = draw(np.full((4, 4), value, np.int64), 0, layout=layout)
+    img.setflags(write=False)
+    return img
 
 
 def draw_game(game, best: int | None = None, layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:

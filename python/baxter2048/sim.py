@@ -227,7 +227,11 @@ class World:
 
     def _upload(self, rgb) -> None:
         rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
-        self._w.set_screen_texture(rgb if self._lut is None else self._lut[rgb])
+        if self._lut is not None:
+            import cv2  # its LUT: the same table lookup as self._lut[rgb], a few times faster
+
+            rgb = cv2.LUT(rgb, self._lut)
+        self._w.set_screen_texture(rgb)
 
     def _refresh_screen(self) -> None:
         """Before a render: the app's picture at the world's time, uploaded only when it changed."""
