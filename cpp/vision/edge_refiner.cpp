@@ -32,17 +32,40 @@ float sample(const cv::Mat& image, float x, float y, const LumaWeights& w) {
 constexpr float kStep = 0.5f;          // profile spacing, px
 constexpr float kMinStep = 3.0f;       // grey levels per px: weaker steps are not the board's edge
 constexpr int kMinPointsPerSide = 5;  // of 24: a glare patch may wash out most of a side
+constexpr float kMaxResidual = 1.0f;  // px: a point further from its side's line is an outlier
+
+// Fits a line (vx, vy, x0, y0) to the points robustly: Huber, then again without the points further
+// than kMaxResidual from it (a glare patch's rim crossing a side gives steps off the board's edge)
+// while enough remain.
+cv::Vec4f fit_side(std::vector<cv::Point2f>& points) {
+  cv::Vec4f line;
+  cv::fitLine(points, line, cv::DIST_HUBER, 0, 0.01, 0.01);
+  for (int round = 0; round < 2; ++round) {
+    const auto far = [&line](const cv::Point2f& p) {
+      return std::abs((p.x - line[2]) * line[1] - (p.y - line[3]) * line[0]) > kMaxResidual;
+    };
+    const auto outliers = std::count_if(points.begin(), points.end(), far);
+    if (outliers == 0 || static_cast<int>(points.size() - outliers) < kMinPointsPerSide) break;
+    points.erase(std::remove_if(points.begin(), points.end(), far), points.end());
+    cv::fitLine(points, line, cv::DIST_HUBER, 0, 0.01, 0.01);
+  }
+  return line;
+}
 
 }  // namespace
 
 EdgeRefiner::EdgeRefiner(int samples_per_side) : samples_per_side_(samples_per_side) {
-  points_.reserve(samples_per_side);
+  for (int side = 0; side < 4; ++side) {
+    points_[side].reserve(samples_per_side);
+    levels_[side].reserve(samples_per_side);
+  }
+  sorted_.reserve(4 * samples_per_side);
   profile_.reserve(512);
   magnitude_.reserve(512);
 }
 
 bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
-                             cv::Point2f& found) {
+                             cv::Point2f& found, float& inside) {
   const int half = static_cast<int>(std::ceil(radius / kStep));
   const int count = 2 * half + 1;
   const float lo_x = 1.f, lo_y = 1.f;
@@ -112,6 +135,9 @@ bool EdgeRefiner::edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, 
   }
   const float s = (position - half) * kStep;
   found = cv::Point2f(p.x + s * n.x, p.y + s * n.y);
+  // The board's side of the step, 2.5 px in (or as far as the profile goes).
+  const int in = std::max(first, static_cast<int>(std::lround(position)) - static_cast<int>(2.5f / kStep));
+  inside = profile_[in];
   return true;
 }
 
@@ -137,7 +163,7 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
   cv::Point2f centre(0.f, 0.f);
   for (const auto& c : quad) centre += c;
   centre *= 0.25f;
-  std::array<cv::Vec4f, 4> lines;  // (vx, vy, x0, y0) per side i: corner i -> corner i+1
+  sorted_.clear();
   for (int side = 0; side < 4; ++side) {
     const cv::Point2f a = quad[side];
     const cv::Point2f b = quad[(side + 1) % 4];
@@ -147,15 +173,47 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
     cv::Point2f n(-d.y / len, d.x / len);
     const cv::Point2f mid = 0.5f * (a + b);
     if ((mid - centre).dot(n) < 0) n = -n;  // outward
-    points_.clear();
+    auto& points = points_[side];
+    auto& levels = levels_[side];
+    points.clear();
+    levels.clear();
     for (int k = 0; k < samples_per_side_; ++k) {
       // The side between 6% and 94% of its length: clear of the rounded corners (2% of the side).
       const float t = 0.06f + 0.88f * (k + 0.5f) / samples_per_side_;
       cv::Point2f e;
-      if (edge_point(grey, a + t * d, n, search_radius_px, e)) points_.push_back(e);
+      float inside = 0.f;
+      if (edge_point(grey, a + t * d, n, search_radius_px, e, inside)) {
+        points.push_back(e);
+        levels.push_back(inside);
+        sorted_.push_back(inside);
+      }
     }
-    if (static_cast<int>(points_.size()) < kMinPointsPerSide) return false;
-    cv::fitLine(points_, lines[side], cv::DIST_HUBER, 0, 0.01, 0.01);
+    if (static_cast<int>(points.size()) < kMinPointsPerSide) return false;
+  }
+  // Where a glare patch lies over a side, the board there is whitened and its step is the patch's
+  // flank as much as the board's edge: those points are left out -- much brighter than the board just
+  // inside its outline is on the whole (a board exposed near white is not) -- while enough of the side
+  // remain.
+  std::nth_element(sorted_.begin(), sorted_.begin() + sorted_.size() / 2, sorted_.end());
+  const float bright = 1.15f * sorted_[sorted_.size() / 2] + 6.f;
+  std::array<cv::Vec4f, 4> lines;  // (vx, vy, x0, y0) per side i: corner i -> corner i+1
+  for (int side = 0; side < 4; ++side) {
+    auto& points = points_[side];
+    const auto& levels = levels_[side];
+    // (Too few left: the kMinPointsPerSide least whitened of them.)
+    int kept = 0;
+    for (const float level : levels) kept += level < bright;
+    float limit = bright;
+    if (kept < kMinPointsPerSide) {
+      side_levels_ = levels;
+      std::nth_element(side_levels_.begin(), side_levels_.begin() + (kMinPointsPerSide - 1), side_levels_.end());
+      limit = std::nextafter(side_levels_[kMinPointsPerSide - 1], 1e9f);
+    }
+    size_t j = 0;
+    for (size_t i = 0; i < points.size(); ++i)
+      if (levels[i] < limit) points[j++] = points[i];
+    points.resize(j);  // j >= kMinPointsPerSide: the limit keeps at least that many
+    lines[side] = fit_side(points);
   }
   Quad refined;
   for (int i = 0; i < 4; ++i) {

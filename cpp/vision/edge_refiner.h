@@ -2,8 +2,12 @@
 //
 // The board has rounded corners, so corner detectors (cornerSubPix) pull toward the rounding. Instead
 // each side is sampled along its middle part, the strongest grey-level step across the side is found
-// at each sample with sub-pixel (parabolic) precision, a line is fitted robustly (Huber) through those
-// points, and the corners are the intersections of neighbouring lines.
+// at each sample with sub-pixel (parabolic) precision, a line is fitted robustly (Huber, then again
+// without the points more than a pixel off it) through those points, and the corners are the
+// intersections of neighbouring lines. Clipped pixels are missing data, not edges: where a glare patch
+// whitens the board just inside a side (much brighter than the board inside its outline elsewhere),
+// that side's points there are left out while enough of them remain, so a side of which only a stub
+// is clear of the patch is fitted to the stub.
 #pragma once
 #include <vector>
 
@@ -28,12 +32,15 @@ class EdgeRefiner {
   // One pass: edge points within search_radius_px of each side, a line per side, the corners.
   bool refine_pass(const cv::Mat& image, double search_radius_px, Quad& quad);
   // Strongest step across the side at point p along unit normal n; false when it is too weak.
+  // `inside`: the grey level just inside the board there.
   bool edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
-                  cv::Point2f& found);
+                  cv::Point2f& found, float& inside);
 
   int samples_per_side_;
-  std::vector<cv::Point2f> points_;  // reused: no allocation per call in steady state
-  std::vector<float> profile_, magnitude_;
+  // Reused: no allocation per call in steady state. Per side: edge points, the grey level inside each.
+  std::array<std::vector<cv::Point2f>, 4> points_;
+  std::array<std::vector<float>, 4> levels_;
+  std::vector<float> profile_, magnitude_, sorted_, side_levels_;
   LumaWeights weights_ = luma_weights(Channels::kBgr);
 };
 

@@ -57,33 +57,50 @@ void QuadFinder::fit_sides(const std::vector<cv::Point>& contour, Quad& q) {
   q = fitted;
 }
 
+namespace {
+
+// Interior angle (degrees) at b of the polygon ... a, b, c ...
+double interior_angle(const cv::Point2f& a, const cv::Point2f& b, const cv::Point2f& c) {
+  const cv::Point2f u = a - b, v = c - b;
+  const double cosine = u.dot(v) / (cv::norm(u) * cv::norm(v) + 1e-12);
+  return std::acos(std::clamp(cosine, -1.0, 1.0)) * 180.0 / CV_PI;
+}
+
+}  // namespace
+
 bool QuadFinder::uncut_corner(const std::vector<cv::Point>& pentagon, std::array<cv::Point2f, 4>& quad) {
-  // A square with one corner cut off (a glare patch washed it out): one short side between two long
-  // ones. Its neighbours, extended, meet where the corner was.
-  int cut = 0;
-  double shortest = 1e300, total = 0.0;
-  for (int i = 0; i < 5; ++i) {
-    const double len = cv::norm(pentagon[(i + 1) % 5] - pentagon[i]);
-    total += len;
-    if (len < shortest) shortest = len, cut = i;
-  }
-  if (shortest > 0.5 * (total - shortest) / 4.0) return false;
-  const cv::Point2f a0(pentagon[(cut + 4) % 5]), a1(pentagon[cut]);          // the side before the cut
-  const cv::Point2f b0(pentagon[(cut + 1) % 5]), b1(pentagon[(cut + 2) % 5]);  // the side after it
-  const cv::Point2f da = a1 - a0, db = b1 - b0;
-  const double cross = static_cast<double>(da.x) * db.y - static_cast<double>(da.y) * db.x;
-  if (std::abs(cross) < 0.2 * cv::norm(da) * cv::norm(db)) return false;  // nearly parallel: not a corner
-  const double t = ((b0.x - a0.x) * static_cast<double>(db.y) - (b0.y - a0.y) * static_cast<double>(db.x)) / cross;
-  const cv::Point2f corner = a0 + static_cast<float>(t) * da;
-  int k = 0;
-  for (int i = 0; i < 5; ++i) {
-    if (i == cut) {
-      quad[k++] = corner;
-    } else if (i != (cut + 1) % 5) {
-      quad[k++] = cv::Point2f(pentagon[i]);
+  // A square with one corner cut off (a glare patch washed it out, and with it the outline there):
+  // the side of the cut lies across the corner, about 45 degrees to its neighbours, which, extended,
+  // meet where the corner was. The cut is the side whose removal leaves the quadrilateral with the
+  // squarest corners (a cut may be longer than what is left of a side next to it).
+  double longest = 0.0;
+  for (int i = 0; i < 5; ++i) longest = std::max(longest, cv::norm(pentagon[(i + 1) % 5] - pentagon[i]));
+  double best_score = 1e300;
+  for (int cut = 0; cut < 5; ++cut) {
+    const cv::Point2f a0(pentagon[(cut + 4) % 5]), a1(pentagon[cut]);          // the side before the cut
+    const cv::Point2f b0(pentagon[(cut + 1) % 5]), b1(pentagon[(cut + 2) % 5]);  // the side after it
+    if (cv::norm(b0 - a1) > 0.8 * longest) continue;  // a cut leaves part of both its neighbours
+    const cv::Point2f da = a1 - a0, db = b1 - b0;
+    const double cross = static_cast<double>(da.x) * db.y - static_cast<double>(da.y) * db.x;
+    if (std::abs(cross) < 0.2 * cv::norm(da) * cv::norm(db)) continue;  // nearly parallel: not a corner
+    const double t = ((b0.x - a0.x) * static_cast<double>(db.y) - (b0.y - a0.y) * static_cast<double>(db.x)) / cross;
+    if (t < 1.0) continue;  // the corner lies beyond the cut, not behind it
+    std::array<cv::Point2f, 4> q;
+    int k = 0;
+    for (int i = 0; i < 5; ++i) {
+      if (i == cut) {
+        q[k++] = a0 + static_cast<float>(t) * da;
+      } else if (i != (cut + 1) % 5) {
+        q[k++] = cv::Point2f(pentagon[i]);
+      }
     }
+    double score = 0.0;
+    for (int i = 0; i < 4; ++i)
+      score = std::max(score, std::abs(interior_angle(q[(i + 3) % 4], q[i], q[(i + 1) % 4]) - 90.0));
+    if (score < best_score) best_score = score, quad = q;
   }
-  return k == 4;
+  // Perspective (the calibration views tilt the camera by 0.25 rad) bends a corner by ~15 degrees.
+  return best_score < 30.0;
 }
 
 int QuadFinder::find(const cv::Mat& image, std::vector<Quad>& candidates, bool low_contrast) {
@@ -107,21 +124,25 @@ int QuadFinder::find(const cv::Mat& image, std::vector<Quad>& candidates, bool l
     const double perimeter = cv::arcLength(hull_, true);
     // Coarser and coarser approximations until one has 4 vertices; a 5-vertex one on the way may be
     // the board with a corner cut off, and is a candidate too (restored).
-    for (double eps : {0.02, 0.035, 0.05}) {
+    // A fine approximation first: a long cut across a corner can merge with a side at 0.02.
+    for (double eps : {0.01, 0.02, 0.035, 0.05}) {
       cv::approxPolyDP(hull_, poly_, eps * perimeter, true);
       if (poly_.size() < 4) break;
       std::array<cv::Point2f, 4> pts;
+      const bool restored = poly_.size() == 5;
       if (poly_.size() == 4) {
         for (int i = 0; i < 4; ++i) pts[i] = cv::Point2f(poly_[i]);
-      } else if (poly_.size() != 5 || !uncut_corner(poly_, pts)) {
+      } else if (!restored || !uncut_corner(poly_, pts)) {
         continue;
       }
-      // The polygon must fill its hull: a rounded square does, a triangle-ish blob does not.
+      // The polygon must fill its hull: a rounded square does, a triangle-ish blob does not (a
+      // restored corner adds what the cut took).
       const Quad q = order_corners(pts);
       const double qa = quad_area(q);
-      if (is_convex(q) && qa >= 0.85 * area && qa <= 1.15 * area && side_ratio(q) >= options_.min_side_ratio)
+      if (is_convex(q) && qa >= 0.85 * area && qa <= (restored ? 1.35 : 1.15) * area &&
+          side_ratio(q) >= options_.min_side_ratio)
         scored_.push_back({qa, q, static_cast<int>(&contour - contours_.data())});
-      if (poly_.size() == 4) break;
+      if (poly_.size() == 4 && eps >= 0.02) break;
     }
   }
   std::sort(scored_.begin(), scored_.end(),

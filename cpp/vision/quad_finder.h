@@ -2,8 +2,9 @@
 // (OpenCV keeps, per pixel, the channel with the strongest gradient: the same edges whatever the
 // channel order, and an edge between two colours of equal brightness still counts) -> dilate
 // (closes gaps the tiles' glow leaves in the board's outline) -> contours -> convex hull -> polygon
-// approximation with 4 vertices (or 5, one a cut-off corner, which is restored), convex, not too
-// skewed, of plausible area. Largest first.
+// approximation with 4 vertices (or 5, one a cut-off corner, which is restored: a glare patch over a
+// corner washes out the outline there, and the hull cuts across it), convex, not too skewed, of
+// plausible area. Largest first.
 //
 // A first pass uses the Canny thresholds of the options; when it gives no candidate (a washed-out
 // frame: the board's outline against the page can be a step of a dozen grey levels when the light
@@ -28,7 +29,8 @@ class QuadFinder {
   int find(const cv::Mat& image, std::vector<Quad>& candidates, bool low_contrast = false);
 
  private:
-  // A pentagon that is a square with one corner cut off (a glare patch): the square; false otherwise.
+  // A pentagon that is a square with one corner cut off (a glare patch): the square, whose restored
+  // corner is where the cut's neighbours meet; false otherwise.
   static bool uncut_corner(const std::vector<cv::Point>& pentagon, std::array<cv::Point2f, 4>& quad);
   // Replaces q's corners by intersections of lines fitted to the contour along each side.
   void fit_sides(const std::vector<cv::Point>& contour, Quad& q);
