@@ -41,6 +41,7 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
     split = {k: (v - split_before.get(k, 0.0)) / rep.moves_applied for k, v in rep.time_split_s.items()}
     loc = rep.localizations[0]
     return {
+        "screen_upload": player.body.world.core.screen_upload,  # the texture's changed rectangles, or all of it
         "robot_moves_per_s": rep.moves_applied / wall,
         "robot_s_per_move": sim_per_move,  # what a real arm would spend: simulated robot seconds
         "wall_s_per_move": wall / rep.moves_applied,
@@ -50,6 +51,7 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
         "robot_moves_per_cpu_s": rep.moves_applied / cpu,
         "floor_moves_per_cpu_s": rep.moves_applied / floor_cpu,
         "ratio_to_floor_cpu": floor_cpu / cpu,
+        "cpu_ms_per_move": {"robot": 1000 * cpu / rep.moves_applied, "floor": 1000 * floor_cpu / rep.moves_applied},
         "sim_s_per_move": sim_per_move,
         "real_time_factor": rep.sim_s / wall,
         "moves": rep.moves_applied,
@@ -70,7 +72,8 @@ def format_result(r: dict) -> str:
         f"floor moves/s (physics+render) {r['floor_moves_per_s']:6.2f}   robot/floor {r['ratio_to_floor']:.2f} "
         "(target >= 0.85)",
         f"per CPU second: robot {r['robot_moves_per_cpu_s']:6.2f} moves, floor {r['floor_moves_per_cpu_s']:6.2f}, "
-        f"robot/floor {r['ratio_to_floor_cpu']:.2f}",
+        f"robot/floor {r['ratio_to_floor_cpu']:.2f} ({r['cpu_ms_per_move']['robot']:.1f} / "
+        f"{r['cpu_ms_per_move']['floor']:.1f} CPU ms a move; screen texture upload: {r['screen_upload']})",
         "ms per move by stage: " + ", ".join(f"{k} {1000 * v:.1f}" for k, v in r["seconds_per_move_by_stage"].items()),
         f"before the game: finding the phone {loc['wall_s']:.2f} s wall ({loc['sim_s']:.1f} s simulated, "
         f"{loc['views']} views, {loc['touches']} touches, {1000 * loc['compute_s']:.0f} ms of image processing and "
