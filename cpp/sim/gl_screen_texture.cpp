@@ -123,8 +123,12 @@ struct ScreenTexture::Gl {
          load(backend, GenerateMipmap, "glGenerateMipmap") & load(backend, GetError, "glGetError");
   }
   static const Gl& of(const std::string& backend) {
-    static const Gl osmesa("osmesa"), egl("egl");
-    return backend == "egl" ? egl : osmesa;
+    if (backend == "egl") {
+      static const Gl egl("egl");
+      return egl;
+    }
+    static const Gl osmesa("osmesa");
+    return osmesa;
   }
   template <class F>
   static bool load(const std::string& backend, F& f, const char* name) {
