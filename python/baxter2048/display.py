@@ -213,8 +213,17 @@ def _draw_glow(img: Image.Image, box, alpha: float, px_per_css: float, radius: f
 
 def _draw_heading(d: ImageDraw.ImageDraw, layout: Layout, score: int, best: int | None) -> None:
     """The title on the left, the score boxes on the right: all above HEADING_CSS."""
+    _draw_title(d, layout)
+    _draw_scores(d, layout, score, best)
+
+
+def _draw_title(d: ImageDraw.ImageDraw, layout: Layout) -> None:
     s = layout.pixel_ratio
     d.text((layout.board_left * s, 62 * s), "2048", font=_font(40 * s), fill=DARK_TEXT, anchor="ls")
+
+
+def _draw_scores(d: ImageDraw.ImageDraw, layout: Layout, score: int, best: int | None) -> None:
+    s = layout.pixel_ratio
     boxes = [("SCORE", int(score))] + ([("BEST", int(best))] if best is not None else [])
     right = (layout.board_left + layout.board_size) * s
     for label, number in reversed(boxes):
@@ -300,18 +309,24 @@ def draw_cached(board, score: int = 0, over: bool = False, layout: Layout = LAYO
     img = _blank_page(layout).copy()
     heading = _heading(int(score), layout)
     img[: heading.shape[0]] = heading
-    for r, c in zip(*np.nonzero(values)):
-        rows, cols = _cell_window(layout, r, c)
-        img[rows, cols] = _tiles(int(values[r, c]), layout)[rows, cols]
+    windows = _cell_windows(layout)
+    for i in np.flatnonzero(values):
+        rows, cols = windows[i]
+        img[rows, cols] = _tiles(int(values.flat[i]), layout)[rows, cols]
     return img
 
 
-def _cell_window(layout: Layout, row: int, col: int) -> tuple[slice, slice]:
-    """Rows and columns of a cell with a margin of board around it (less than half the gap)."""
+@functools.lru_cache(maxsize=4)
+def _cell_windows(layout: Layout) -> tuple[tuple[slice, slice], ...]:
+    """Rows and columns of each cell (row by row) with a margin of board around it (less than half the gap)."""
     margin = max(0, int(layout.gap * layout.pixel_ratio / 2) - 1)
-    x0, y0, x1, y1 = layout.cell_px(row, col)
-    return (slice(max(0, math.floor(y0) - margin), math.ceil(y1) + margin),
-            slice(max(0, math.floor(x0) - margin), math.ceil(x1) + margin))
+    out = []
+    for r in range(4):
+        for c in range(4):
+            x0, y0, x1, y1 = layout.cell_px(r, c)
+            out.append((slice(max(0, math.floor(y0) - margin), math.ceil(y1) + margin),
+                        slice(max(0, math.floor(x0) - margin), math.ceil(x1) + margin)))
+    return tuple(out)
 
 
 @functools.lru_cache(maxsize=4)
@@ -324,12 +339,20 @@ def _blank_page(layout: Layout) -> np.ndarray:
 @functools.lru_cache(maxsize=32)
 def _heading(score: int, layout: Layout) -> np.ndarray:
     """The rows above HEADING_CSS as draw() draws them for `score`."""
-    w, _ = layout.size_px
-    img = Image.new("RGB", (w, HEADING_CSS * layout.pixel_ratio), BACKGROUND)
-    _draw_heading(ImageDraw.Draw(img), layout, score, None)
+    img = _title(layout).copy()
+    _draw_scores(ImageDraw.Draw(img), layout, score, None)
     out = np.asarray(img, dtype=np.uint8).copy()
     out.setflags(write=False)
     return out
+
+
+@functools.lru_cache(maxsize=4)
+def _title(layout: Layout) -> Image.Image:
+    """The rows above HEADING_CSS with the title alone (copied before use)."""
+    w, _ = layout.size_px
+    img = Image.new("RGB", (w, HEADING_CSS * layout.pixel_ratio), BACKGROUND)
+    _draw_title(ImageDraw.Draw(img), layout)
+    return img
 
 
 @functools.lru_cache(maxsize=32)
