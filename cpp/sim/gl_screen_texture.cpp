@@ -45,8 +45,15 @@ std::vector<std::uint8_t> halved(const std::uint8_t* src, int w, int h) {
 // The first and one past the last byte where rows a and b differ (n bytes); first == n: none.
 std::pair<int, int> differing_span(const std::uint8_t* a, const std::uint8_t* b, int n) {
   int first = 0, last = n;
+  auto word = [](const std::uint8_t* p) {
+    std::uint64_t v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  while (first + 8 <= n && word(a + first) == word(b + first)) first += 8;  // 8 bytes at a time, then 1
   while (first < n && a[first] == b[first]) ++first;
   if (first == n) return {n, n};
+  while (last - 8 >= first && word(a + last - 8) == word(b + last - 8)) last -= 8;
   while (last > first && a[last - 1] == b[last - 1]) --last;
   return {first, last};
 }
