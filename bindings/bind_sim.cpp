@@ -247,13 +247,21 @@ void bind_sim(py::module_& m) {
         }
         return out;
       }, py::arg("camera"), py::arg("width"), py::arg("height"))
-      .def("set_screen_texture", [](World& w, const py::handle& h) {
+      .def("set_screen_texture", [](World& w, const py::handle& h, const py::object& lut) {
         auto a = py::array_t<std::uint8_t, py::array::c_style>::ensure(h);
         if (!a || a.ndim() != 3 || a.shape(2) != 3) {
           throw std::invalid_argument("screen texture must be a uint8 array of shape (height, width, 3)");
         }
-        w.set_screen_texture(a.data(), int(a.shape(1)), int(a.shape(0)));
-      }, py::arg("rgb"))
+        py::array_t<std::uint8_t, py::array::c_style> table;
+        if (!lut.is_none()) {
+          table = py::array_t<std::uint8_t, py::array::c_style>::ensure(lut);
+          if (!table || table.ndim() != 1 || table.shape(0) != 256) {
+            throw std::invalid_argument("set_screen_texture: lut must be a uint8 array of 256 entries");
+          }
+        }
+        w.set_screen_texture(a.data(), int(a.shape(1)), int(a.shape(0)), lut.is_none() ? nullptr : table.data());
+      }, py::arg("rgb"), py::arg("lut") = py::none(),
+         "Replaces the screen's picture (H x W x 3 uint8), each byte through `lut` (256 uint8) if given.")
       .def_property("touch_config", [](const World& w) {
                       auto use = w.claim("touch_config");
                       return w.touchscreen().config();

@@ -494,7 +494,7 @@ void World::set_ambient_light(const Eigen::Vector3d& rgb) {
 int World::screen_width_px() const { return model_->tex_width[screen_texture_]; }
 int World::screen_height_px() const { return model_->tex_height[screen_texture_]; }
 
-void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
+void World::set_screen_texture(const std::uint8_t* rgb, int width, int height, const std::uint8_t* lut) {
   if (width != screen_width_px() || height != screen_height_px()) {
     throw std::invalid_argument("screen texture must be " + std::to_string(screen_height_px()) + " x " +
                                 std::to_string(screen_width_px()) + " x 3 (height x width x RGB), got " +
@@ -502,12 +502,28 @@ void World::set_screen_texture(const std::uint8_t* rgb, int width, int height) {
   }
   auto use = claim("set_screen_texture");
   std::uint8_t* tex = model_->tex_rgb + model_->tex_adr[screen_texture_];
-  auto changed = changed_rects(tex, rgb, width, height);
+  const std::size_t bytes = std::size_t(width) * height * 3;
+  std::vector<TexelRect> changed;
+  if (!lut) {
+    screen_source_.clear();
+    changed = changed_rects(tex, rgb, width, height);
+  } else if (screen_source_.size() == bytes && std::equal(lut, lut + 256, screen_lut_.begin())) {
+    changed = changed_rects(screen_source_.data(), rgb, width, height);
+  } else {  // a first picture through this table: all of it
+    screen_source_.resize(bytes);
+    screen_lut_.assign(lut, lut + 256);
+    changed = {{0, 0, width, height}};
+  }
   if (changed.empty()) return;  // the same picture: nothing to upload
   for (const TexelRect& r : changed) {
     for (int y = r.y0; y < r.y1; ++y) {
-      const std::size_t at = (std::size_t(y) * width + r.x0) * 3;
-      std::memcpy(tex + at, rgb + at, std::size_t(r.x1 - r.x0) * 3);
+      const std::size_t at = (std::size_t(y) * width + r.x0) * 3, n = std::size_t(r.x1 - r.x0) * 3;
+      if (!lut) {
+        std::memcpy(tex + at, rgb + at, n);
+        continue;
+      }
+      std::memcpy(screen_source_.data() + at, rgb + at, n);
+      for (std::size_t i = at; i < at + n; ++i) tex[i] = lut[rgb[i]];
     }
   }
   add_changes(screen_changes_, changed);

@@ -119,7 +119,9 @@ class World {
   // screen); uploaded to the GL context before the next render, only where the picture differs from
   // the one there (gl_screen_texture.h: the texture GL holds is the one mjr_uploadTexture would make;
   // BAXTER2048_SCREEN_UPLOAD=full in the environment of a World's first render: mjr_uploadTexture).
-  void set_screen_texture(const std::uint8_t* rgb, int width, int height);
+  // `lut` (256 entries, or null): each byte of the picture goes through this table first (the screen's
+  // brightness); with one, only what differs from the last picture given with the same table is looked up.
+  void set_screen_texture(const std::uint8_t* rgb, int width, int height, const std::uint8_t* lut = nullptr);
   int screen_width_px() const;
   int screen_height_px() const;
 
@@ -179,6 +181,7 @@ class World {
   mutable mjData* scratch_ = nullptr;  // inverse_dynamics', made at its first call
   int screen_texture_ = -1;
   std::vector<TexelRect> screen_changes_;  // where the screen texture differs from GL's copy
+  std::vector<std::uint8_t> screen_source_, screen_lut_;  // the last picture given with a table, and the table
   std::unique_ptr<Touchscreen> touchscreen_;
   std::unique_ptr<Renderer> renderer_;
   JointLoop loop_;

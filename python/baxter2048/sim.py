@@ -225,13 +225,8 @@ class World:
         self._upload(rgb)
         self._pinned = True
 
-    def _upload(self, rgb) -> None:
-        rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
-        if self._lut is not None:
-            import cv2  # its LUT: the same table lookup as self._lut[rgb], a few times faster
-
-            rgb = cv2.LUT(rgb, self._lut)
-        self._w.set_screen_texture(rgb)
+    def _upload(self, rgb) -> None:  # the brightness table, if any, looked up in C++ where the picture changed
+        self._w.set_screen_texture(np.ascontiguousarray(rgb, dtype=np.uint8), self._lut)
 
     def _refresh_screen(self) -> None:
         """Before a render: the app's picture at the world's time, uploaded only when it changed."""

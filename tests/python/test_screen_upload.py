@@ -147,14 +147,19 @@ def test_the_cached_banner_is_the_drawn_banner():
 
 
 def test_the_screens_brightness_is_its_table_applied_to_the_picture(monkeypatch):
-    import cv2
-
-    pic = np.random.default_rng(0).integers(0, 256, (1380, 640, 3), dtype=np.uint8)
-    for b in (0.5, 0.8, 1.2):
-        assert np.array_equal(cv2.LUT(pic, placement.brightness_lut(b)), placement.brightness_lut(b)[pic])
+    """The world looks the table up where the picture changed: the same as uploading lut[picture]."""
     base = reality.Reality.sample("ideal", 0).to_json()
     dim = reality.Reality("nominal", 0, {**base, "light": {**base["light"], "screen_brightness": 0.8}})
+    lut = placement.brightness_lut(0.8)
     worlds = [_world(monkeypatch, "partial", reality=dim), _world(monkeypatch, "full")]
-    worlds[0].set_screen(pic)
-    worlds[1].set_screen(placement.brightness_lut(0.8)[pic])
-    assert _same_frames(worlds)
+    rng = np.random.default_rng(0)
+    pics = [rng.integers(0, 256, (1380, 640, 3), dtype=np.uint8)]
+    pics += [display.draw_game(g) for g in _games(seed=3, moves=6)]
+    pics.append(pics[-1].copy())
+    pics[-1][700:705, 100:130] = 7  # a small change
+    for pic in pics:
+        worlds[0].set_screen(pic)
+        worlds[1].set_screen(lut[pic])
+        assert _same_frames(worlds)
+    with pytest.raises(ValueError, match="256 entries"):
+        worlds[0].core.set_screen_texture(pics[0], lut[:10])
