@@ -16,7 +16,10 @@ constexpr float kClipped = 250.f;   // mean of the channels at or above this: cl
 constexpr int kMinValidSegments = 20;          // half the gaps must be unclipped
 constexpr double kMinUniformSegments = 0.7;    // of the valid segments
 constexpr double kMinUniformFraction = 0.75;   // of the unclipped gap pixels
-constexpr int kMinContrastingCells = 12;
+constexpr int kMinContrastingCells = 12;       // of 16 (in proportion when some are clipped)
+constexpr int kMinSeenCells = 10;              // cells not mostly clipped
+constexpr int kMinGlarePixels = kSide * kSide / 50;  // clipped: a glare patch worth a second look
+constexpr int kGlareGrowth = 7;                // px of the rectified board the clipped pixels grow by
 constexpr double kMinDistinctSegments = 0.7;   // of the valid segments
 
 float median_of(std::vector<float>& v) {
@@ -42,7 +45,7 @@ cv::Vec3f BoardVerifier::segment_median(bool horizontal, int line, int a, int b)
     int clipped = 0;
     for (int t = a; t <= b; ++t) {
       const cv::Vec3b& p = horizontal ? warped_.at<cv::Vec3b>(line, t) : warped_.at<cv::Vec3b>(t, line);
-      if (brightness(cv::Vec3f(p[0], p[1], p[2])) >= kClipped) {
+      if (horizontal ? clipped_.at<uchar>(line, t) : clipped_.at<uchar>(t, line)) {
         ++clipped;
         continue;
       }
@@ -56,6 +59,8 @@ cv::Vec3f BoardVerifier::segment_median(bool horizontal, int line, int a, int b)
 
 BoardVerifier::BoardVerifier(const BoardLayout& layout) : layout_(layout) {
   warped_.create(kSide, kSide, CV_8UC3);
+  clipped_.create(kSide, kSide, CV_8U);
+  glare_kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * kGlareGrowth + 1, 2 * kGlareGrowth + 1));
   gap_pixels_.reserve(10 * kSide);
   segment_ends_.reserve(40);
   segment_mid_.reserve(40);
@@ -64,12 +69,31 @@ BoardVerifier::BoardVerifier(const BoardLayout& layout) : layout_(layout) {
 }
 
 Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
-  Verdict v;
   const cv::Point2f dst[4] = {{0.f, 0.f}, {float(kSide), 0.f}, {float(kSide), float(kSide)},
                               {0.f, float(kSide)}};
   const cv::Point2f src[4] = {quad[0], quad[1], quad[2], quad[3]};
   const cv::Mat h = cv::getPerspectiveTransform(src, dst);
   cv::warpPerspective(image, warped_, h, warped_.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  for (int y = 0; y < kSide; ++y) {
+    const cv::Vec3b* in = warped_.ptr<cv::Vec3b>(y);
+    uchar* out = clipped_.ptr<uchar>(y);
+    for (int x = 0; x < kSide; ++x) out[x] = brightness(cv::Vec3f(in[x][0], in[x][1], in[x][2])) >= kClipped ? 255 : 0;
+  }
+  Verdict v = check(false);
+  // A glare patch whitens the board well beyond the pixels it clips: gaps and cells in its flank
+  // look alike. When a patch clips a good part of the board, a board that fails is looked at again
+  // without the patch's neighbourhood (the clipped pixels grown by a few cells' gaps), as missing data.
+  const int clipped = cv::countNonZero(clipped_);
+  if (!v.is_board && clipped >= kMinGlarePixels) {
+    cv::dilate(clipped_, clipped_, glare_kernel_);
+    Verdict again = check(true);
+    if (again.is_board) return again;
+  }
+  return v;
+}
+
+Verdict BoardVerifier::check(bool glare) {
+  Verdict v;
 
   // Gap pixels: the centre lines of the 5 horizontal and 5 vertical gaps, between the cells only
   // (the crossings are where neighbouring tiles' glow gathers). Clipped pixels are left out.
@@ -85,8 +109,8 @@ Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
         const size_t start = gap_pixels_.size();
         for (int t = a; t <= b; ++t) {
           const cv::Vec3b& p = horizontal ? warped_.at<cv::Vec3b>(g, t) : warped_.at<cv::Vec3b>(t, g);
-          const cv::Vec3f q(p[0], p[1], p[2]);
-          if (brightness(q) < kClipped) gap_pixels_.push_back(q);
+          const bool clipped = horizontal ? clipped_.at<uchar>(g, t) : clipped_.at<uchar>(t, g);
+          if (!clipped) gap_pixels_.push_back(cv::Vec3f(p[0], p[1], p[2]));
         }
         // A mostly clipped segment is dropped whole.
         if (2 * (gap_pixels_.size() - start) < static_cast<size_t>(b - a + 1)) gap_pixels_.resize(start);
@@ -150,17 +174,25 @@ Verdict BoardVerifier::verify(const cv::Mat& image, const Quad& quad) {
   }
   // Cells stand out from the gaps: colour distance, not brightness (a 16 tile, #f59563, is about as
   // bright as the board).
+  // Looking past a glare patch, cells mostly in its neighbourhood are left out (and the rest's mean
+  // is of what is not); otherwise a clipped cell counts as white.
   const double distinct = std::max(6.0, 0.06 * grey);
+  int seen_cells = 0;
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) {
       const int x0 = static_cast<int>((layout_.cell_start(c) + 0.2 * layout_.cell_size()) * kSide);
       const int y0 = static_cast<int>((layout_.cell_start(r) + 0.2 * layout_.cell_size()) * kSide);
       const int w = std::max(1, static_cast<int>(0.6 * layout_.cell_size() * kSide));
-      const cv::Scalar m = cv::mean(warped_(cv::Rect(x0, y0, w, w)));
+      const cv::Rect cell(x0, y0, w, w);
+      const int clipped = glare ? cv::countNonZero(clipped_(cell)) : 0;
+      if (2 * clipped > w * w) continue;
+      ++seen_cells;
+      if (clipped > 0) cv::bitwise_not(clipped_(cell), unclipped_);
+      const cv::Scalar m = clipped > 0 ? cv::mean(warped_(cell), unclipped_) : cv::mean(warped_(cell));
       if (colour_distance(m, gap_median) > distinct) ++v.contrasting_cells;
     }
   }
-  if (v.contrasting_cells < kMinContrastingCells) {
+  if (seen_cells < kMinSeenCells || 16 * v.contrasting_cells < kMinContrastingCells * seen_cells) {
     v.reason = "cells do not stand out from the gaps";
     return v;
   }

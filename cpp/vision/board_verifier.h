@@ -7,7 +7,10 @@
 // sides of it along its length (one tile or a picture has "gaps" of the same stuff). Brightness is the mean of the three channels and
 // contrasts are colour distances, so the channel order does not matter; tolerances are relative to
 // the gaps' brightness, so exposure does not either. Clipped (white) pixels -- a glare patch -- carry
-// no information and are left out; enough of the board must remain.
+// no information and are left out; enough of the board must remain. A glare patch also whitens the
+// board around what it clips, so that gaps and cells there look alike: a quadrilateral that fails
+// where a patch clips a good part of it is looked at again with the patch's surroundings left out too
+// (and the contrasting cells counted in proportion to the cells left).
 #pragma once
 #include <string>
 #include <vector>
@@ -37,12 +40,16 @@ class BoardVerifier {
   Verdict verify(const cv::Mat& image, const Quad& quad);
 
  private:
+  // The checks on warped_, leaving out the pixels of clipped_; `glare`: clipped_ is a glare patch's
+  // neighbourhood, and the cells in it are left out too.
+  Verdict check(bool glare);
   // Per-channel median of the rectified board along row (horizontal) or column `line`, from a to b;
   // (-1, -1, -1) when most of it is clipped.
   cv::Vec3f segment_median(bool horizontal, int line, int a, int b);
 
   BoardLayout layout_;
   cv::Mat warped_;  // small rectified colour board, reused
+  cv::Mat clipped_, unclipped_, glare_kernel_;  // pixels left out (255)
   std::vector<cv::Vec3f> gap_pixels_;
   std::vector<int> segment_ends_;  // gap_pixels_ holds 40 segments back to back
   std::vector<cv::Point2f> segment_mid_;  // each segment's middle, in board sides

@@ -195,7 +195,7 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
   // inside its outline is on the whole (a board exposed near white is not) -- while enough of the side
   // remain.
   std::nth_element(sorted_.begin(), sorted_.begin() + sorted_.size() / 2, sorted_.end());
-  const float bright = 1.15f * sorted_[sorted_.size() / 2] + 6.f;
+  const float bright = 1.25f * sorted_[sorted_.size() / 2] + 6.f;
   std::array<cv::Vec4f, 4> lines;  // (vx, vy, x0, y0) per side i: corner i -> corner i+1
   for (int side = 0; side < 4; ++side) {
     auto& points = points_[side];
