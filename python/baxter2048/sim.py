@@ -230,11 +230,8 @@ class World:
 
     def _refresh_screen(self) -> None:
         """Before a render: the app's picture at the world's time, uploaded only when it changed."""
-        if self._pinned:
-            return
         t = self._w.time
-        key = self._app.picture_key(t)
-        if key != self._shown:
+        if not self._pinned and (key := self._app.picture_key(t)) != self._shown:
             self._upload(self._app.draw(t))
             self._shown = key
 
