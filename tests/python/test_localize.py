@@ -148,3 +148,20 @@ def test_camera_moves_go_round_when_the_wrist_would_sweep_the_stylus_into_the_gl
     body.move_clear(q_b)
     assert len(world.touches()) == touches
     assert np.abs(body.joints()[0] - q_b).max() < 0.02
+
+
+@pytest.mark.parametrize("seed", [86, 25])
+def test_a_square_board_is_found_the_right_way_up(seed):
+    # `hard` worlds: 86's phone is turned 43 degrees (the extractor's corner order is a quarter turn off
+    # in the image), 25's lies at the picture's top edge with the stylus over the page above the board.
+    # Without telling the page from the phone's edge, their boards were found 90 and 180 degrees off.
+    from baxter2048.policy import make_agent
+    from baxter2048.robot.player import RobotPlayer
+
+    player = RobotPlayer(make_agent("random"), seed=0, reality=Reality.sample("hard", seed))
+    with player.body.world.robot_side():
+        player.localize()
+    with player.body.world.referee():
+        truth = player.model.geometry.board_pose(player.body.world.screen_frame)
+    estimate = player.localizer.estimate.board_pose
+    assert np.degrees(np.arccos(np.clip(estimate[:3, 0] @ truth[:3, 0], -1, 1))) < 1.0

@@ -195,14 +195,15 @@ class Localizer:
         self._spent(t0)
         return q, extraction
 
-    def oriented(self, corners: np.ndarray) -> np.ndarray:
-        """The last picture's board corners (image TL, TR, BR, BL) renumbered so that the board's top
-        and bottom face the page of the phone and its sides the phone's edges: the board is square, and a
-        phone turned near 45 degrees in the image leaves the extractor's order a quarter turn off. The
-        page (bright) runs on 200 CSS px above and below the board, the phone's edge lies 20 px beside
-        it: the image is sampled PAGE_PROBE of the board's side beyond the middle of each side. Of the
-        two orders a quarter turn apart, the one whose sides face the page less is dropped; of the
-        remaining two (half a turn apart) the one nearer the phone's nominal orientation is kept."""
+    def oriented(self, q: np.ndarray, corners: np.ndarray) -> np.ndarray:
+        """The last picture's board corners (image TL, TR, BR, BL; taken from joints q) renumbered so
+        that the board's top and bottom face the phone's page and its sides the phone's edges: the board
+        is square, and a phone turned near 45 degrees in the image leaves the extractor's order a
+        quarter turn off. The page (bright) runs on 200 CSS px above and below the board, the phone's
+        edge lies 20 px beside it: the image is sampled PAGE_PROBE of the board's side beyond the middle
+        of each side, and the brighter of top and bottom compared with the brighter of the two sides
+        (the stylus or the picture's edge may hide one of each). A quarter turn off, of the two quarter
+        turns the one whose board lies nearer the phone's nominal orientation is kept."""
         c = np.asarray(corners, dtype=np.float64)
         luma = cv2.cvtColor(self.body.last_image, cv2.COLOR_RGB2GRAY).astype(np.float64)
         unit = np.float32([[0, 0], [1, 0], [1, 1], [0, 1]])
@@ -211,16 +212,17 @@ class Localizer:
         level = []
         for x, y in cv2.perspectiveTransform(probes, h)[0]:
             xi, yi = int(round(x)), int(round(y))
-            if not (2 <= xi < luma.shape[1] - 2 and 2 <= yi < luma.shape[0] - 2):
-                return c  # a probe outside the picture: no evidence, the extractor's order stands
-            level.append(luma[yi - 2:yi + 3, xi - 2:xi + 3].mean())
-        top_bottom, sides = level[0] + level[2], level[1] + level[3]
-        if top_bottom >= sides:
+            inside = 2 <= xi < luma.shape[1] - 2 and 2 <= yi < luma.shape[0] - 2
+            level.append(luma[yi - 2:yi + 3, xi - 2:xi + 3].mean() if inside else -1.0)
+        if max(level[0], level[2]) >= max(level[1], level[3]) or max(level) < 0:
             return c
-        # A quarter turn off: of the two quarter turns, the one whose board up lies nearer the image's up
-        # (the camera looks at the phone in its nominal orientation).
-        options = [np.roll(c, -1, axis=0), np.roll(c, 1, axis=0)]
-        return min(options, key=lambda o: float(np.mean(o[2:], axis=0)[1] - np.mean(o[:2], axis=0)[1]) * -1.0)
+        nominal_up = self.model.nominal_board[:3, 1]
+
+        def misalignment(order: np.ndarray) -> float:
+            board = self.single_view(q, order)
+            return np.inf if board is None else -float(board[:3, 1] @ nominal_up)
+
+        return min((np.roll(c, -1, axis=0), np.roll(c, 1, axis=0)), key=misalignment)
 
     def single_view(self, q: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
         """The board's pose in the base frame from one picture's corners (image TL = the board's TL)
@@ -264,7 +266,7 @@ class Localizer:
             if not e.found:
                 seen[e.reason or "no board"] += 1
                 continue
-            board = self.single_view(q, self.oriented(e.corners))
+            board = self.single_view(q, self.oriented(q, e.corners))
             if board is not None:
                 return board, tried
             seen["a quadrilateral that no board pose explains"] += 1
@@ -294,7 +296,7 @@ class Localizer:
                 continue
             self.body.move_clear(q_view)
             q, e = self.look()
-            second = self.single_view(q, self.oriented(e.corners)) if e.found else None
+            second = self.single_view(q, self.oriented(q, e.corners)) if e.found else None
             if second is not None:
                 break
             seen.append(e.reason if not e.found else "no board pose explains the corners")
