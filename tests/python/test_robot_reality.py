@@ -303,3 +303,19 @@ def test_play_json_records_the_reality_and_the_phone_errors(tmp_path):
         assert reality["phone"][key] >= 0
     assert set(reality) >= {"camera", "light", "app"}
     assert rec["localizations"][0]["views"] >= 6
+
+
+def test_refeeling_the_glass_under_the_board_corrects_an_estimate_off_along_its_normal():
+    from baxter2048.policy import make_agent
+
+    player = robot.RobotPlayer(make_agent("random"), seed=0)
+    with player.body.world.robot_side():
+        player.localize()
+        est = player.localizer.estimate
+        before = est.board_pose.copy()
+        est.board_pose[:3, 3] += 0.0005 * est.board_pose[:3, 2]  # believed 0.5 mm over where it was found
+        shift = player.localizer.refeel()
+    assert shift == pytest.approx(-0.0005, abs=1e-4)
+    assert np.abs(est.board_pose[:3, 3] - before[:3, 3]).max() < 1e-4
+    with player.body.world.referee():
+        assert not any(t.gesture >= 0 or t.unsafe for t in player.body.world.touches())

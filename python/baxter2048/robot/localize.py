@@ -425,6 +425,29 @@ class Localizer:
         return self.model.touch_offset
 
     # ------------------------------------------------------------------ during the game
+    def refeel(self, min_shift_m: float = 0.00015) -> float:
+        """Feels the glass again at the board's centre (a tap, no gesture) and, when it lies more than
+        min_shift_m off the estimate along the normal, moves the estimate and the model's phone by
+        that much (the swipes are planned anew). The shift (m, along the normal; 0.0 when left alone).
+        After a swipe the board ignored: the estimate's plane, from three touches beside the board,
+        may lie a few tenths of a millimetre off under it, enough for a short swipe to miss the glass
+        or to press so hard that the stylus sticks."""
+        est = self.estimate
+        board = est.board_pose
+        normal = board[:3, 2]
+        x0, y0, x1, y1 = self.model.world.layout.board_px
+        point = self.geometry.point(board, (x0 + x1) / 2, (y0 + y1) / 2)
+        contact = touch.feel(self.body, point, normal, self.settings.touch)
+        shift = float((contact.point - self.touch_offset() * normal - point) @ normal)
+        if abs(shift) <= min_shift_m:
+            return 0.0
+        moved = board.copy()
+        moved[:3, 3] += shift * normal
+        est.board_pose = moved
+        margin = self.body.settings.press_margin_m * normal
+        self.model.place_phone(moved, aim=-est.sag - margin)
+        return shift
+
     def moved(self, q: np.ndarray, corners: np.ndarray) -> float:
         """How far (px, the largest corner) a reading's board corners lie from where the estimate puts
         them; above settings.moved_px the board has moved."""

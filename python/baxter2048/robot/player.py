@@ -390,5 +390,13 @@ class RobotPlayer:
                                    f"after {swipes} attempts (no_change: the touches lost, or an app that does "
                                    f"not respond)")
             self.report.retries["swipe"] += 1
+            if len(ignored) == 1 and self.localizer.estimate is not None:
+                # The first swipe of this move the board ignored: perhaps the glass under the board lies
+                # off the estimate's plane (the stylus missed it, or pressed so hard that it stuck).
+                # Feel it there; a touch the panel lost or a frozen app leave it where it was.
+                shift = self.localizer.refeel()
+                self.report.glass_refelt.append(round(1e3 * shift, 3))
+                if shift:
+                    self.body.phone_placed()
             if len(ignored) >= 2:
                 self.body.hold(s.freeze_wait_s)  # twice in a row: the app may have frozen

@@ -42,6 +42,7 @@ class GameReport:
     repeated_gestures: int = 0     # extra registrations of a swipe's gesture (the board moved more than once)
     overlay_waits: int = 0         # looks that saw no board and waited in place (a banner, the app)
     relocalizations: int = 0       # the board moved in the image: the phone was found again
+    glass_refelt: list = field(default_factory=list)  # mm: the glass felt again after an ignored swipe
     game_over_inferred_correctly: bool | None = None  # report only: the true game agrees
     time_split_s: dict = field(default_factory=lambda: dict.fromkeys(TIME_STAGES, 0.0))
     # The robot's own account of finding the phone: per localization, its views, scan poses, touches,
