@@ -236,6 +236,20 @@ def _draw_scores(d: ImageDraw.ImageDraw, layout: Layout, score: int, best: int |
         right = x0 - 5 * s
 
 
+def _draw_tile(d: ImageDraw.ImageDraw, layout: Layout, style: Style, box, v: int) -> None:
+    """A cell's tile (an empty cell for 0) in `box` (x0, y0, x1, y1 screen px), without its glow's halo."""
+    s = layout.pixel_ratio
+    x0, y0, x1, y1 = box
+    bg, fg = tile_colors(v)
+    d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=bg)
+    if style.glow and v in GLOW:
+        line = _blend(bg, (255, 255, 255), GLOW[v][1])
+        d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, outline=line, width=s)
+    if v:
+        size = round(style.font_css(v, layout.cell_size) * s)
+        d.text(((x0 + x1) / 2, (y0 + y1) / 2), str(v), font=_font(size), fill=fg, anchor="mm")
+
+
 def draw(board, score: int = 0, best: int | None = None, over: bool = False,
          layout: Layout = LAYOUT, style: Style = BAXTER) -> np.ndarray:
     """The screen showing `board` (4x4 tile values, row 0 at the top): H x W x 3 uint8, RGB, in `style`
@@ -263,19 +277,12 @@ def draw(board, score: int = 0, best: int | None = None, over: bool = False,
             d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=EMPTY_CELL)
     for r, c in cells:
         v = int(values[r, c])
-        bg, fg = tile_colors(v)
         x0, y0, x1, y1 = layout.cell_px(r, c)
         if style.glow and v in GLOW:
             img = _draw_glow(img, (x0, y0, x1, y1), GLOW[v][0], s * layout.cell_size / style.font_cell,
                              layout.radius_tile * s)
             d = ImageDraw.Draw(img)
-        d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, fill=bg)
-        if style.glow and v in GLOW:
-            line = _blend(bg, (255, 255, 255), GLOW[v][1])
-            d.rounded_rectangle((x0, y0, x1 - 1, y1 - 1), radius=layout.radius_tile * s, outline=line, width=s)
-        if v:
-            size = round(style.font_css(v, layout.cell_size) * s)
-            d.text(((x0 + x1) / 2, (y0 + y1) / 2), str(v), font=_font(size), fill=fg, anchor="mm")
+        _draw_tile(d, layout, style, (x0, y0, x1, y1), v)
 
     d.text((layout.board_left * s, (layout.board_top + layout.board_size + 40) * s),
            "HOW TO PLAY: swipe to move all tiles.", font=_font(12 * s), fill=DARK_TEXT, anchor="ls")
@@ -311,9 +318,25 @@ def draw_cached(board, score: int = 0, over: bool = False, layout: Layout = LAYO
     img[: heading.shape[0]] = heading
     windows = _cell_windows(layout)
     for i in np.flatnonzero(values):
-        rows, cols = windows[i]
-        img[rows, cols] = _tiles(int(values.flat[i]), layout)[rows, cols]
+        img[windows[i]] = _tile(int(values.flat[i]), int(i), layout)
     return img
+
+
+@functools.lru_cache(maxsize=256)
+def _tile(value: int, cell: int, layout: Layout) -> np.ndarray:
+    """The window of `cell` (row-major index) with a tile of `value`: the tile drawn alone on the blank
+    page's window where the cells lie on whole pixels (PIL draws the same pixels moved by a whole number),
+    else cut out of a drawing of a board full of `value`."""
+    rows, cols = _cell_windows(layout)[cell]
+    x0, y0, x1, y1 = layout.cell_px(*divmod(cell, 4))
+    if not all(float(v).is_integer() for v in (x0, y0, x1, y1)):
+        return _tiles(value, layout)[rows, cols]
+    window = Image.fromarray(_blank_page(layout)[rows, cols])  # the empty cell lies under the tile's own shape
+    _draw_tile(ImageDraw.Draw(window), layout, BAXTER, (x0 - cols.start, y0 - rows.start, x1 - cols.start,
+                                                       y1 - rows.start), value)
+    out = np.asarray(window, dtype=np.uint8).copy()
+    out.setflags(write=False)
+    return out
 
 
 @functools.lru_cache(maxsize=4)

@@ -127,6 +127,10 @@ def test_cached_drawing_of_any_tiles_and_scores():
         board = rng.choice(values, size=(4, 4))
         assert np.array_equal(display.draw_cached(board, score), display.draw(board, score))
     assert np.array_equal(display.draw_cached(board, 5, over=True), display.draw(board, 5, over=True))
+    # Cells off whole pixels (the wide page's gaps): the tiles come from a drawing of the whole board.
+    lay = display.DESKTOP_LAYOUT
+    assert not float(lay.cell_px(0, 1)[0]).is_integer()
+    assert np.array_equal(display.draw_cached(board, 77, layout=lay), display.draw(board, 77, layout=lay))
 
 
 def test_the_cached_banner_is_the_drawn_banner():
