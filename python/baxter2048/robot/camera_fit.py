@@ -67,6 +67,7 @@ class Fit:
     touch_rms_m: float
     iterations: int
     params: np.ndarray = field(repr=False, default=None)
+    view_rms_px: np.ndarray = field(repr=False, default=None)  # corner residuals of each view
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -210,4 +211,5 @@ def fit(views: list[View], k, side: float, board0: np.ndarray, touches=None, pri
     return Fit(board_pose=board, camera_correction=correction, focal_scale=1.0 + x[12],
                principal_offset_px=x[13:15].copy(), distortion=(float(k1), float(k2)),
                rms_px=float(np.sqrt(np.mean(corner_r ** 2))),
-               touch_rms_m=float(np.sqrt(np.mean(touch_r ** 2))) if nt else 0.0, iterations=iterations, params=x)
+               touch_rms_m=float(np.sqrt(np.mean(touch_r ** 2))) if nt else 0.0, iterations=iterations, params=x,
+               view_rms_px=np.sqrt(np.mean(corner_r.reshape(len(views), -1) ** 2, axis=1)))

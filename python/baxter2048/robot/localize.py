@@ -62,6 +62,8 @@ GLARE_SHIFT_M = 0.03
 VIEWING_ALTERNATIVES = ((0.0, (0.0, 0.0, 0.0)), (0.03, (0.0, 0.0, 0.0)), (0.0, (0.15, 0.0, 0.0)),
                         (0.0, (-0.15, 0.0, 0.0)), (0.0, (0.0, 0.15, 0.0)), (0.0, (0.0, -0.15, 0.0)),
                         (0.06, (0.0, 0.0, 0.0)), (0.03, (0.15, 0.0, 0.0)), (0.03, (-0.15, 0.0, 0.0)))
+# The fewest views a fit keeps when it leaves out the views that disagree most.
+MIN_FIT_VIEWS = 3
 # How far beyond the middle of each side of the board (a fraction of its side) the picture is sampled
 # to tell the page (above and below the board) from the phone's edge (beside it): 100 CSS px.
 PAGE_PROBE = 100.0 / 280.0
@@ -313,7 +315,7 @@ class Localizer:
         if self.settings.feel_glass:
             contacts = self._feel(fit.board_pose)
             fit = self._fit(views, fit.board_pose, np.array([c.point for c in contacts]))
-        self.estimate = PhoneEstimate(board_pose=fit.board_pose, fit=fit, contacts=contacts, views=len(views),
+        self.estimate = PhoneEstimate(board_pose=fit.board_pose, fit=fit, contacts=contacts, views=len(fit.view_rms_px),
                                       scan_poses=scanned, compute_s=self.compute_s, compute_cpu_s=self.compute_cpu_s,
                                       single_view_pose=single,
                                       sag=np.mean([c.sag for c in contacts], axis=0) if contacts else np.zeros(3))
@@ -368,9 +370,16 @@ class Localizer:
         return self.look()
 
     def _fit(self, views, board0, touches) -> camera_fit.Fit:
-        t0 = self._clock()
-        fit = camera_fit.fit(views, self.k, self.geometry.side, board0, touches, fit_camera=len(views) >= 5)
-        self._spent(t0)
+        """One fit of the views (and touches); while the corners disagree, the view that disagrees
+        most is left out (a picture whose corners a glare patch pulled), down to MIN_FIT_VIEWS."""
+        views = list(views)
+        while True:
+            t0 = self._clock()
+            fit = camera_fit.fit(views, self.k, self.geometry.side, board0, touches, fit_camera=len(views) >= 5)
+            self._spent(t0)
+            if fit.rms_px <= self.settings.max_fit_rms_px or len(views) <= MIN_FIT_VIEWS:
+                break
+            views.pop(int(np.argmax(fit.view_rms_px)))
         if fit.rms_px > self.settings.max_fit_rms_px:
             raise RobotFailure(f"phone localization: {len(views)} views of the board do not agree (corner residual "
                                f"{fit.rms_px:.2f} px rms)")
