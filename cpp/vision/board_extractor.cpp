@@ -37,7 +37,7 @@ BoardExtractor::BoardExtractor(const ExtractorOptions& options, const BoardLayou
     : options_((check_options(options), options)),
       layout_(layout),
       finder_(options),
-      refiner_(24),
+      refiner_(24, layout),
       verifier_(layout),
       normalizer_(options.tile_size, options.normalise_sigma, options.normalise_floor,
                   options.normalise_clip) {

@@ -32,7 +32,8 @@ float sample(const cv::Mat& image, float x, float y, const LumaWeights& w) {
 constexpr float kStep = 0.5f;          // profile spacing, px
 constexpr float kMinStep = 3.0f;       // grey levels per px: weaker steps are not the board's edge
 constexpr int kMinPointsPerSide = 5;  // of 24: a glare patch may wash out most of a side
-constexpr float kMaxResidual = 1.0f;  // px: a point further from its side's line is an outlier
+constexpr float kMaxResidual = 1.0f;
+constexpr float kStubSpan = 0.5f;      // of a side: its edge points spanning less are a stub  // px: a point further from its side's line is an outlier
 
 // Fits a line (vx, vy, x0, y0) to the points robustly: Huber, then again without the points further
 // than kMaxResidual from it (a glare patch's rim crossing a side gives steps off the board's edge)
@@ -52,9 +53,44 @@ cv::Vec4f fit_side(std::vector<cv::Point2f>& points) {
   return line;
 }
 
+// The strongest grey-level step (either sign) across a line at p along unit normal n within
+// +-radius px, with sub-pixel (parabolic) precision; false when none is clear.
+bool any_step(const cv::Mat& image, cv::Point2f p, cv::Point2f n, float radius, const LumaWeights& w,
+              cv::Point2f& found) {
+  constexpr int kMax = 32;
+  const int half = std::min(kMax / 2 - 1, static_cast<int>(std::ceil(radius / kStep)) + 2);
+  float profile[kMax], magnitude[kMax];
+  const int count = 2 * half + 1;
+  for (int i = 0; i < count; ++i) {
+    const float x = p.x + (i - half) * kStep * n.x, y = p.y + (i - half) * kStep * n.y;
+    if (x < 1.f || y < 1.f || x > image.cols - 2.f || y > image.rows - 2.f) return false;
+    profile[i] = sample(image, x, y, w);
+  }
+  int best = -1;
+  for (int i = 2; i + 2 < count; ++i) {
+    magnitude[i] = std::abs(profile[i + 2] - profile[i - 2]) / (4 * kStep);
+    if (i >= 3 && i + 3 < count && (best < 0 || magnitude[i] > magnitude[best])) best = i;
+  }
+  if (best < 0 || magnitude[best] < kMinStep) return false;
+  const float m0 = magnitude[best - 1], m1 = magnitude[best], m2 = magnitude[best + 1];
+  if (m1 < m0 || m1 < m2) return false;
+  const float denom = m0 - 2.f * m1 + m2;
+  float offset = std::abs(denom) > 1e-6f ? 0.5f * (m0 - m2) / denom : 0.f;
+  offset = std::clamp(offset, -1.f, 1.f);
+  const float s = (best + offset - half) * kStep;
+  found = cv::Point2f(p.x + s * n.x, p.y + s * n.y);
+  return true;
+}
+
+cv::Point2f apply(const cv::Matx33d& h, double x, double y) {
+  const cv::Vec3d q = h * cv::Vec3d(x, y, 1.0);
+  return cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
+}
+
 }  // namespace
 
-EdgeRefiner::EdgeRefiner(int samples_per_side) : samples_per_side_(samples_per_side) {
+EdgeRefiner::EdgeRefiner(int samples_per_side, const BoardLayout& layout)
+    : samples_per_side_(samples_per_side), layout_(layout) {
   for (int side = 0; side < 4; ++side) {
     points_[side].reserve(samples_per_side);
     levels_[side].reserve(samples_per_side);
@@ -215,6 +251,18 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
     points.resize(j);  // j >= kMinPointsPerSide: the limit keeps at least that many
     lines[side] = fit_side(points);
   }
+  // A side of which only a stub is clear of a glare patch gives its direction poorly (and the patch's
+  // flank tilts it): its direction is taken from the board's lines parallel to it instead.
+  for (int side = 0; side < 4; ++side) {
+    const cv::Point2f a = quad[side], d = quad[(side + 1) % 4] - quad[side];
+    const float len2 = d.dot(d);
+    float t_min = 1.f, t_max = 0.f;
+    for (const auto& p : points_[side]) {
+      const float t = (p - a).dot(d) / len2;
+      t_min = std::min(t_min, t), t_max = std::max(t_max, t);
+    }
+    if (t_max - t_min < kStubSpan) stub_direction(grey, quad, side, lines);
+  }
   Quad refined;
   for (int i = 0; i < 4; ++i) {
     // Corner i is where side i-1 (ending at i) meets side i (starting at i).
@@ -229,6 +277,71 @@ bool EdgeRefiner::refine_pass(const cv::Mat& grey, double search_radius_px, Quad
   }
   quad = refined;
   return true;
+}
+
+void EdgeRefiner::stub_direction(const cv::Mat& image, const Quad& quad, int side,
+                                 std::array<cv::Vec4f, 4>& lines) {
+  // Board coordinates: (0, 0) the top-left corner, (1, 1) the bottom-right; side 0 is y = 0, 1 is
+  // x = 1, 2 is y = 1, 3 is x = 0. The lines parallel to the side are the cells' edges (and the
+  // opposite side): their directions, against where they lie, extrapolate to the side's.
+  const cv::Point2f src[4] = {{0.f, 0.f}, {1.f, 0.f}, {1.f, 1.f}, {0.f, 1.f}};
+  const cv::Point2f dst[4] = {quad[0], quad[1], quad[2], quad[3]};
+  const cv::Matx33d h(cv::getPerspectiveTransform(src, dst));
+  const bool horizontal = side % 2 == 0;
+  const double at = side == 0 || side == 3 ? 0.0 : 1.0;
+  const auto board = [horizontal](double along, double across) {
+    return horizontal ? cv::Point2d(along, across) : cv::Point2d(across, along);
+  };
+  // Reference direction: the side's own, along increasing board x (or y).
+  cv::Point2f ref = apply(h, board(1.0, at).x, board(1.0, at).y) - apply(h, board(0.0, at).x, board(0.0, at).y);
+  ref *= 1.f / std::hypot(ref.x, ref.y);
+  const auto angle = [&ref](cv::Point2f v) {
+    if (v.dot(ref) < 0.f) v = -v;
+    return std::atan2(static_cast<double>(ref.x) * v.y - static_cast<double>(ref.y) * v.x,
+                      static_cast<double>(ref.dot(v)));
+  };
+  double sc = 0, st = 0, scc = 0, sct = 0;
+  int n = 0;
+  const auto add = [&](double c, double theta) {
+    sc += c, st += theta, scc += c * c, sct += c * theta, ++n;
+  };
+  const int opposite = (side + 2) % 4;
+  add(1.0 - at, angle(cv::Point2f(lines[opposite][0], lines[opposite][1])));
+  for (int k = 0; k < 4; ++k) {
+    for (const double c : {layout_.cell_start(k), layout_.cell_start(k) + layout_.cell_size()}) {
+      if (std::abs(c - at) < 0.2) continue;  // under the same patch, most likely
+      side_stub_.clear();
+      for (int cell = 0; cell < 4; ++cell) {
+        for (int i = 0; i < 4; ++i) {
+          const double along = layout_.cell_start(cell) + layout_.cell_size() * (0.2 + 0.2 * i);
+          const cv::Point2d b = board(along, c);
+          const cv::Point2f p = apply(h, b.x, b.y);
+          const cv::Point2d b2 = board(along, c + 0.01);
+          cv::Point2f normal = apply(h, b2.x, b2.y) - p;
+          normal *= 1.f / std::hypot(normal.x, normal.y);
+          cv::Point2f e;
+          if (any_step(image, p, normal, 2.5f, weights_, e)) side_stub_.push_back(e);
+        }
+      }
+      if (side_stub_.size() < 10) continue;
+      const cv::Vec4f line = fit_side(side_stub_);
+      if (side_stub_.size() < 10) continue;
+      add(c, angle(cv::Point2f(line[0], line[1])));
+    }
+  }
+  if (n < 3) return;
+  const double det = n * scc - sc * sc;
+  if (std::abs(det) < 1e-9) return;
+  const double slope = (n * sct - sc * st) / det;
+  const double theta = (st - slope * sc) / n + slope * at;
+  const float c = static_cast<float>(std::cos(theta)), s = static_cast<float>(std::sin(theta));
+  const cv::Point2f dir(c * ref.x - s * ref.y, s * ref.x + c * ref.y);
+  // Through the stub's points.
+  cv::Point2f centroid(0.f, 0.f);
+  for (const auto& p : points_[side]) centroid += p;
+  centroid *= 1.f / static_cast<float>(points_[side].size());
+  const float sign = dir.dot(cv::Point2f(lines[side][0], lines[side][1])) < 0.f ? -1.f : 1.f;
+  lines[side] = cv::Vec4f(sign * dir.x, sign * dir.y, centroid.x, centroid.y);
 }
 
 }  // namespace baxter::vision

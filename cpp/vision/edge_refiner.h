@@ -6,13 +6,16 @@
 // without the points more than a pixel off it) through those points, and the corners are the
 // intersections of neighbouring lines. Clipped pixels are missing data, not edges: where a glare patch
 // whitens the board just inside a side (much brighter than the board inside its outline elsewhere),
-// that side's points there are left out while enough of them remain, so a side of which only a stub
-// is clear of the patch is fitted to the stub.
+// that side's points there are left out while enough of them remain. A side of which only a stub is
+// left (under half its length) is a line through the stub whose direction is the one the board's lines
+// parallel to it -- the cells' edges, the opposite side -- extrapolate to (a stub's own direction,
+// extrapolated over the whole side, moves the far corner by pixels).
 #pragma once
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "vision/board_layout.h"
 #include "vision/channels.h"
 #include "vision/quad.h"
 
@@ -21,7 +24,7 @@ namespace baxter::vision {
 class EdgeRefiner {
  public:
   // samples_per_side: points along each side; search_radius_px: how far across the side to look.
-  explicit EdgeRefiner(int samples_per_side = 24);
+  explicit EdgeRefiner(int samples_per_side = 24, const BoardLayout& layout = BoardLayout{});
 
   // Refines `quad` in place on the 8-bit grey (CV_8UC1) or colour (CV_8UC3, any channel order) image. Returns false (quad unchanged) when a side has
   // too few clear edge points or neighbouring lines are (nearly) parallel.
@@ -36,7 +39,13 @@ class EdgeRefiner {
   bool edge_point(const cv::Mat& grey, cv::Point2f p, cv::Point2f n, double radius,
                   cv::Point2f& found, float& inside);
 
+  // Replaces the direction of `side`'s line by the one its parallel board lines (cell edges, the
+  // opposite side) extrapolate to; unchanged when too few of them are clear.
+  void stub_direction(const cv::Mat& image, const Quad& quad, int side, std::array<cv::Vec4f, 4>& lines);
+
   int samples_per_side_;
+  BoardLayout layout_;
+  std::vector<cv::Point2f> side_stub_;
   // Reused: no allocation per call in steady state. Per side: edge points, the grey level inside each.
   std::array<std::vector<cv::Point2f>, 4> points_;
   std::array<std::vector<float>, 4> levels_;
