@@ -40,3 +40,18 @@ def away_from_glare(rgb: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
     luma[mask == 0] = 0
     y, x = np.unravel_index(int(np.argmax(luma)), luma.shape)
     return np.array([x, y], np.float64) - np.asarray(corners, np.float64).mean(axis=0)
+
+
+def clipped_fraction(rgb: np.ndarray, corners: np.ndarray, margin: float = 0.1) -> float:
+    """The fraction of the board's quadrilateral (grown by `margin` of its size about its centre) whose
+    pixels are clipped white in every channel: a glare patch on or at the board, which can pull the
+    extractor's corners by pixels."""
+    c = np.asarray(corners, np.float64)
+    grown = c.mean(axis=0) + (1.0 + margin) * (c - c.mean(axis=0))
+    mask = np.zeros(rgb.shape[:2], np.uint8)
+    cv2.fillConvexPoly(mask, np.rint(grown).astype(np.int32), 1)
+    inside = mask.astype(bool)
+    if not inside.any():
+        return 0.0
+    clipped = np.asarray(rgb).min(axis=2) >= 250
+    return float(clipped[inside].mean())

@@ -64,9 +64,11 @@ VIEWING_ALTERNATIVES = ((0.0, (0.0, 0.0, 0.0)), (0.03, (0.0, 0.0, 0.0)), (0.0, (
                         (0.06, (0.0, 0.0, 0.0)), (0.03, (0.15, 0.0, 0.0)), (0.03, (-0.15, 0.0, 0.0)))
 # The fewest views a fit keeps when it leaves out the views that disagree most.
 MIN_FIT_VIEWS = 3
-# How far beyond the middle of each side of the board (a fraction of its side) the picture is sampled
-# to tell the page (above and below the board) from the phone's edge (beside it): 100 CSS px.
-PAGE_PROBE = 100.0 / 280.0
+# Where, beyond the middle of each side of the board (CSS px out), the picture is sampled to tell the
+# page (above and below the board, 200 px) from the phone's edge (beside it, 20 px); a probe is page
+# at PAGE_LEVEL of the page's level or brighter.
+PAGE_PROBES_CSS = tuple(range(40, 221, 20))
+PAGE_LEVEL = 0.85
 
 
 class _NotSeen:
@@ -202,21 +204,30 @@ class Localizer:
         that the board's top and bottom face the phone's page and its sides the phone's edges: the board
         is square, and a phone turned near 45 degrees in the image leaves the extractor's order a
         quarter turn off. The page (bright) runs on 200 CSS px above and below the board, the phone's
-        edge lies 20 px beside it: the image is sampled PAGE_PROBE of the board's side beyond the middle
-        of each side, and the brighter of top and bottom compared with the brighter of the two sides
-        (the stylus or the picture's edge may hide one of each). A quarter turn off, of the two quarter
-        turns the one whose board lies nearer the phone's nominal orientation is kept."""
+        edge lies 20 px beside it: along each side's outward normal, probes from 40 to 220 CSS px out
+        say how far the page goes (a probe is page where it is at least PAGE_LEVEL of the page's level,
+        the upper quartile of all probes). The direction the page goes furthest in is the board's up or
+        down (a glare patch whitens a side's first probes only; the stylus, or the picture's edge, hides
+        one of up and down at most). A quarter turn off, of the two quarter turns the one whose board lies
+        nearer the phone's nominal orientation is kept."""
         c = np.asarray(corners, dtype=np.float64)
         luma = cv2.cvtColor(self.body.last_image, cv2.COLOR_RGB2GRAY).astype(np.float64)
         unit = np.float32([[0, 0], [1, 0], [1, 1], [0, 1]])
         h = cv2.getPerspectiveTransform(unit, np.float32(c))
-        probes = np.float32([[[0.5, -PAGE_PROBE], [1 + PAGE_PROBE, 0.5], [0.5, 1 + PAGE_PROBE], [-PAGE_PROBE, 0.5]]])
-        level = []
-        for x, y in cv2.perspectiveTransform(probes, h)[0]:
-            xi, yi = int(round(x)), int(round(y))
-            inside = 2 <= xi < luma.shape[1] - 2 and 2 <= yi < luma.shape[0] - 2
-            level.append(luma[yi - 2:yi + 3, xi - 2:xi + 3].mean() if inside else -1.0)
-        if max(level[0], level[2]) >= max(level[1], level[3]) or max(level) < 0:
+        out = np.asarray(PAGE_PROBES_CSS, dtype=np.float64) / self.model.world.layout.board_size
+        rays = [[(0.5, -d) for d in out], [(1 + d, 0.5) for d in out], [(0.5, 1 + d) for d in out],
+                [(-d, 0.5) for d in out]]  # up, right, down, left in the board's corners' order
+        levels = np.full((4, len(out)), np.nan)
+        for i, ray in enumerate(rays):
+            for j, (x, y) in enumerate(cv2.perspectiveTransform(np.float32([ray]), h)[0]):
+                xi, yi = int(round(x)), int(round(y))
+                if 2 <= xi < luma.shape[1] - 2 and 2 <= yi < luma.shape[0] - 2:
+                    levels[i, j] = luma[yi - 2:yi + 3, xi - 2:xi + 3].mean()
+        if np.isnan(levels).all():
+            return c
+        page = PAGE_LEVEL * np.nanpercentile(levels, 75)
+        reach = np.nan_to_num(levels >= page).mean(axis=1)  # the share of each ray on the page
+        if max(reach[0], reach[2]) >= max(reach[1], reach[3]):
             return c
         nominal_up = self.model.nominal_board[:3, 1]
 

@@ -77,18 +77,19 @@ def _spread(body, target: np.ndarray, normal: np.ndarray, samples: int) -> float
 
 
 def contact_height(heights: np.ndarray, forces: np.ndarray) -> tuple[float, float]:
-    """(h0, stiffness): the hinge f = a + k max(0, h0 - h) that fits the samples best (least squares,
-    h0 searched on a fine grid between the samples); k is the felt stiffness (N/m). Above the glass
-    the force is taken as constant: over the few millimetres of a descent the arm's weight against
-    its gravity model changes by less than the encoders' noise."""
+    """(h0, stiffness): the hinge f = a + b h + k max(0, h0 - h) that fits the samples best (least
+    squares, h0 searched on a fine grid between the samples); k is the felt stiffness (N/m). Above
+    the glass the force follows a line: the arm's weight against its gravity model changes with its
+    posture, by up to 0.4 N a millimetre of descent at `hard` (a constant there put the contact 0.6 mm
+    too high, in the first steady rise of the drift)."""
     h, f = np.asarray(heights, dtype=np.float64), np.asarray(forces, dtype=np.float64)
     best = (np.inf, 0.0, 0.0)
     for h0 in np.arange(h.min(), h.max(), 1e-5):
-        a = np.stack([np.ones_like(h), np.maximum(0.0, h0 - h)], axis=1)
+        a = np.stack([np.ones_like(h), h, np.maximum(0.0, h0 - h)], axis=1)
         coef, *_ = np.linalg.lstsq(a, f, rcond=None)
         sse = float(np.sum((a @ coef - f) ** 2))
         if sse < best[0]:
-            best = (sse, float(h0), float(coef[1]))
+            best = (sse, float(h0), float(coef[2]))
     return best[1], best[2]
 
 
