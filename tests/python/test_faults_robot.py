@@ -168,3 +168,24 @@ def test_a_fault_rate_outside_a_probability_is_refused_by_name():
         robot.play_game("expectimax", faults=1.5, progress=False)
     with pytest.raises(ValueError, match="'often'"):
         robot.play_game("expectimax", faults="often", progress=False)
+
+
+def test_the_rules_fill_cells_a_glare_hides_only_when_one_outcome_fits_the_rest():
+    from baxter2048.robot.reading import legal_successors, unique_successor
+
+    g = game.Game(5)
+    for _ in range(30):
+        g.step(int(g.legal_actions()[0]))
+    prev = g.board.copy()
+    action = int(g.legal_actions()[0])
+    g.step(action)
+    after = g.board.copy()
+    hidden = np.zeros((4, 4), bool)
+    hidden[0, 0] = hidden[0, 1] = True  # under the glare, read as anything
+    spawn = tuple(np.argwhere(after != legal_successors(prev, action)[0])[0])
+    assert not hidden[spawn]
+    seen = np.where(hidden, 2048, after)
+    np.testing.assert_array_equal(unique_successor(prev, action, seen, ~hidden), after)
+    hidden[spawn] = True  # the new tile hidden too: a 2 or a 4 there, or elsewhere -- the rules cannot say
+    assert unique_successor(prev, action, seen, ~hidden) is None
+    assert unique_successor(prev, action, prev, np.ones((4, 4), bool)) is None  # the board did not change

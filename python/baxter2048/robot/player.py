@@ -266,6 +266,13 @@ class RobotPlayer:
                     return reading, captures
                 last = "the new tile's cell is read with low confidence"
                 continue
+            if prev is not None and uncertain.any():
+                filled = rules.unique_successor(prev, action, reading.values, ~uncertain)
+                if filled is not None:
+                    # The cells read confidently fit one outcome of the move alone: the rules fill the rest.
+                    self._check_place(reading)
+                    rep.model_assisted_reads += 1
+                    return dataclasses.replace(reading, values=filled), captures
             if uncertain.any():
                 cells = [f"({r},{c})" for r, c in np.argwhere(uncertain)]
                 last = f"low confidence on cells {' '.join(cells)}"

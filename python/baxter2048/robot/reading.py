@@ -95,6 +95,36 @@ def unchanged_only(prev: np.ndarray, reading: np.ndarray, trusted: np.ndarray, m
     return True
 
 
+def unique_successor(prev: np.ndarray, action: int, reading: np.ndarray, trusted: np.ndarray,
+                     max_repeats: int = 2) -> np.ndarray | None:
+    """The one board `action` can lead to from `prev` (its slide, a new 2 or 4) whose `trusted` cells
+    are `reading`'s, when no other outcome agrees with them too: prev unchanged, another board of
+    `action`, a board of another direction, or of `action` applied up to max_repeats times. None
+    otherwise (the untrusted cells -- a glare patch over them -- would have to decide)."""
+    trusted = np.asarray(trusted, dtype=bool)
+    reading = np.asarray(reading)
+    if not trusted.any():
+        return None
+
+    def agrees(b: np.ndarray) -> bool:
+        return bool(np.array_equal(b[trusted], reading[trusted]))
+
+    found = [b for b in _spawned(prev, action) if agrees(b)]
+    if len(found) != 1 or agrees(np.asarray(prev)):
+        return None
+    for other in range(4):
+        level = [np.asarray(prev, dtype=np.int64)]
+        for depth in range(max_repeats):
+            nxt = []
+            for board in level:
+                for b in _spawned(board, other):
+                    if (other != action or depth > 0) and agrees(b):
+                        return None
+                    nxt.append(b)
+            level = nxt
+    return found[0]
+
+
 def fuse(fused: BoardReading | None, reading: BoardReading, threshold: float) -> BoardReading:
     """Two readings of the same board as one: per cell the more confident. When both read a cell
     confidently and disagree, the board changed between them: the new reading alone."""
