@@ -14,8 +14,8 @@ target on the bright side, sets the camera's compensation so that they meet it; 
 captures again. Only a board too bright is corrected: clipping whites out the empty cells, which no
 classifier reads back, while a dim board keeps its contrast. Brightening to the target as well was
 measured worse (100 `hard` worlds at the viewing pose: boards read confidently 0.80 against 0.83 left
-alone); darkening only turned 5 of 40 `hard` games that failed at their first reading (every empty
-cell uncertain, 0.6-0.7 EV too bright) into readings at the second capture.
+alone). Darkening only made the first reading of the 4 `hard` worlds of a 40-game run that had failed
+there with every empty cell uncertain (0.6-0.7 EV too bright) confident at the second capture.
 """
 
 from __future__ import annotations
