@@ -139,8 +139,8 @@ def feel(body, point: np.ndarray, normal: np.ndarray, settings: TouchSettings | 
     normal = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
     q_above = body.stylus_q(point + s.approach_m * normal, -normal)
     # From wherever the arm is (the last touch point, the view), over the point at the clearance
-    # height first: a joint-space move between two approach poses 12 mm over a tilted glass dips into
-    # it (a 390 px drag at 24 N between two touch points of a phone on a stand, before this).
+    # height first: a joint-space move between two approach poses 12 mm over the glass can dip into
+    # it (the straight joint path is not a straight line of the tip).
     q_clear = body.stylus_q(point + s.clearance_m * normal, -normal, q_above)
     body.move_to(q_clear)
     body.move_to(q_above, settle=0.2)
