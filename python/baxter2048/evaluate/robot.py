@@ -46,9 +46,10 @@ def record_of(rep: robot.GameReport) -> GameRecord:
 
 def _release_freed_memory() -> None:
     """Hands the C heap's freed pages back to the system (glibc's malloc_trim): a game's worlds,
-    renderers and plans, freed, stay in malloc's arenas otherwise, and a worker's RSS grew by 27 %
-    over 40 nominal games (538 -> 683 MB in its first 4 games of 30 moves; with the trim 442 -> 460 MB
-    over 8). Elsewhere than glibc: nothing to do."""
+    renderers and plans, freed, stay in malloc's arenas otherwise. Without it the workers of a
+    100-game `nominal` run grew 25-27 % from their first game to their last (about 530 -> 670 MB);
+    with it, 1.1-1.5 % over 100 `nominal` games with faults and 6.5 % over 50 `hard` ones (433 -> 461
+    MB, +0.6-1.1 % after the third game). Elsewhere than glibc: nothing to do."""
     try:
         ctypes.CDLL("libc.so.6").malloc_trim(0)
     except (OSError, AttributeError):
