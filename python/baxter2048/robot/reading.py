@@ -58,6 +58,20 @@ def _spawned(board: np.ndarray, action: int):
             yield b
 
 
+def _outcomes(prev: np.ndarray, max_repeats: int):
+    """(action, depth, board) for every board one direction applied 1 .. max_repeats times (each
+    followed by a new 2 or 4) can lead to from prev; depth 0 is one application."""
+    for action in range(4):
+        level = [np.asarray(prev, dtype=np.int64)]
+        for depth in range(max_repeats):
+            nxt = []
+            for board in level:
+                for b in _spawned(board, action):
+                    yield action, depth, b
+                    nxt.append(b)
+            level = nxt
+
+
 def repeated_successor(prev: np.ndarray, action: int, reading: np.ndarray, max_repeats: int = 3) -> int:
     """How many times `action` was applied to `prev` (each followed by a new 2 or 4) to give `reading`,
     for 2 .. max_repeats; 0 if no such sequence. A swipe the touchscreen splits into pieces (the
@@ -82,17 +96,7 @@ def unchanged_only(prev: np.ndarray, reading: np.ndarray, trusted: np.ndarray, m
     trusted = np.asarray(trusted, dtype=bool)
     if trusted.all() or not trusted.any() or not np.array_equal(reading[trusted], prev[trusted]):
         return False
-    for action in range(4):
-        level = [np.asarray(prev, dtype=np.int64)]
-        for _ in range(max_repeats):
-            nxt = []
-            for board in level:
-                for b in _spawned(board, action):
-                    if np.array_equal(b[trusted], reading[trusted]):
-                        return False
-                    nxt.append(b)
-            level = nxt
-    return True
+    return not any(np.array_equal(b[trusted], reading[trusted]) for _, _, b in _outcomes(prev, max_repeats))
 
 
 def unique_successor(prev: np.ndarray, action: int, reading: np.ndarray, trusted: np.ndarray,
@@ -112,16 +116,8 @@ def unique_successor(prev: np.ndarray, action: int, reading: np.ndarray, trusted
     found = [b for b in _spawned(prev, action) if agrees(b)]
     if len(found) != 1 or agrees(np.asarray(prev)):
         return None
-    for other in range(4):
-        level = [np.asarray(prev, dtype=np.int64)]
-        for depth in range(max_repeats):
-            nxt = []
-            for board in level:
-                for b in _spawned(board, other):
-                    if (other != action or depth > 0) and agrees(b):
-                        return None
-                    nxt.append(b)
-            level = nxt
+    if any((other != action or depth > 0) and agrees(b) for other, depth, b in _outcomes(prev, max_repeats)):
+        return None
     return found[0]
 
 
