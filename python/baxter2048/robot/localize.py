@@ -71,12 +71,6 @@ PAGE_PROBES_CSS = tuple(range(40, 221, 20))
 PAGE_LEVEL = 0.85
 
 
-class _NotSeen:
-    found = False
-    reason = "no board"
-
-
-_NOT_SEEN = _NotSeen()
 
 # Where the stylus feels the glass: screen pixels outside the board (above it, two; below it, one),
 # and for each the points tried in its place, in turn, where the arm reaches it only at the edge of
@@ -351,7 +345,7 @@ class Localizer:
                     continue  # this view would take the stylus into the glass: its alternative, or none
                 q, e = self.look()
                 if not e.found:
-                    q, e = self._look_beside_glare(board, q, shift, rotate, roll, q_view)
+                    q, e = self._look_beside_glare(board, q, e, shift, rotate, roll, q_view)
                 if not e.found:
                     continue
                 camera = self.body.camera_pose(q)
@@ -363,21 +357,22 @@ class Localizer:
         self.body.move_clear(q_view)
         return out
 
-    def _look_beside_glare(self, board, q, shift, rotate, roll, q_view):
+    def _look_beside_glare(self, board, q, unseen, shift, rotate, roll, q_view):
         """A view that did not find the board, taken again with the camera moved GLARE_SHIFT_M away from
         the brightest spot where the board should be (a glare patch that whitened its outline slides
-        off it): (joints, reading), the reading not found when that did not help either."""
+        off it): (joints, reading), or (q, unseen) -- the picture that did not find it -- when there is no
+        way to look beside it."""
         k, k1, k2 = self.camera_k()
         expected = camera_fit.predict(board, self.body.camera_pose(q), k, self.geometry.side, k1, k2)
         away = glare.away_from_glare(self.body.last_image, expected)
         if away is None or not np.linalg.norm(away) > 0:
-            return q, _NOT_SEEN
+            return q, unseen
         d = GLARE_SHIFT_M * away / np.linalg.norm(away)  # the camera's frame: x right, y down in the image
         try:
             q_target = self.view_q(board, np.asarray(shift) + np.array([d[0], d[1], 0.0]), rotate, roll, seed=q_view)
             self.body.move_clear(q_target)
         except (ValueError, NoClearPath):
-            return q, _NOT_SEEN
+            return q, unseen
         return self.look()
 
     def _fit(self, views, board0, touches) -> camera_fit.Fit:
