@@ -7,6 +7,7 @@ process groups whatever happens (not `ray stop`, which would end every Ray proce
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import secrets
@@ -77,6 +78,7 @@ def test_an_address_where_nothing_answers_fails_within_seconds_naming_it():
     ["evaluate", "--games", "2", "--quiet", "--backend", "ray"],
     ["swipes", "--trials", "1", "--backend", "ray"],
     ["train-dqn", "--sweep", "seed=0,1", "--steps", "10"],
+    ["train-digits", "--tiles", "16", "--backend", "ray", "--no-progress"],
 ])
 def test_each_command_refuses_an_address_where_nothing_answers_naming_it(argv, capsys, tmp_path):
     from baxter2048 import cli
@@ -241,6 +243,51 @@ def test_ray_backend_is_chosen_through_the_executor_and_streams_every_seed_once(
 def _echo_factory():
     pid = os.getpid()
     return lambda seed: {"seed": seed, "pid": pid}
+
+
+def _tagged_factory(tag: str):
+    pid = os.getpid()
+    return lambda seed: {"seed": seed, "pid": pid, "tag": tag}
+
+
+def test_a_later_run_of_the_process_starts_on_the_actors_of_the_one_before_with_its_own_player():
+    first = executor.run_games(functools.partial(_tagged_factory, "engine"), range(6), workers=2, backend="ray")
+    second = executor.run_games(functools.partial(_tagged_factory, "robot"), range(6), workers=2, backend="ray")
+    assert {r["tag"] for r in first.results.values()} == {"engine"}
+    assert {r["tag"] for r in second.results.values()} == {"robot"}
+    assert {r["pid"] for r in second.results.values()} <= {r["pid"] for r in first.results.values()}
+    assert second.lost_workers == 0
+
+
+def _raising_factory():
+    def play(seed):
+        if seed == 3:
+            raise ValueError("seed 3 is bad")
+        return {"seed": seed}
+
+    return play
+
+
+def test_a_game_that_raises_on_ray_stops_the_run_with_its_error():
+    with pytest.raises(executor.GameError, match="seed 3 is bad"):
+        executor.run_games(_raising_factory, range(6), workers=2, backend="ray")
+
+
+def _marking_player(root: str):
+    def play(i: int):
+        Path(root, str(i)).touch()
+        return i
+
+    return play
+
+
+def test_items_mapped_on_ray_come_in_order_never_more_than_the_window_ahead(tmp_path):
+    window = 3
+    for i, item in enumerate(executor.map_in_order(functools.partial(_marking_player, str(tmp_path)), 12, workers=2,
+                                                   backend="ray", window=window)):
+        assert item == i
+        assert max(int(p.name) for p in tmp_path.iterdir()) < i + 1 + window
+        time.sleep(0.05)
 
 
 def test_swipe_trials_on_ray_have_the_local_backends_outcomes(tmp_path):

@@ -8,6 +8,10 @@ The local backend is a pool of processes that survives its workers: one killed b
 OOM killer has the games it held played again on a fresh worker, each at most `max_retries` more
 times; a seed that never comes back is in the outcome's `missing`. A game that raises (a bug, not a
 death) stops the run with that error. Ray: `backend="ray"` (baxter2048.evaluate.ray_backend).
+
+`map_in_order(factory, n, ...)` plays items 0 .. n-1 the same way and yields their results in item
+order, at most `window` items ahead of the one the caller waits for (large results, such as rendered
+images, never pile up in memory when the caller is slower than the workers).
 """
 
 from __future__ import annotations
@@ -16,9 +20,10 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import threading
 import traceback
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import wait
 
 from baxter2048.evaluate.outcome import RunOutcome, seed_list
@@ -68,12 +73,13 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
               on_result: Callable[[int, dict], None] | None = None, backend: str = "local",
               address: str | None = None, max_retries: int = 2, chunk: int = 1,
               progress: Callable[[int], None] | None = None, start_method: str = "fork",
-              inline: bool = False) -> RunOutcome:
+              inline: bool = False, window: Window | None = None) -> RunOutcome:
     """Plays every seed once on `workers` workers and returns what came back. `on_result(seed, record)`
     and `progress(n_done)` are called here, in completion order, as each game ends. `chunk` seeds
-    travel together (fast engine games). Local only: `start_method` of the worker processes ("fork",
-    or "spawn" where the parent holds threads or a renderer), and `inline=True` plays a one-worker run
-    in this process."""
+    travel together (fast engine games). `window`: a chunk is handed out only when the window admits
+    its first seed (map_in_order). Local only: `start_method` of the worker processes ("fork", or
+    "spawn" where the parent holds threads or a renderer), and `inline=True` plays a one-worker run in
+    this process."""
     check_backend(backend)
     if max_retries < 0:
         raise ValueError(f"max_retries must be 0 or more, got {max_retries}")
@@ -83,17 +89,136 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
     if len(set(seeds)) != len(seeds):
         raise ValueError("run_games: a seed is given more than once")
     if backend == "ray":
-        from baxter2048.evaluate.ray_backend import run_games_ray
+        from baxter2048.evaluate.ray_backend import RayGameError, run_games_ray
 
-        return run_games_ray(factory, seeds, workers=check_workers(workers, "ray"), on_result=on_result,
-                             address=address, max_retries=max_retries, chunk=chunk, progress=progress)
+        try:
+            return run_games_ray(factory, seeds, workers=check_workers(workers, "ray"), on_result=on_result,
+                                 address=address, max_retries=max_retries, chunk=chunk, progress=progress,
+                                 window=window)
+        except RayGameError as exc:
+            raise GameError(str(exc)) from exc
     workers = check_workers(workers)
     if not seeds:
         return RunOutcome({}, [], 0)
-    if inline and workers == 1:
+    if inline and workers == 1 and window is None:
         return _run_inline(factory, seeds, on_result, progress)
     return _LocalPool(factory, seeds, min(workers, -(-len(seeds) // chunk)), on_result, max_retries, chunk,
-                      progress, start_method).run()
+                      progress, start_method, window).run()
+
+
+class Window:
+    """Which seeds a run may hand out now: those below `consumed + size`, where `consumed` is what the
+    caller has taken so far (map_in_order's items are their seeds). `advance` wakes a local pool's
+    loop through a pipe; `cancel` ends the run (the caller stopped listening)."""
+
+    def __init__(self, size: int):
+        if size < 1:
+            raise ValueError(f"window must be at least 1, got {size}")
+        self.size, self.consumed, self.cancelled = size, 0, False
+        self._read, self._write = os.pipe()
+
+    def admits(self, seed: int) -> bool:
+        return not self.cancelled and seed < self.consumed + self.size
+
+    def advance(self, consumed: int) -> None:
+        self.consumed = consumed
+        self._wake()
+
+    def cancel(self) -> None:
+        self.cancelled = True
+        self._wake()
+
+    def raise_if_cancelled(self) -> None:
+        if self.cancelled:
+            raise Cancelled
+
+    def _wake(self) -> None:
+        try:
+            os.write(self._write, b"x")
+        except OSError:  # closed, or the pipe is full of wake-ups already
+            pass
+
+    def fileno(self) -> int:
+        return self._read
+
+    def drain(self) -> None:
+        os.set_blocking(self._read, False)
+        try:
+            while os.read(self._read, 4096):
+                pass
+        except (BlockingIOError, OSError):
+            pass
+
+    def close(self) -> None:
+        for fd in (self._read, self._write):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+
+class Cancelled(Exception):
+    """The caller of map_in_order stopped taking results: the run ends, its workers stopped."""
+
+
+def map_in_order(factory: Callable[[], Callable[[int], object]], n: int, *, workers: int, backend: str = "local",
+                 address: str | None = None, window: int | None = None, chunk: int = 1,
+                 max_retries: int = 2, start_method: str = "spawn") -> Iterator:
+    """`play(i)` for i in 0 .. n-1, yielded in order of i, played by `workers` workers built with
+    `factory` (as run_games does; one local worker: here, in this process, one after another). At
+    most `window` items (default 4 chunks a worker) are handed out past the one being waited for.
+    An item that never comes back (its workers died max_retries + 1 times) is a GameError here."""
+    check_backend(backend)
+    workers = check_workers(workers, backend)
+    if backend == "local" and workers == 1:
+        play = factory()
+        for i in range(n):
+            yield play(i)
+        return
+    if backend == "ray":
+        from baxter2048.evaluate.ray_backend import connect
+
+        connect(address)  # here, not in the run's thread: Ray's own start wants the main thread
+    gate = Window(window or 4 * chunk * workers)
+    results: dict[int, object] = {}
+    done = threading.Condition()
+    ended: list = []  # the run's RunOutcome, or the exception it raised
+
+    def keep(i: int, value) -> None:
+        with done:
+            results[i] = value
+            done.notify()
+
+    def play_all() -> None:
+        try:
+            out = run_games(factory, range(n), workers=workers, on_result=keep, backend=backend, address=address,
+                            max_retries=max_retries, chunk=chunk, window=gate,
+                            **({"start_method": start_method} if backend == "local" else {}))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            out = exc
+        with done:
+            ended.append(out)
+            done.notify()
+
+    thread = threading.Thread(target=play_all, name="map_in_order", daemon=True)
+    thread.start()
+    try:
+        for i in range(n):
+            with done:
+                while i not in results and not ended:
+                    done.wait()
+                if i not in results:
+                    out = ended[0]
+                    if isinstance(out, BaseException) and not isinstance(out, Cancelled):
+                        raise out
+                    raise GameError(f"item {i} never came back from its workers (missing: {seed_list(out.missing)})")
+                value = results.pop(i)
+            gate.advance(i + 1)
+            yield value
+    finally:
+        gate.cancel()
+        thread.join()
+        gate.close()
 
 
 def _run_inline(factory, seeds, on_result, progress) -> RunOutcome:
@@ -170,7 +295,7 @@ class _Worker:
 
 
 class _LocalPool:
-    def __init__(self, factory, seeds, workers, on_result, max_retries, chunk, progress, start_method):
+    def __init__(self, factory, seeds, workers, on_result, max_retries, chunk, progress, start_method, window=None):
         methods = mp.get_all_start_methods()
         self.ctx = mp.get_context(start_method if start_method in methods else "spawn")
         self.factory, self.n_workers = factory, workers
@@ -179,13 +304,22 @@ class _LocalPool:
         self.attempts = dict.fromkeys(seeds, 0)
         self.outcome = RunOutcome({}, [], 0)
         self.workers: list[_Worker] = []
+        self.window = window
+        self.waiting: list[_Worker] = []  # workers the window holds back, idle
 
     def run(self) -> RunOutcome:
         try:
             for _ in range(self.n_workers):
                 self._start_worker()
             while self.workers:
-                ready = wait([w.conn for w in self.workers] + [w.process.sentinel for w in self.workers])
+                extra = [] if self.window is None else [self.window]
+                ready = wait([w.conn for w in self.workers] + [w.process.sentinel for w in self.workers] + extra)
+                if self.window is not None and self.window in ready:
+                    self.window.drain()
+                    self.window.raise_if_cancelled()
+                    waiting, self.waiting = self.waiting, []
+                    for w in waiting:
+                        self._give_task(w)
                 for w in list(self.workers):
                     if w.conn in ready or w.process.sentinel in ready:
                         self._serve(w)
@@ -202,7 +336,10 @@ class _LocalPool:
         self._give_task(w)
 
     def _give_task(self, w: _Worker) -> None:
-        if self.queue:
+        if self.queue and self.window is not None and not self.window.admits(self.queue[0][0]):
+            w.task = []  # held back by the window: no seed of its own, woken when the window moves
+            self.waiting.append(w)
+        elif self.queue:
             w.task = self.queue.popleft()
             try:
                 w.conn.send(w.task)
@@ -235,14 +372,17 @@ class _LocalPool:
             return  # all read, and it plays on
         w.process.join(timeout=5)
         self.workers.remove(w)
+        if w in self.waiting:
+            self.waiting.remove(w)
         w.kill()
         if w.task is None:
             return  # it stopped when told to
         self.outcome.lost_workers += 1
         again = [s for s in w.task if self.attempts[s] < self.max_retries]
         given_up = [s for s in w.task if self.attempts[s] >= self.max_retries]
-        print(f"warning: a worker (pid {w.process.pid}) died ({_death(w.process.exitcode)}) playing seeds "
-              f"{seed_list(w.task)}" + (f"; played again: {seed_list(again)}" if again else "")
+        what = f"playing seeds {seed_list(w.task)}" if w.task else "between games"
+        print(f"warning: a worker (pid {w.process.pid}) died ({_death(w.process.exitcode)}) {what}"
+              + (f"; played again: {seed_list(again)}" if again else "")
               + (f"; given up after {self.max_retries} retries: {seed_list(given_up)}" if given_up else ""),
               file=sys.stderr)
         for s in w.task:

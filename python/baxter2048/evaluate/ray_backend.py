@@ -1,8 +1,11 @@
 """Whole games on Ray actors: `run_games_ray(factory, seeds, ...)`, the executor's `backend="ray"`.
 
-Each actor calls `factory()` once (the world and the agent are built inside it; pybind11 objects are
-never pickled) and then plays chunk after chunk of seeds. An actor holds one chunk at a time and gets
-the next as soon as it hands one back, so results stream back in completion order. An actor that dies
+Each actor calls `factory()` once a run (the world and the agent are built inside it; pybind11
+objects are never pickled) and then plays chunk after chunk of seeds. An actor holds one chunk at a
+time and gets the next as soon as it hands one back, so results stream back in completion order. An
+actor whose run has no more chunks is kept idle for the process's next run (its process started,
+Python's and torch's imports done: the robot's games of an evaluation start on the actors that
+played its engine's games). A game that raises stops the run with that error. An actor that dies
 (a signal, the OOM killer, a lost node) has its chunk played again on a fresh actor, each seed at most
 `max_retries` more times; a seed reported once is never reported again.
 
@@ -13,6 +16,7 @@ for the process's later runs. An address where nothing answers fails within seco
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import socket
@@ -39,16 +43,38 @@ class RayConnectError(ConnectionError, ValueError, RuntimeError):
 
 
 class GameActor:
-    """One Ray worker process: the factory's player, reused for every chunk of seeds it is given."""
+    """One Ray worker process: a run's player (`start(factory)` builds it here), reused for every
+    chunk of seeds it is given; kept idle after its run for this process's next one (the engine's
+    games and then the robot's of one evaluation), which starts it with its own factory."""
 
-    def __init__(self, factory: Callable[[], Callable[[int], dict]]):
+    def __init__(self):
+        self._play = None
+
+    def start(self, factory: Callable[[], Callable[[int], dict]]) -> int:
+        self._play = None  # the last run's player goes before the next is built
+        gc.collect()
         self._play = factory()
-
-    def ready(self) -> int:
         return os.getpid()
 
     def play(self, seeds: list[int]) -> list[tuple[int, dict]]:
         return [(s, self._play(s)) for s in seeds]
+
+
+class RayGameError(RuntimeError):
+    """A game (or a player's start) raised in a Ray actor: the actor's traceback is in the message."""
+
+
+_IDLE: dict = {"job": None, "actors": []}  # this process's idle actors, for the Ray job that made them
+
+
+def idle_actors(ray) -> list:
+    """The actors earlier runs of this process left idle (none after Ray was started again: a job
+    is its cluster's session and its number there)."""
+    context = ray.get_runtime_context()
+    job = (context.get_session_name(), context.get_job_id())
+    if _IDLE["job"] != job:
+        _IDLE.update(job=job, actors=[])
+    return _IDLE["actors"]
 
 
 def import_ray():
@@ -160,8 +186,10 @@ def cluster_cpus(ray) -> int:
 
 def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
                   on_result: Callable[[int, dict], None] | None = None, address: str | None = None,
-                  max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None) -> RunOutcome:
-    """Plays every seed once on `workers` Ray actors of one CPU each; see the module's docstring."""
+                  max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None,
+                  window=None) -> RunOutcome:
+    """Plays every seed once on `workers` Ray actors of one CPU each; see the module's docstring.
+    `window` (executor.Window): a chunk is handed out only when it admits the chunk's first seed."""
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
     seeds = list(seeds)
@@ -174,14 +202,15 @@ def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[
         print(f"warning: --workers {workers} is more than the {cpus} CPUs of {where}; using {cpus}", file=sys.stderr)
         workers = max(cpus, 1)
     workers = min(workers, -(-len(seeds) // chunk))
-    return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress).run()
+    return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window).run()
 
 
 class _RayRun:
-    def __init__(self, ray, factory, seeds, workers, on_result, max_retries, chunk, progress):
+    def __init__(self, ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window=None):
         self.ray = ray
         # One CPU each, no restarts or task retries by Ray: a dead actor's chunk is ours to place again.
         self.actor_class = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(GameActor)
+        self.idle = idle_actors(ray)  # taken before new ones are made; given back as the queue empties
         self.factory_ref = ray.put(factory)
         self.n_workers, self.on_result, self.progress = workers, on_result, progress
         self.max_retries = max_retries
@@ -192,6 +221,8 @@ class _RayRun:
         self.actors: list = []
         self.pids: dict = {}      # actor -> its process id, once it has started
         self.replacements = workers * (max_retries + 1)  # actors started in place of dead ones, at most
+        self.window = window
+        self.waiting: list = []   # actors the window holds back, idle
 
     def run(self) -> RunOutcome:
         ray = self.ray
@@ -199,8 +230,10 @@ class _RayRun:
             for _ in range(self.n_workers):
                 self._start_actor()
             last_event = time.monotonic()
-            while self._busy() or (self.queue and self.pending):
-                done, _ = ray.wait(list(self.pending), num_returns=1, timeout=10.0)
+            while self._busy() or (self.queue and (self.pending or self.waiting)):
+                self._release_waiting()
+                timeout = 0.05 if self.waiting else 1.0 if self.window is not None else 10.0
+                done, _ = ray.wait(list(self.pending), num_returns=1, timeout=timeout)
                 if not done:
                     if not self._busy() and time.monotonic() - last_event > STALL_S:
                         self._give_up(f"no Ray worker could start in {STALL_S:.0f} s")
@@ -214,6 +247,11 @@ class _RayRun:
                         ray.exceptions.NodeDiedError, ray.exceptions.ObjectLostError) as exc:
                     self._lost(actor, task, exc)
                     continue
+                except ray.exceptions.RayTaskError as exc:  # a bug, not a death: the run stops with it
+                    where = "while starting a worker" if task is None else f"in game seed {task[0]}"
+                    if task is not None and len(task) > 1:
+                        where = f"in one of the games seeds {seed_list(task)}"
+                    raise RayGameError(f"a game raised {where}: {exc}") from None
                 if task is None:
                     self.pids[actor] = value
                 else:
@@ -233,25 +271,39 @@ class _RayRun:
         return any(task is not None for _, task in self.pending.values())
 
     def _start_actor(self) -> None:
-        actor = self.actor_class.remote(self.factory_ref)
+        actor = self.idle.pop() if self.idle else self.actor_class.remote()
         self.actors.append(actor)
-        self.pending[actor.ready.remote()] = (actor, None)
+        self.pending[actor.start.remote(self.factory_ref)] = (actor, None)
+
+    def _release_waiting(self) -> None:
+        if self.window is None:
+            return
+        self.window.raise_if_cancelled()
+        waiting, self.waiting = self.waiting, []
+        for actor in waiting:
+            self._give_task(actor)
 
     def _give_task(self, actor) -> None:
-        if self.queue:
+        if self.queue and self.window is not None and not self.window.admits(self.queue[0][0]):
+            self.waiting.append(actor)  # held back by the window; offered again as the window moves
+        elif self.queue:
             task = self.queue.popleft()
             self.pending[actor.play.remote(task)] = (actor, task)
         else:
-            self._retire(actor)
+            self._retire(actor, keep=True)
 
-    def _retire(self, actor) -> None:
-        self.ray.kill(actor, no_restart=True)
+    def _retire(self, actor, keep: bool = False) -> None:
+        """The actor leaves the run: kept idle for the process's next run, or ended."""
+        if keep:
+            self.idle.append(actor)
+        else:
+            self.ray.kill(actor, no_restart=True)
         self.actors.remove(actor)
+        if actor in self.waiting:
+            self.waiting.remove(actor)
         self.pids.pop(actor, None)
 
     def _lost(self, actor, task: list[int] | None, exc: Exception) -> None:
-        if getattr(exc, "actor_init_failed", False):
-            raise RuntimeError(f"a Ray actor could not build its player: {exc}") from exc
         pid = self.pids.get(actor)
         self._retire(actor)
         self.outcome.lost_workers += 1

@@ -237,14 +237,31 @@ def harvest_tiles(
     return ts, stats
 
 
+def stylus_views(cam, seed: int, count: int, start: int = 0):
+    """Views i = start .. start + count - 1 with the real stylus over the board's top row
+    (stylus_view), each with its per-cell stylus coverage; view i uses the generator seeded
+    (seed, 500_000 + i), so any one can be rendered again alone (elsewhere, by another worker)."""
+    for i in range(start, start + count):
+        yield stylus_view_at(cam, seed, i)
+
+
+def stylus_view_at(cam, seed: int, i: int):
+    r = np.random.default_rng([seed, 500_000 + i])
+    return stylus_view(cam, random_board(r), r)
+
+
 def harvest_stylus(cam, seed: int, count: int, extractor, rng: np.random.Generator, progress=None):
-    """Tiles from hand-camera views with the real stylus over the board's top row (stylus_view):
-    detected as at run time; cells the stylus covers by more than 10 % are outliers, cells it does
-    not touch keep their label, the few in between are left out."""
+    """Tiles from hand-camera views with the real stylus over the board's top row (stylus_views):
+    see harvest_stylus_views."""
+    return harvest_stylus_views(stylus_views(cam, seed, count), extractor, rng, progress)
+
+
+def harvest_stylus_views(views, extractor, rng: np.random.Generator, progress=None):
+    """Tiles from (view, per-cell stylus coverage) pairs: detected as at run time; cells the stylus
+    covers by more than 10 % are outliers, cells it does not touch keep their label, the few in
+    between are left out."""
     tiles, labels = [], []
-    for i in range(count):
-        r = np.random.default_rng([seed, 500_000 + i])
-        view, cover = stylus_view(cam, random_board(r), r)
+    for view, cover in views:
         e = extractor.extract(view.image_bgr)
         if progress is not None:
             progress.update(1)

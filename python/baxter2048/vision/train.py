@@ -4,11 +4,14 @@ every figure of MODELS.md instead).
 Training images come from the chosen source (sources.resolve_source) with seeds derived from --seed;
 tiles are harvested with augmentation and outliers (harvest), a held-out split of the images validates
 each epoch (the best epoch is kept), and images from unseen seeds (--seed + TEST_SEED_OFFSET) test it.
+The images are rendered here or on workers (--backend, --workers: training_images); the tiles are
+the same either way.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import sys
@@ -24,7 +27,7 @@ from baxter2048 import _core
 from baxter2048.vision.confusion import accuracy_table, save_confusion_png
 from baxter2048.vision.evaluation import evaluate_all, evaluate_views, summary
 from baxter2048.vision.hand_camera import HandCameraSource
-from baxter2048.vision.harvest import OUTLIER, TileSet, harvest_stylus, harvest_tiles
+from baxter2048.vision.harvest import OUTLIER, TileSet, harvest_stylus_views, harvest_tiles
 from baxter2048.vision.sources import KINDS, resolve_source
 from baxter2048.vision.tile_model import (
     CONFIDENCE_THRESHOLD,
@@ -34,7 +37,8 @@ from baxter2048.vision.tile_model import (
     predict,
     save_checkpoint,
 )
-from baxter2048.vision.views import TEST_SEED_OFFSET, progress_bar, render_views
+from baxter2048.vision.training_images import ImagePlan, images
+from baxter2048.vision.views import TEST_SEED_OFFSET, progress_bar
 
 _v = _core.vision
 
@@ -54,6 +58,9 @@ class TrainConfig:
     source: str = "auto"  # camera (MuJoCo hand camera), screen (display + homography), mixed, auto
     threads: int = 1
     progress: bool = True
+    workers: int = 1  # processes (local) or Ray actors (ray) rendering the images
+    backend: str = "local"
+    address: str | None = None
 
 
 def _loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
@@ -106,45 +113,70 @@ def fit(train: TileSet, val: TileSet, cfg: TrainConfig) -> tuple[TileMLP, list[d
     return model, history
 
 
-def train(cfg: TrainConfig, out: Path, report_dir: Path) -> dict:
-    torch.set_num_threads(cfg.threads)
-    started = time.time()
-    kind, source, test_source = resolve_source(cfg.source)
-    extractor = _v.BoardExtractor()
-    n_images = math.ceil(cfg.tiles / 16)
+@dataclass
+class TrainingData:
+    train: TileSet
+    val: TileSet
+    stats: dict   # the harvest's counts
+    tiles: TileSet  # every harvested tile of the training views (train and val)
+
+
+def harvest_training(cfg: TrainConfig, plan: ImagePlan, stream, extractor) -> TrainingData:
+    """The training and validation tiles of the plan's training and stylus views, taken from
+    `stream` in the plan's order (training_images.images)."""
     rng = np.random.default_rng([cfg.seed, 7])
-    bar = progress_bar(n_images, f"render+extract ({kind})", cfg.progress)
-    tiles, stats = harvest_tiles(
-        render_views(source, cfg.seed, n_images), extractor, rng, cfg.augment, cfg.outliers, progress=bar
-    )
+    bar = progress_bar(plan.train, f"render+extract ({plan.kind})", cfg.progress)
+    tiles, stats = harvest_tiles(itertools.islice(stream, plan.train), extractor, rng, cfg.augment, cfg.outliers,
+                                 progress=bar)
     bar.close()
-    n_stylus = int(round(cfg.stylus_fraction * n_images)) if kind != "screen" else 0
-    if n_stylus:
-        cam = test_source if isinstance(test_source, HandCameraSource) else source.camera
-        bar = progress_bar(n_stylus, "stylus views", cfg.progress)
-        st_tiles, st_labels = harvest_stylus(cam, cfg.seed, n_stylus, extractor, rng, bar)
+    if plan.stylus:
+        bar = progress_bar(plan.stylus, "stylus views", cfg.progress)
+        st_tiles, st_labels = harvest_stylus_views(itertools.islice(stream, plan.stylus), extractor, rng, bar)
         bar.close()
-        stats["stylus_views"] = n_stylus
+        stats["stylus_views"] = plan.stylus
         stats["stylus_outlier_tiles"] = int((st_labels == OUTLIER).sum())
-    n_val = max(1, int(round(cfg.validation_fraction * n_images)))
-    is_val = tiles.image_ids >= n_images - n_val
+    n_val = max(1, int(round(cfg.validation_fraction * plan.train)))
+    is_val = tiles.image_ids >= plan.train - n_val
     train_set = TileSet(tiles.tiles[~is_val], tiles.labels[~is_val], tiles.image_ids[~is_val])
-    if n_stylus:
+    if plan.stylus:
         train_set = TileSet(
             np.concatenate([train_set.tiles, st_tiles]),
             np.concatenate([train_set.labels, st_labels]),
             np.concatenate([train_set.image_ids, np.full(len(st_labels), -1)]),
         )
     val_set = TileSet(tiles.tiles[is_val], tiles.labels[is_val], tiles.image_ids[is_val])
+    return TrainingData(train_set, val_set, stats, tiles)
+
+
+def image_plan(cfg: TrainConfig, kind: str) -> ImagePlan:
+    n_images = math.ceil(cfg.tiles / 16)
+    n_stylus = int(round(cfg.stylus_fraction * n_images)) if kind != "screen" else 0
+    return ImagePlan(cfg.source, kind, cfg.seed, n_images, n_stylus, cfg.test_images)
+
+
+def train(cfg: TrainConfig, out: Path, report_dir: Path) -> dict:
+    torch.set_num_threads(cfg.threads)
+    started = time.time()
+    kind, source, test_source = resolve_source(cfg.source)
+    extractor = _v.BoardExtractor()
+    plan = image_plan(cfg, kind)
+    stream = images(plan, source, test_source, workers=cfg.workers, backend=cfg.backend, address=cfg.address)
+    try:
+        return _train(cfg, out, report_dir, plan, stream, extractor, test_source, started)
+    finally:
+        stream.close()  # the workers stop, whatever happened
+
+
+def _train(cfg, out, report_dir, plan, stream, extractor, test_source, started) -> dict:
+    kind = plan.kind
+    data = harvest_training(cfg, plan, stream, extractor)
+    tiles, stats, train_set, val_set = data.tiles, data.stats, data.train, data.val
     data_seconds = time.time() - started
     model, history = fit(train_set, val_set, cfg)
     train_seconds = time.time() - started - data_seconds
-    test = evaluate_views(
-        model,
-        extractor,
-        render_views(test_source, cfg.seed + TEST_SEED_OFFSET, cfg.test_images, cfg.progress, "test render"),
-        CONFIDENCE_THRESHOLD,
-    )
+    bar = progress_bar(plan.test, "test render", cfg.progress)
+    test = evaluate_views(model, extractor, _counted(itertools.islice(stream, plan.test), bar), CONFIDENCE_THRESHOLD)
+    bar.close()
     meta = {
         "seed": cfg.seed,
         "source": kind,
@@ -175,6 +207,12 @@ def train(cfg: TrainConfig, out: Path, report_dir: Path) -> dict:
     return meta
 
 
+def _counted(items, bar):
+    for x in items:
+        yield x
+        bar.update(1)
+
+
 # ---------------------------------------------------------------------------------------------
 # the `baxter2048 train-digits` command
 # ---------------------------------------------------------------------------------------------
@@ -197,6 +235,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--report-dir", default="runs/digits", help="confusion matrix PNG, tables, report.json")
     parser.add_argument("--json", default=None, metavar="PATH", help="write the figures as JSON")
     parser.add_argument("--threads", type=int, default=d.threads, help="torch threads (1: the machine is shared)")
+    parser.add_argument("--workers", type=int, default=d.workers,
+                        help="processes (local) or Ray actors (ray) rendering the images (the tiles are the same "
+                        "for any number)")
+    parser.add_argument("--backend", choices=("local", "ray"), default=d.backend,
+                        help="where the images are rendered: local processes, or a Ray cluster "
+                        "(pip install 'baxter2048[ray]')")
+    parser.add_argument("--address", metavar="ADDR", default=None,
+                        help="--backend ray: the cluster's address (auto, or HOST:PORT; default: a Ray runtime of "
+                        "this machine's own)")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument(
         "--evaluate",
@@ -232,11 +279,32 @@ def _evaluate(args) -> int:
     return 0
 
 
+def _check_backend(args) -> int:
+    """--workers, --backend and --address checked (and a Ray cluster joined) before any image; the
+    workers the run will use."""
+    from baxter2048.evaluate import executor
+
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address is the Ray cluster's: add --backend ray")
+    executor.check_backend(args.backend)
+    workers = executor.check_workers(args.workers, args.backend)
+    if args.backend == "ray":
+        from baxter2048.evaluate import ray_backend
+
+        ray_backend.connect(args.address)
+    return workers
+
+
 def run(args) -> int:
     if args.evaluate:
         return _evaluate(args)
     if args.tiles < 16:
         print("train-digits: --tiles must be at least 16 (one board)", file=sys.stderr)
+        return 2
+    try:
+        workers = _check_backend(args)
+    except (ValueError, TypeError, RuntimeError) as exc:
+        print(f"train-digits: error: {exc}", file=sys.stderr)
         return 2
     cfg = TrainConfig(
         seed=args.seed,
@@ -247,6 +315,9 @@ def run(args) -> int:
         source=args.source,
         threads=args.threads,
         progress=not args.no_progress,
+        workers=workers,
+        backend=args.backend,
+        address=args.address,
     )
     meta = train(cfg, Path(args.out), Path(args.report_dir))
     t = meta["test"]
