@@ -165,3 +165,33 @@ def test_a_square_board_is_found_the_right_way_up(seed):
         truth = player.model.geometry.board_pose(player.body.world.screen_frame)
     estimate = player.localizer.estimate.board_pose
     assert np.degrees(np.arccos(np.clip(estimate[:3, 0] @ truth[:3, 0], -1, 1))) < 1.0
+
+
+@pytest.mark.parametrize("away", [(1.0, 0.0), (0.0, 1.0), (-0.7, 0.7)])
+def test_orbiting_the_board_moves_the_camera_towards_what_was_not_read_and_keeps_the_board_in_view(away):
+    # A re-capture away from a glare patch goes round the board's centre: the camera moves along the
+    # image direction asked for, by the angle times the viewing distance, still aimed at the board.
+    from baxter2048.policy import make_agent
+    from baxter2048.robot.localize import GLARE_ORBIT_STEP_RAD
+    from baxter2048.robot.player import RobotPlayer
+
+    player = RobotPlayer(make_agent("random"), seed=0)
+    body, localizer = player.body, player.localizer
+    with body.world.robot_side():
+        board = localizer.locate().board_pose
+    q0 = localizer.view_q(board)
+    cam0 = body.camera_pose(q0)
+    distance = np.linalg.norm(cam0[:3, 3] - board[:3, 3])
+    centre0 = localizer.predicted_corners(q0).mean(axis=0)
+    direction = np.asarray(away) / np.linalg.norm(away)
+    for steps in (1, 2):
+        q = localizer.orbit_q(np.asarray(away), steps * GLARE_ORBIT_STEP_RAD, seed=q0)
+        moved = body.camera_pose(q)[:3, 3] - cam0[:3, 3]
+        along = cam0[:3, :2].T @ moved  # in the image's x right, y down at the first view
+        expected = distance * steps * GLARE_ORBIT_STEP_RAD
+        assert along @ direction > 0.9 * expected, (along, expected)
+        assert np.linalg.norm(along - (along @ direction) * direction) < 0.1 * expected
+        corners = localizer.predicted_corners(q)
+        assert np.linalg.norm(corners.mean(axis=0) - centre0) < 5.0  # px: aimed at the board's centre
+    with pytest.raises(ValueError):
+        localizer.orbit_q(np.zeros(2), GLARE_ORBIT_STEP_RAD)

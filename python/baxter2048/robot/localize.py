@@ -57,6 +57,13 @@ LOOK_AGAIN_SHIFTS = ((0.0, 0.0, 0.0), (0.02, 0.0, 0.0), (-0.02, 0.0, 0.0), (0.0,
 # A calibration view whose picture shows no board is taken again with the camera moved this far away
 # from the brightest spot where the board should be (a glare patch on its outline).
 GLARE_SHIFT_M = 0.03
+# A reading's re-captures away from the cells a glare patch hides go round the board's centre (the
+# camera aimed at it all along) towards those cells: by GLARE_ORBIT_STEP_RAD at the first, a step more
+# at each next, at most GLARE_ORBIT_MAX_RAD. At the viewing distance (0.17 m) a step moves the camera
+# 3.4 cm and the patch on the glass about as far (Localizer.orbit_q): a `hard` patch (sigma up to 20
+# mm, 1.5 times full scale at its peak) whitens cells some 40 mm from its centre, and needs two.
+GLARE_ORBIT_STEP_RAD = 0.2
+GLARE_ORBIT_MAX_RAD = 0.6
 # Viewing poses where the arm cannot reach the one over the board: (the camera backed off along its
 # axis (m), rotated about the board's centre (rotation vector in the board's frame, rad)), in turn.
 VIEWING_ALTERNATIVES = ((0.0, (0.0, 0.0, 0.0)), (0.03, (0.0, 0.0, 0.0)), (0.0, (0.15, 0.0, 0.0)),
@@ -159,6 +166,24 @@ class Localizer:
         cam = _rotation_about(board_pose[:3, 3], board_pose[:3, :3] @ np.asarray(rotate, dtype=np.float64)) @ cam
         believed = cam @ np.linalg.inv(self.correction)
         return self.body.camera_q(believed, self.body.home_q if seed is None else seed)
+
+    def orbit_q(self, away_px: np.ndarray, angle: float, seed: np.ndarray | None = None) -> np.ndarray:
+        """Joints of the viewing pose turned by `angle` (rad) about the board's centre, so that the camera
+        moves towards `away_px` (image px from the board's centre at the viewing pose, x right, y down)
+        and stays aimed at the board. ValueError when there is no estimate or direction, or the arm
+        cannot reach it (UnreachablePoseError)."""
+        if self.estimate is None:
+            raise ValueError("orbit_q: the phone has not been localized")
+        away = np.asarray(away_px, dtype=np.float64)
+        if away.shape != (2,) or not np.linalg.norm(away) > 0:
+            raise ValueError(f"orbit_q: away_px must be a nonzero 2-vector, got {away_px!r}")
+        board = self.estimate.board_pose
+        cam = board @ self.view_in_board  # OpenCV's camera frame: x right, y down in the image
+        towards = away[0] * cam[:3, 0] + away[1] * cam[:3, 1]
+        out = cam[:3, 3] - board[:3, 3]
+        axis = np.cross(out / np.linalg.norm(out), towards)
+        axis /= np.linalg.norm(axis)
+        return self.view_q(board, rotate=board[:3, :3].T @ (float(angle) * axis), seed=seed)
 
     def viewing_q(self, board_pose: np.ndarray, seed: np.ndarray | None = None, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
         """The viewing pose over `board_pose` (moved by `shift`), or where the arm cannot reach it (a

@@ -9,8 +9,9 @@ swipes are planned on the robot's own model with the phone where it was found). 
   2. render the hand camera and read the board (the camera's exposure set by metering the board's
      gaps when the board comes out too bright: robot/exposure.py). Not found (a banner over the screen, the board in
      motion): wait in place and look again, for as long as a banner lasts. Found but a tile below
-     the confidence threshold: re-capture from a slightly different pose (a few mm and a little
-     tilt, by IK), at most `max_captures` times, then fail clearly;
+     the confidence threshold: re-capture from another pose (round the board's centre away from
+     the cells not read, further each time: a glare patch moves with the camera; else a few cm and a
+     little tilt, by IK), at most `max_captures` times, then fail clearly;
   3. verify: the reading must be a legal successor of the previous reading under the previous action
      (the slid board plus one new 2 or 4). A reading equal to the previous one means the swipe was
      missed: swipe again. Anything else is looked at again, first in place (two readings that differ
@@ -51,7 +52,7 @@ from baxter2048.robot import reading as rules
 from baxter2048.robot.body import Body
 from baxter2048.robot.exposure import ExposureControl
 from baxter2048.robot.glare import away_from_glare, away_from_unread
-from baxter2048.robot.localize import Localizer
+from baxter2048.robot.localize import GLARE_ORBIT_MAX_RAD, GLARE_ORBIT_STEP_RAD, Localizer
 from baxter2048.robot.model import RobotModel
 from baxter2048.robot.reading import fuse, is_successor, legal_successors, repeated_successor, terminal_successors
 from baxter2048.robot.recovery import Recovery, RecoverySettings
@@ -219,6 +220,7 @@ class RobotPlayer:
         previous_values = None
         fused = None
         not_found = False
+        orbits = 0  # re-captures of this reading so far that went round the board away from a glare
         for attempt in range(s.max_captures):
             if in_place:
                 self.body.hold(s.motion_wait_s)
@@ -227,7 +229,8 @@ class RobotPlayer:
                 away = away_from_unread(fused, s.confidence)
                 if away is None and not_found and self.localizer.estimate is not None:
                     away = away_from_glare(self.body.last_image, self.localizer.predicted_corners(self._last_q))
-                self.view(self.body.recapture_q(away=away))
+                self.view(self._recapture_q(away, orbits))
+                orbits += away is not None
             else:
                 self.view()
             reading, n = self._look_settled()
@@ -302,6 +305,24 @@ class RobotPlayer:
             in_place = not was_in_place or moving
         raise RobotFailure(f"move {rep.moves_applied + 1}: no usable reading after {s.max_captures} "
                            f"captures: {last}")
+
+    def _recapture_q(self, away: np.ndarray | None, orbits: int) -> np.ndarray:
+        """Where to look from next: with a direction `away` (image px, towards what the pictures so far
+        could not read) round the board's centre towards it, a step further at each such re-capture
+        of a reading (a wide glare patch needs more than one: Localizer.orbit_q), by the widest of
+        those steps whose joint path keeps the stylus settings.tip_clearance_m over the glass; else
+        (no estimate yet, out of reach) Body.recapture_q."""
+        if away is not None and self.localizer.estimate is not None and np.linalg.norm(away) > 0:
+            q_from = np.asarray(self.body.world.ctrl, dtype=np.float64)[:7]
+            steps = min(orbits + 1, int(round(GLARE_ORBIT_MAX_RAD / GLARE_ORBIT_STEP_RAD)))
+            for k in range(steps, 0, -1):
+                try:
+                    q = self.localizer.orbit_q(away, k * GLARE_ORBIT_STEP_RAD, seed=self.body.view_q)
+                except ValueError:
+                    continue
+                if self.body.tip_clearance(q_from, q) >= self.settings.tip_clearance_m:
+                    return q
+        return self.body.recapture_q(away=away)
 
     # ------------------------------------------------------------------ action
     def swipe(self, action: int, fresh: bool = False):

@@ -84,8 +84,9 @@ class RobotSettings:
     # joint path would bring the stylus tip nearer the believed glass than this (Body.move_clear).
     tip_clearance_m: float = 0.015
     recapture_shift_m: float = 0.02
-    # ... and this far, away from the cells the pictures so far could not read, when there are some: the
-    # glare patch (sigma up to 10 mm at `hard`) then leaves them by more than a cell (13 mm).
+    # ... and this far, away from the cells the pictures so far could not read, when there are some and
+    # the phone has not been localized yet (after that the camera goes round the board: the player's
+    # _recapture_q): the patch then leaves them by more than a cell (13 mm).
     recapture_away_shift_m: float = 0.03
     recapture_tilt_rad: float = 0.02
     # Each direction is planned once, from the viewing pose, and reused: the arm starts every swipe
