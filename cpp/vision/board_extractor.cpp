@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "vision/brightness.h"
+
 namespace baxter::vision {
 namespace {
 
@@ -82,7 +84,7 @@ const Extraction& BoardExtractor::extract(const cv::Mat& image, Channels channel
     source = &small_;
   }
   // Brightness weighed like luminance but with red and blue alike: the same for BGR and RGB.
-  cv::transform(*source, small_grey_, cv::Matx13f(0.2065f, 0.587f, 0.2065f));
+  red_blue_brightness(*source, small_grey_);
   const cv::Mat* small = &small_grey_;
   std::string reason = "no quadrilateral outline of plausible size";
   bool touched_border = false;
