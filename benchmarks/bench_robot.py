@@ -11,6 +11,22 @@ import time
 import numpy as np
 
 
+def floor_seconds(moves: int, steps: int, make_world=None) -> tuple[float, float]:
+    """(wall, CPU) seconds of the floor: `moves` times `steps` plain physics steps and one hand-camera
+    render. Its world renders once before the clock starts, as the robot's did before its game
+    (prepare): making the GL context and uploading the textures (~0.3 s here) is no render a move."""
+    from baxter2048 import sim
+
+    w = (make_world or sim.World)()
+    w.set_qpos(sim.VIEWING_Q)
+    w.hand_image()
+    t0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(moves):
+        w.step(steps, ctrl=sim.VIEWING_Q)
+        w.hand_image()
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
 def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) -> dict:
     import torch
     from baxter2048 import policy, robot, sim
@@ -29,15 +45,7 @@ def run_benchmark(quick: bool = False, moves: int | None = None, seed: int = 3) 
         raise RuntimeError(f"benchmark game failed: {rep.failure}")
     sim_per_move = rep.sim_s / rep.moves_applied  # the game's simulated time, from play() on
 
-    # Floor: the same simulated seconds of physics and one render per move, nothing else.
-    w = sim.World()
-    w.set_qpos(sim.VIEWING_Q)
-    steps = int(round(sim_per_move / sim.TIMESTEP))
-    t0, c0 = time.perf_counter(), time.process_time()
-    for _ in range(rep.moves_applied):
-        w.step(steps, ctrl=sim.VIEWING_Q)
-        w.hand_image()
-    floor, floor_cpu = time.perf_counter() - t0, time.process_time() - c0
+    floor, floor_cpu = floor_seconds(rep.moves_applied, int(round(sim_per_move / sim.TIMESTEP)))
     split = {k: (v - split_before.get(k, 0.0)) / rep.moves_applied for k, v in rep.time_split_s.items()}
     loc = rep.localizations[0]
     return {

@@ -22,3 +22,35 @@ def test_throughput_is_against_the_floor_of_the_same_run(figures):
     assert figures["wall_s_per_move"] == pytest.approx(1.0 / figures["robot_moves_per_s"])
     text = bench.load("robot").format_result(figures)
     assert "robot s per move (simulated)" in text and "robot/floor" in text
+
+
+class _CountingWorld:
+    """Records what the floor does to its world, in order."""
+
+    def __init__(self):
+        self.calls = []
+
+    def set_qpos(self, q):
+        self.calls.append("set_qpos")
+
+    def step(self, n, ctrl=None):
+        self.calls.append(("step", n))
+
+    def hand_image(self):
+        self.calls.append("render")
+
+
+def test_the_floor_renders_once_before_its_clock_then_steps_and_renders_once_a_move(monkeypatch):
+    made = []
+
+    def make():
+        made.append(_CountingWorld())
+        return made[-1]
+
+    started = []
+    real = bench.load("robot").time.perf_counter
+    monkeypatch.setattr(bench.load("robot").time, "perf_counter",
+                        lambda: started.append(list(made[-1].calls)) or real())
+    bench.load("robot").floor_seconds(3, 17, make_world=make)
+    assert started[0] == ["set_qpos", "render"], "the GL context is made before the clock starts"
+    assert made[0].calls[2:] == [("step", 17), "render"] * 3
