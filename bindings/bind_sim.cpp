@@ -318,9 +318,9 @@ void bind_sim(py::module_& m) {
         auto use = w.claim("dropped_touches");
         return w.touchscreen().dropped();
       }, "The touches the panel lost (they never reached the log).")
-      .def("drop_next_touch_on_board", [](World& w, int n) {
-        auto use = w.claim("drop_next_touch_on_board");
-        w.touchscreen().drop_next_touch_on_board(n);
+      .def("drop_next_swipe", [](World& w, int n) {
+        auto use = w.claim("drop_next_swipe");
+        w.touchscreen().drop_next_swipe(n);
       }, py::arg("n") = 1, "A fault: the next n touches that start on the board are lost.")
       .def_property_readonly("drops_pending", [](const World& w) {
         auto use = w.claim("drops_pending");

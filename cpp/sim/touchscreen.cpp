@@ -93,8 +93,8 @@ void Touchscreen::set_panel(const TouchPanel& p) {
   clock_started_ = false;
 }
 
-void Touchscreen::drop_next_touch_on_board(int n) {
-  if (n < 0) throw std::invalid_argument("drop_next_touch_on_board: n must be >= 0, got " + std::to_string(n));
+void Touchscreen::drop_next_swipe(int n) {
+  if (n < 0) throw std::invalid_argument("drop_next_swipe: n must be >= 0, got " + std::to_string(n));
   drops_pending_ += n;
 }
 
@@ -167,7 +167,7 @@ void Touchscreen::finish_touch() {
   touching_ = false;
   Touch t = current_;
   finalize(t);
-  if (drops_pending_ > 0 && t.started_on_board) {
+  if (drops_pending_ > 0 && t.started_on_board && t.gesture != kNoGesture) {
     --drops_pending_;
     ++events_.fault_dropped;
     dropped_.push_back(t);

@@ -77,7 +77,7 @@ struct TouchPanel {
 struct TouchEvents {
   int dropped = 0;        // lost by the panel (drop_prob)
   int split = 0;          // reported as two touches (split_prob)
-  int fault_dropped = 0;  // lost because a fault asked for it (drop_next_touch_on_board)
+  int fault_dropped = 0;  // lost because a fault asked for it (drop_next_swipe)
 };
 
 class Touchscreen {
@@ -92,8 +92,9 @@ class Touchscreen {
   // is not positive, or a probability outside [0, 1]); forgets any touch in progress.
   void set_panel(const TouchPanel& panel);
   const TouchPanel& panel() const { return panel_; }
-  // A fault: the next `n` touches that start on the board are lost (a swipe the phone never saw).
-  void drop_next_touch_on_board(int n = 1);
+  // A fault: the next `n` swipes are lost (touches that start on the board and make a gesture: a swipe
+  // the phone never saw; taps and touches too short for a gesture go through).
+  void drop_next_swipe(int n = 1);
   int drops_pending() const { return drops_pending_; }
   int width_px() const { return width_px_; }
   int height_px() const { return height_px_; }

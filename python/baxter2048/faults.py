@@ -11,8 +11,9 @@ The classes (`FAULT_CLASSES`) and what each does:
 - phone_nudge: the phone moves now, nudge_min_mm..nudge_max_mm in a random direction along the table,
   turned by up to nudge_max_deg about its screen's centre (kept within nudge_leash_mm and
   nudge_leash_deg of where the game began: a nudge that would leave goes back toward the start).
-- swipe_dropped: the next touch that starts on the board is lost by the touchscreen (it never reaches
-  the game; taps outside the board go through).
+- swipe_dropped: the next swipe is lost by the touchscreen: the next touch that starts on the board and
+  makes a gesture never reaches the game (taps, touches too short for a gesture - the robot feeling
+  the glass - and touches off the board go through).
 - double_gesture: the next gesture the app receives is applied twice (the game moves twice; its log
   entry's moved_again says whether the second application moved the board: where it could not, the
   fault leaves no trace).
@@ -134,7 +135,7 @@ class WorldFaults:
                                      rng.uniform(-f["nudge_max_deg"], f["nudge_max_deg"])))
             entry["effect_at"] = entry["time"]
         elif fault_class == "swipe_dropped":
-            self._core.drop_next_touch_on_board(1)
+            self._core.drop_next_swipe(1)
         elif fault_class == "app_freeze":
             entry["duration_s"] = float(rng.uniform(f["freeze_min_s"], f["freeze_max_s"]))
             entry["ignored_gestures"] = 0

@@ -127,21 +127,26 @@ TEST(TouchPanel, LostAndSplitTouchesAreCountedAndSeeded) {
   EXPECT_EQ(pen.screen->events().split, 1);
 }
 
-TEST(TouchPanel, AFaultLosesTheNextTouchOnTheBoardOnly) {
+TEST(TouchPanel, AFaultLosesTheNextSwipeOnTheBoardOnly) {
   Pen pen;
   TouchscreenConfig c = pen.screen->config();
   c.board_x0 = 50;  // the board: x >= 50 px
   pen.screen->set_config(c);
-  pen.screen->drop_next_touch_on_board();
+  pen.screen->drop_next_swipe();
   EXPECT_EQ(pen.screen->drops_pending(), 1);
   pen.go(-7, 0, 1, 0.3);  // a tap off the board (x = 30 px) goes through
   pen.go(-7, 0, -1, 0.2);
   pen.go(-7, 0, 2, 0.2);
+  pen.go(0, 0, 1, 0.3);  // a tap on the board (no gesture: the robot feeling the glass) goes through
+  pen.go(0, 0, -1, 0.2);
+  pen.go(0, 0, 2, 0.2);
   drag(pen);  // lost
   drag(pen);  // registered
-  ASSERT_EQ(pen.screen->touches().size(), 2u);
+  ASSERT_EQ(pen.screen->touches().size(), 3u);
   EXPECT_FALSE(pen.screen->touches()[0].started_on_board);
-  EXPECT_EQ(pen.screen->touches()[1].gesture, game::kRight);
+  EXPECT_TRUE(pen.screen->touches()[1].started_on_board);
+  EXPECT_EQ(pen.screen->touches()[1].gesture, kNoGesture);
+  EXPECT_EQ(pen.screen->touches()[2].gesture, game::kRight);
   EXPECT_EQ(pen.screen->events().fault_dropped, 1);
   EXPECT_EQ(pen.screen->drops_pending(), 0);
 }
@@ -158,7 +163,7 @@ TEST(TouchPanel, RejectsBadSettings) {
   bad([](TouchPanel& p) { p.down_force_scale = 0; });
   bad([](TouchPanel& p) { p.drop_prob = 1.5; });
   bad([](TouchPanel& p) { p.split_prob = -0.1; });
-  EXPECT_THROW(pen.screen->drop_next_touch_on_board(-1), std::invalid_argument);
+  EXPECT_THROW(pen.screen->drop_next_swipe(-1), std::invalid_argument);
 }
 
 }  // namespace
