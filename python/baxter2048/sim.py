@@ -295,15 +295,22 @@ class World:
             touches = self.apply_touches()
         return self._touches_out(touches)
 
-    def follow(self, ctrl_trajectory, substeps: int = 6) -> list[Touch]:
-        """Plays a T x 7 array of joint targets, each held for `substeps` steps (12 ms knots by default)."""
+    def follow(self, ctrl_trajectory, substeps: int = 6, encoders: list | None = None) -> list[Touch]:
+        """Plays a T x 7 array of joint targets, each held for `substeps` steps (12 ms knots by default),
+        then applies the gestures of the touches completed meanwhile, as `step` does (each in its turn
+        and at its own time: nothing the physics does depends on the game). `encoders`: a list that
+        gets the arm's joint encoders after each knot (the first 7 of `qpos`, as it reads them)."""
         traj = np.asarray(ctrl_trajectory, dtype=np.float64)
         if traj.ndim != 2 or traj.shape[1] != self.nu:
             raise ValueError(f"ctrl_trajectory must be T x {self.nu}, got shape {traj.shape}")
-        touches = []
+        w = self._w
+        for u in traj:
+            w.set_ctrl(u)
+            w.step(int(substeps))
+            if encoders is not None:
+                encoders.append(np.array(self._state()[1][:7], dtype=np.float64))
         with self.referee():
-            for u in traj:
-                touches += self.step(substeps, ctrl=u)
+            touches = self.apply_touches()
         return self._touches_out(touches)
 
     @property

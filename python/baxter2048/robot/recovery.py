@@ -72,10 +72,10 @@ class _JointWatch:
         self.measured: list[np.ndarray] = []
 
     def follow(self, ctrl_trajectory, substeps: int = 6) -> None:
-        for u in np.asarray(ctrl_trajectory, dtype=np.float64):
-            self.world.follow(u[None], substeps)  # what it returns is the touch log: the world's, unread
-            self.command.append(u[:7].copy())
-            self.measured.append(np.asarray(self.world.qpos, dtype=np.float64)[:7].copy())
+        traj = np.asarray(ctrl_trajectory, dtype=np.float64)
+        # What it returns is the touch log: the world's, unread.
+        self.world.follow(traj, substeps, encoders=self.measured)
+        self.command.extend(u[:7].copy() for u in traj)
 
     def __getattr__(self, name):
         return getattr(self.world, name)
