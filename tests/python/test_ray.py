@@ -302,3 +302,19 @@ def test_swipe_trials_on_ray_have_the_local_backends_outcomes(tmp_path):
         reports[name] = json.loads(path.read_text())
     assert reports["ray"]["trials"] == 4 and len(reports["ray"]["trial_details"]) == 4
     assert without_timing(reports["ray"]) == without_timing(reports["local"])
+
+
+def test_a_ray_runtime_started_beside_the_commands_own_start_lives_to_its_last_game(tmp_path):
+    """evaluate starts Ray in a thread while it loads the agent; Ray's processes die with the thread
+    that started them (PR_SET_PDEATHSIG), so that thread must outlive the run."""
+    out = tmp_path / "e.json"
+    cmd = [sys.executable, "-c", "import sys; from baxter2048 import cli; sys.exit(cli.main(sys.argv[1:]))",
+           "evaluate", "--agent", "random", "--games", "40", "--seed", "5", "--backend", "ray", "--workers", "2",
+           "--quiet", "--json", str(out)]
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    env.pop("RAY_ADDRESS", None)
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=150)
+    assert p.returncode == 0, p.stderr[-3000:]
+    got = json.loads(out.read_text())
+    assert got["complete"] and got["games"] == 40
+    assert without_timing(got) == without_timing(evaluate("random", 40, 5, workers=1, progress=False))

@@ -77,6 +77,8 @@ def run(args) -> int:
     except (ValueError, FileNotFoundError, RuntimeError) as exc:
         print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
         return 2
+    if args.backend == "ray":
+        _start_ray_early(args)
     try:
         return _run(args)
     except executor.GameError as exc:  # a game raised: the figures so far are written all the same
@@ -86,6 +88,27 @@ def run(args) -> int:
     except (ValueError, FileNotFoundError) as exc:  # before the games: a bad agent, a records file refused
         print(f"baxter2048 evaluate: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if args.backend == "ray":
+            from baxter2048.evaluate import ray_backend
+
+            ray_backend.settle_early(args.address)
+
+
+def _start_ray_early(args) -> None:
+    """Ray's runtime (or the cluster's connection) and the workers' actors start while this process
+    loads the agent and reads the records; the actors import what the games will (ray_backend)."""
+    from baxter2048.evaluate import ray_backend
+
+    base, _, path = args.agent.partition(":")
+    if base not in ("random", "expectimax", "dqn") or (base == "dqn" and path and not os.path.isfile(path)):
+        return  # an agent that cannot load: its error comes at once, no runtime started for nothing
+    modules = ["baxter2048.evaluate.engine"]
+    if args.robot or base == "dqn":
+        modules.insert(0, "torch")
+    if args.robot:
+        modules.append("baxter2048.evaluate.robot")
+    ray_backend.connect_early(args.address, min(args.workers, args.games), tuple(modules))
 
 
 def _write_json(path: str | None, out: dict | None) -> None:

@@ -17,10 +17,13 @@ for the process's later runs. An address where nothing answers fails within seco
 from __future__ import annotations
 
 import gc
+import importlib
 import logging
 import os
+import signal
 import socket
 import sys
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterable
@@ -35,6 +38,7 @@ OBJECT_STORE_BYTES = 200 * 1024**2  # a local runtime's object store: records ar
 CONNECT_TIMEOUT_S = 3.0             # how long an --address may take to answer at all
 STALL_S = 300.0                     # no actor started or finished anything for this long: give up
 INSTALL_HINT = "--backend ray needs Ray: pip install 'baxter2048[ray]'"
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
 
 class RayConnectError(ConnectionError, ValueError, RuntimeError):
@@ -49,6 +53,17 @@ class GameActor:
 
     def __init__(self):
         self._play = None
+        for name in THREAD_VARIABLES:  # one worker, one core: before torch or OpenCV is imported here
+            os.environ.setdefault(name, "1")
+
+    def warm(self, modules: tuple[str, ...]) -> int:
+        """Imports `modules` (torch, the robot's: what a first game would wait for), ahead of any run,
+        torch's pool kept to one thread (the C++ core keeps OpenCV's to one)."""
+        for name in modules:
+            importlib.import_module(name)
+        if "torch" in sys.modules:
+            sys.modules["torch"].set_num_threads(1)
+        return os.getpid()
 
     def start(self, factory: Callable[[], Callable[[int], dict]]) -> int:
         self._play = None  # the last run's player goes before the next is built
@@ -140,12 +155,73 @@ _NONE = object()
 _JOINED: object = _NONE  # the address connect() initialised Ray with (None: a runtime of its own)
 
 
-def connect(address: str | None):
+_EARLY: dict = {}  # address -> connect_early's [thread, what it raised or None, done]
+
+
+class _NotMainThreadNotice(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "not the main thread" not in record.getMessage()
+
+
+def connect_early(address: str | None, workers: int, modules: tuple[str, ...] = ()) -> None:
+    """connect(address) in a thread of its own, and then up to `workers` actors that import
+    `modules`, kept idle for the first run: Ray's processes and the actors start while this process
+    goes on with its own start (its imports, the agent, the records); the first connect(address)
+    waits for them, and raises what the thread raised (a bad address, named). Ray's runtime started
+    outside the main thread sets no SIGTERM handler: connect sets Ray's (exit, so that Ray shuts
+    down) when it joins. The thread never ends: Ray starts its processes (GCS, raylet) with
+    PR_SET_PDEATHSIG, which kills them when the thread that started them ends, not the process."""
+    if address in _EARLY or (import_ray().is_initialized() and _JOINED == address):
+        return
+    entry: list = [None, None, threading.Event()]  # the thread, what it raised, set when it is done
+
+    def start() -> None:
+        try:
+            ray = connect(address, _early=True)
+            idle = idle_actors(ray)
+            actor_class = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(GameActor)
+            for _ in range(max(0, min(workers, cluster_cpus(ray)) - len(idle))):
+                actor = actor_class.remote()
+                actor.warm.remote(tuple(modules))  # its start(factory) of the first run queues behind it
+                idle.append(actor)
+        except BaseException as exc:  # noqa: BLE001 - raised again by connect() in the caller's thread
+            entry[1] = exc
+        entry[2].set()
+        threading.Event().wait()  # Ray's processes live as long as this thread (see above)
+
+    entry[0] = threading.Thread(target=start, name="ray-connect", daemon=True)
+    _EARLY[address] = entry
+    entry[0].start()
+
+
+def _join_early(address: str | None) -> None:
+    entry = _EARLY.pop(address, None)
+    if entry is None:
+        return
+    entry[2].wait()
+    if entry[1] is not None:
+        raise entry[1]
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(signum))
+
+
+def settle_early(address: str | None) -> None:
+    """Waits for a connect_early(address) that no run joined (its command failed first, a bad agent
+    say), so that Ray's exit does not meet its start halfway; what it raised is dropped: the command
+    reports its own error."""
+    entry = _EARLY.pop(address, None)
+    if entry is not None:
+        entry[2].wait()
+
+
+def connect(address: str | None, _early: bool = False):
     """Ray, initialised: a runtime of its own on the loopback address (address None) or joined to the
     cluster at `address`. What this makes is kept for the rest of the process (the engine's and the
     robot's games of one evaluation share it; Ray shuts it down at exit); Ray initialised by someone
-    else (a Tune trial, a test) is used as it is."""
+    else (a Tune trial, a test) is used as it is. One begun by connect_early is waited for."""
     global _JOINED
+    if not _early:
+        _join_early(address)
     ray = import_ray()
     if ray.is_initialized():
         if _JOINED is _NONE or _JOINED == address:
@@ -155,6 +231,8 @@ def connect(address: str | None):
     quiet = logging.getLogger("ray._private.authentication.authentication_token_setup")
     level = quiet.level
     quiet.setLevel(logging.ERROR)  # Ray's notice that it made a token for its own runtime
+    notice = _NotMainThreadNotice()
+    logging.getLogger("ray._private.worker").addFilter(notice)  # connect_early's: its SIGTERM handler is set later
     try:
         if address is None:
             keep_loopback()
@@ -176,6 +254,7 @@ def connect(address: str | None):
                                       "token here)") from exc
     finally:
         quiet.setLevel(level)
+        logging.getLogger("ray._private.worker").removeFilter(notice)
     _JOINED = address
     return ray
 

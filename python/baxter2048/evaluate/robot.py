@@ -11,6 +11,7 @@ import ctypes
 import functools
 import gc
 import os
+import time
 
 import numpy as np
 
@@ -168,14 +169,17 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
     # the records first: a file of another run is refused before any game is played
     resumed = resume(records_path, _run_key(agent, max_moves, reality, faults), range(seed, seed + games),
                      _record_world(reality, seed, reality_seed))
+    t0 = time.perf_counter()
     sim_summary = engine.evaluate(agent, games, seed, workers, max_moves, progress=progress, backend=backend,
                                   address=address)
+    t1 = time.perf_counter()
     if sim_summary.get("interrupted"):
         played = Played(sorted(resumed.values(), key=lambda r: r.seed),
                         sorted(set(range(seed, seed + games)) - resumed.keys()), interrupted=True)
     else:
         played = play_games(agent, games, seed, workers, max_moves, progress, records_path, reality, reality_seed,
                             faults, backend, address, resumed)
+    wall = {"simulator": t1 - t0, "robot": time.perf_counter() - t1}  # each column's games, workers' start included
     records = played.records
     robot_summary = summarize(agent + "@robot", seed, [r.to_json() for r in records])
     figures = [r.robot for r in records]
@@ -192,6 +196,7 @@ def evaluate(agent: str, games: int, seed: int, workers: int = 1, max_moves: int
            "faults": fault_totals(figures),
            "localization": localization_figures(figures),
            "worker_rss": rss_growth([f["worker"] for f in figures if "worker" in f]),
+           "wall_s": wall,
            **played.status()}
     played.raise_error(out)
     return out
