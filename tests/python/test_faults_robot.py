@@ -189,3 +189,32 @@ def test_the_rules_fill_cells_a_glare_hides_only_when_one_outcome_fits_the_rest(
     hidden[spawn] = True  # the new tile hidden too: a 2 or a 4 there, or elsewhere -- the rules cannot say
     assert unique_successor(prev, action, seen, ~hidden) is None
     assert unique_successor(prev, action, prev, np.ones((4, 4), bool)) is None  # the board did not change
+
+
+def test_a_joint_lag_is_judged_against_moves_that_move_each_joint_alike_and_a_few_stalls_do_not_raise_the_bar():
+    # Two kinds of move in about the same direction (cosine 0.99): B turns joint 3 twice as far as A
+    # and misses there by 3 % of the move where A misses by 1 %. A B move's miss is no lag; an A move
+    # missing like a B move is one. Two stalled A moves (joint 0 off by 15 %) leave A's bar as it was.
+    from baxter2048.robot.recovery import Recovery
+
+    rec = Recovery(body=None)
+    d = np.zeros(7)
+    d[0] = 1.0
+    a_motion = np.array([0.20, 0, 0, 0.03, 0, 0, 0])
+    b_motion = np.array([0.20, 0, 0, 0.065, 0, 0, 0])
+    for k in range(10):
+        ratio_a = np.full(7, 0.01) + 0.001 * (k % 3)
+        if k in (3, 7):
+            ratio_a[0] = 0.15  # stalled
+        ratio_b = np.full(7, 0.01) + 0.001 * (k % 3)
+        ratio_b[3] = 0.03 + 0.001 * (k % 3)
+        rec._lag_moves.append((d, a_motion, ratio_a))
+        rec._lag_moves.append((b_motion / np.linalg.norm(b_motion), b_motion, ratio_b))
+    frac_a = rec._lag_fraction(d, a_motion, 0.20)
+    frac_b = rec._lag_fraction(b_motion / np.linalg.norm(b_motion), b_motion, 0.20)
+    assert frac_b[3] > 0.032  # B's own misses are within its bar
+    assert frac_a[3] < 0.03  # A missing as B does is a lag
+    assert frac_a[0] < 0.05  # the stalls did not raise A's bar: the next stall (0.15) is seen
+    # A move of a kind not seen yet gets the first bar.
+    unseen = rec._lag_fraction(d, np.array([0.2, 0.1, 0, 0, 0, 0, 0]), 0.2)
+    assert np.allclose(unseen, RecoverySettings().lag_first_per_rad)

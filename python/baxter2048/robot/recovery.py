@@ -45,13 +45,16 @@ class RecoverySettings:
     # A joint lagging its command: after a move, its encoders differ from the robot's model's
     # prediction for the same joint targets (the nominal arm) by more than lag_model_mrad (the
     # encoders' noise, backlash) plus a fraction of the move's size (its largest joint motion; the
-    # joints pull on each other): the fraction the true arm's earlier moves in about the same
-    # direction (cosine at least lag_alike) have shown for that joint, their median (a true arm off
-    # its model misses by up to about 16 % of a move, alike from one such move to the next), lag_margin
-    # of it more, and lag_spread times their median absolute deviation (an arm whose backlash and
-    # noise make its misses vary); with no such move yet, lag_first_per_rad ...
+    # joints pull on each other): the fraction the true arm's earlier moves alike have shown for that
+    # joint - moves in about the same direction (cosine at least lag_alike) that move every joint
+    # about as far (all joints' motions within lag_near of the move's size: a move that turns the
+    # wrist twice as far misses by more there) - their lower quartile (a stalled joint only adds to a
+    # miss, so the quartile stands while faults are rarer than one move alike in four), lag_margin of
+    # it more, and lag_spread times the lower quartile of their distances from it (an arm whose
+    # backlash and noise make its misses vary); with no such move yet, lag_first_per_rad ...
     lag_model_mrad: float = 1.5
     lag_alike: float = 0.95
+    lag_near: float = 0.15
     lag_margin: float = 0.5
     lag_spread: float = 3.0
     lag_first_per_rad: float = 0.2
@@ -109,7 +112,8 @@ class Recovery:
         self.notices: list[Notice] = notices if notices is not None else []
         self._move_number = move_number
         self.last_lag: tuple[np.ndarray, np.ndarray] | None = None  # (command, error) of the last watched move
-        self._lag_moves: list[tuple[np.ndarray, np.ndarray]] = []  # (direction, each joint's miss / size)
+        # (direction, each joint's motion, each joint's miss / the move's size) of the watched moves
+        self._lag_moves: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -190,22 +194,27 @@ class Recovery:
         direction = (q_target - start) / max(float(np.linalg.norm(q_target - start)), 1e-12)
         self.last_lag = (command, error)
         s = self.settings
-        excess = 1e3 * (np.abs(error).max(axis=0) - self._lag_fraction(direction) * motion) - s.lag_model_mrad
-        if motion >= s.lag_min_motion_rad:  # every move (a rare lag barely moves the median)
-            self._lag_moves.append((direction, np.abs(error).max(axis=0) / motion))
+        joint_motion = np.abs(command - start).max(axis=0)
+        fraction = self._lag_fraction(direction, joint_motion, motion)
+        excess = 1e3 * (np.abs(error).max(axis=0) - fraction * motion) - s.lag_model_mrad
+        if motion >= s.lag_min_motion_rad:  # every move (a rare lag leaves the lower quartile as it was)
+            self._lag_moves.append((direction, joint_motion, np.abs(error).max(axis=0) / motion))
         joint = int(np.argmax(excess))
         return (joint, float(excess[joint])) if excess[joint] > 0 else None
 
-    def _lag_fraction(self, direction: np.ndarray) -> np.ndarray:
-        """Per joint, the fraction of a move's size by which the arm may miss the model's prediction
-        in a move along `direction` (unit, joint space)."""
+    def _lag_fraction(self, direction: np.ndarray, joint_motion: np.ndarray, motion: float) -> np.ndarray:
+        """Per joint, the fraction of a move's size (`motion`) by which the arm may miss the model's
+        prediction in a move along `direction` (unit, joint space) that moves each joint `joint_motion`
+        (rad)."""
         s = self.settings
-        alike = [ratio for d, ratio in self._lag_moves if float(d @ direction) >= s.lag_alike]
+        near = s.lag_near * motion
+        alike = [ratio for d, moved, ratio in self._lag_moves
+                 if float(d @ direction) >= s.lag_alike and float(np.linalg.norm(moved - joint_motion)) <= near]
         if not alike:
             return np.full(7, s.lag_first_per_rad)
         ratios = np.array(alike)
-        median = np.median(ratios, axis=0)
-        return (1.0 + s.lag_margin) * median + s.lag_spread * np.median(np.abs(ratios - median), axis=0)
+        low = np.percentile(ratios, 25, axis=0)
+        return (1.0 + s.lag_margin) * low + s.lag_spread * np.percentile(np.abs(ratios - low), 25, axis=0)
 
     def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
         """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
