@@ -199,6 +199,9 @@ void bind_sim(py::module_& m) {
         return py::make_tuple(w.max_render_width(), w.max_render_height());
       })
       .def_property_readonly("render_backend", &World::render_backend)
+      .def_property_readonly("render_dropped", &World::render_dropped,
+                             "Geoms the last render left out as hidden (the same frame; "
+                             "BAXTER2048_DRAW_HIDDEN=1 at the first render: none).")
       .def_property_readonly("screen_upload", &World::screen_upload,
                              "How the screen texture reaches GL: 'partial' (the changed rectangles), 'full' "
                              "(mjr_uploadTexture), '' until the first render.")

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "sim/gravity_compensation.h"
+#include "sim/hidden_geoms.h"
 #include "sim/offscreen_context.h"
 
 namespace baxter::sim {
@@ -43,6 +44,8 @@ struct World::Renderer {
   mjrContext context;
   std::vector<std::uint8_t> pixels;  // the last frame as GL reads it (bottom-up), reused
   std::unique_ptr<ScreenTexture> screen;
+  bool drop_hidden = true;  // drop_hidden_geoms before each frame
+  int dropped = 0;          // ... and what it dropped from the last one
 
   explicit Renderer(const mjModel* m) : gl(OffscreenContext::create()) {
     mjv_defaultScene(&scene);
@@ -536,6 +539,8 @@ std::string World::screen_upload() const {
   return renderer_->screen->partial() ? "partial" : "full";
 }
 
+int World::render_dropped() const { return renderer_ ? renderer_->dropped : 0; }
+
 std::vector<std::uint8_t> World::render(const std::string& camera, int width, int height) {
   std::vector<std::uint8_t> image(std::size_t(width > 0 ? width : 0) * (height > 0 ? height : 0) * 3);
   render_into(camera, width, height, image.data());
@@ -553,6 +558,8 @@ void World::render_into(const std::string& camera, int width, int height, std::u
   if (!renderer_) {
     auto made = std::make_unique<Renderer>(model_);
     const char* upload = std::getenv("BAXTER2048_SCREEN_UPLOAD");
+    const char* hidden = std::getenv("BAXTER2048_DRAW_HIDDEN");
+    made->drop_hidden = !(hidden && std::string(hidden) == "1");
     made->screen = std::make_unique<ScreenTexture>(model_, &made->context, screen_texture_, made->gl->backend(),
                                                    upload && std::string(upload) == "full");
     renderer_ = std::move(made);
@@ -576,8 +583,11 @@ void World::render_into(const std::string& camera, int width, int height, std::u
   r.pixels.resize(std::size_t(width) * height * 3);
   std::uint8_t* buf = r.pixels.data();
   mjrRect viewport = {0, 0, width, height};
-  call_guarded("mjr_render", [m, d, scn, opt, vcam, con, viewport, buf] {
+  int* dropped = &r.dropped;
+  const bool drop = r.drop_hidden;
+  call_guarded("mjr_render", [m, d, scn, opt, vcam, con, viewport, buf, dropped, drop] {
     mjv_updateScene(m, d, opt, nullptr, vcam, mjCAT_ALL, scn);
+    *dropped = drop ? drop_hidden_geoms(scn, viewport.width, viewport.height) : 0;
     mjr_setBuffer(mjFB_OFFSCREEN, con);
     mjr_render(viewport, scn, con);
     mjr_readPixels(buf, nullptr, viewport, con);

@@ -114,6 +114,9 @@ class World {
   // How the screen texture goes to GL: "partial" (the changed rectangles, gl_screen_texture.h),
   // "full" (mjr_uploadTexture), "" until the first render.
   std::string screen_upload() const;
+  // Geoms the last render left out of the scene as hidden (hidden_geoms.h: the same frame, less work);
+  // BAXTER2048_DRAW_HIDDEN=1 in the environment of a World's first render: none, every geom is drawn.
+  int render_dropped() const;
 
   // The phone display: replaces the screen texture (width x height x 3 RGB, row 0 = top of the
   // screen); uploaded to the GL context before the next render, only where the picture differs from
