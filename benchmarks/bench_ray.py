@@ -5,8 +5,11 @@ another order) so that they share the machine's load alike. Per run: the command
 its two columns' (the engine's games, the robot's; the JSON's `wall_s`), the rest being the process's
 own start and stop (Python's imports, Ray's runtime and its shutdown); the CPU seconds of the
 command's processes (polled every 0.25 s, the driver, Ray's and the workers'); and what the rest of
-the machine took meanwhile (its busy CPU seconds less the command's, the load average). The three
-JSONs must be equal, timing and worker fields aside."""
+the machine took meanwhile (its busy CPU seconds less the command's, the load average) and left idle:
+with no CPU idle, a command's wall time is the share of the cores the other jobs left it, and its
+CPU seconds are the figure to compare. The three JSONs must be equal, timing and worker fields
+aside. The engine column of a Ray run includes the wait for Ray's runtime and the actors' imports;
+the local pool's robot column includes its workers' start."""
 
 from __future__ import annotations
 
@@ -75,13 +78,15 @@ def _short_name(pid: int) -> str:
             text = f.read().replace(b"\0", b" ").decode(errors="replace")
     except OSError:
         return "?"
+    exe = text.split(" ", 1)[0].rsplit("/", 1)[-1]
+    if exe in ("raylet", "gcs_server"):
+        return exe
     if text.startswith("ray::") or "default_worker" in text:
         return "ray worker"  # an actor's process titles itself ray::...; before that, default_worker.py
-    for key in ("gcs_server", "raylet", "dashboard", "log_monitor", "monitor.py", "runtime_env", "spawn_main",
-                "evaluate"):
+    for key in ("dashboard", "log_monitor", "monitor.py", "runtime_env", "spawn_main", "evaluate"):
         if key in text:
             return key
-    return text.split(" ", 1)[0].rsplit("/", 1)[-1] or "?"
+    return exe or "?"
 
 
 def _timed(cmd: list[str]) -> dict:
@@ -116,6 +121,7 @@ def _timed(cmd: list[str]) -> dict:
     others = max(0.0, busy - ours)
     return {"wall_s": wall, "cpu_s": ours, "cpu_s_by_process": dict(sorted(by_name.items(), key=lambda kv: -kv[1])),
             "others_cpu_s": others, "others_share": others / ((os.cpu_count() or 1) * wall),
+            "idle_share": max(0.0, 1.0 - busy / ((os.cpu_count() or 1) * wall)),  # ~0: the command got what was left
             "load_mean": statistics.fmean(loads), "load_max": max(loads)}
 
 
@@ -155,7 +161,7 @@ def run_benchmark(quick: bool = False, seed: int = 0, rounds: int | None = None,
                       file=sys.stderr, flush=True)
     equal = all(_without_timing(outputs[n]) == _without_timing(outputs[names[0]]) for n in names)
     median = {n: {k: statistics.median(run[k] for run in runs[n])
-                  for k in ("wall_s", "robot_s", "simulator_s", "start_stop_s", "cpu_s", "others_share")}
+                  for k in ("wall_s", "robot_s", "simulator_s", "start_stop_s", "cpu_s", "others_share", "idle_share")}
               for n in names}
     return {
         "games": games, "max_moves": max_moves, "seed": seed, "rounds": rounds, "cpus": os.cpu_count(),
@@ -169,10 +175,11 @@ def format_result(res: dict) -> str:
     lines = [f"evaluate --robot --agent dqn --games {res['games']} --max-moves {res['max_moves']} "
              f"--seed {res['seed']}, {res['rounds']} rounds interleaved, medians",
              f"{'':>7} {'whole s':>8} {'robot s':>8} {'engine s':>9} {'start+stop s':>13} {'CPU s':>7} "
-             f"{'others %':>9}"]
+             f"{'others %':>9} {'idle %':>7}"]
     for name, m in res["median"].items():
         lines.append(f"{name:>7} {m['wall_s']:>8.1f} {m['robot_s']:>8.1f} {m['simulator_s']:>9.1f} "
-                     f"{m['start_stop_s']:>13.1f} {m['cpu_s']:>7.1f} {100 * m['others_share']:>9.0f}")
+                     f"{m['start_stop_s']:>13.1f} {m['cpu_s']:>7.1f} {100 * m['others_share']:>9.0f} "
+                     f"{100 * m['idle_share']:>7.0f}")
     a, b = res["ray2_vs_ray1"], res["ray2_vs_local2"]
     lines.append(f"ray 2 workers against 1: {a['wall_s']:.2f}x whole, {a['robot_s']:.2f}x robot games")
     lines.append(f"ray 2 workers against local 2: {100 * b['wall_s']:+.1f} % whole, {100 * b['robot_s']:+.1f} % robot "

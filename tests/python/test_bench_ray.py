@@ -13,7 +13,7 @@ def test_the_cpu_of_a_commands_grandchild_is_counted():
     child = f"import subprocess, sys; subprocess.run([sys.executable, '-c', {SPIN!r}])"
     res = ray._timed([sys.executable, "-c", child])
     assert res["cpu_s"] >= 0.7, res
-    assert res["wall_s"] >= 1.0 and 0.0 <= res["others_share"] <= 1.0
+    assert res["wall_s"] >= 1.0 and 0.0 <= res["others_share"] <= 1.0 and 0.0 <= res["idle_share"] <= 1.0
 
 
 def test_only_timing_and_worker_fields_are_left_out_of_the_comparison():
