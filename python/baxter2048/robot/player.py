@@ -68,6 +68,11 @@ class _Relocalize(Exception):
 
 
 # ---------------------------------------------------------------------- the player
+# The directions a re-capture goes round the board in, in turn: the one asked for, then 45 and 90
+# degrees beside it (the wrist cannot turn every way over a phone at the edge of its reach).
+ORBIT_TURNS_RAD = (0.0, np.pi / 4, -np.pi / 4, np.pi / 2, -np.pi / 2)
+
+
 class RobotPlayer:
     """One robot, one phone, one game. `agent` has reset() and act(board) -> action. `reality`: the
     world's differences from the robot's beliefs (baxter2048.reality.Reality; None: the ideal world)
@@ -310,18 +315,23 @@ class RobotPlayer:
         """Where to look from next: with a direction `away` (image px, towards what the pictures so far
         could not read) round the board's centre towards it, a step further at each such re-capture
         of a reading (a wide glare patch needs more than one: Localizer.orbit_q), by the widest of
-        those steps whose joint path keeps the stylus settings.tip_clearance_m over the glass; else
-        (no estimate yet, out of reach) Body.recapture_q."""
+        those steps whose pose the arm reaches with a joint path that keeps the stylus
+        settings.tip_clearance_m over the glass, in the direction asked or, where the arm cannot go
+        so far that way, up to 90 degrees beside it (the patch leaves those cells all the same: it
+        moves as far, partly sideways); else (no estimate yet, out of reach) Body.recapture_q."""
         if away is not None and self.localizer.estimate is not None and np.linalg.norm(away) > 0:
             q_from = np.asarray(self.body.world.ctrl, dtype=np.float64)[:7]
             steps = min(orbits + 1, int(round(GLARE_ORBIT_MAX_RAD / GLARE_ORBIT_STEP_RAD)))
             for k in range(steps, 0, -1):
-                try:
-                    q = self.localizer.orbit_q(away, k * GLARE_ORBIT_STEP_RAD, seed=self.body.view_q)
-                except ValueError:
-                    continue
-                if self.body.tip_clearance(q_from, q) >= self.settings.tip_clearance_m:
-                    return q
+                for turn in ORBIT_TURNS_RAD:
+                    c, s_ = np.cos(turn), np.sin(turn)
+                    towards = np.array([c * away[0] - s_ * away[1], s_ * away[0] + c * away[1]])
+                    try:
+                        q = self.localizer.orbit_q(towards, k * GLARE_ORBIT_STEP_RAD, seed=self.body.view_q)
+                    except ValueError:
+                        continue
+                    if self.body.tip_clearance(q_from, q) >= self.settings.tip_clearance_m:
+                        return q
         return self.body.recapture_q(away=away)
 
     # ------------------------------------------------------------------ action
