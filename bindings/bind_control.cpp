@@ -136,6 +136,8 @@ void bind_settings(py::module_& m) {
       .FIELD(SwipeTaskSettings, knot_touch_end)
       .FIELD(SwipeTaskSettings, knot_lift)
       .FIELD(SwipeTaskSettings, swipe_length)
+      .FIELD(SwipeTaskSettings, dwell_start)
+      .FIELD(SwipeTaskSettings, dwell_end)
       .FIELD(SwipeTaskSettings, max_board_fraction)
       .FIELD(SwipeTaskSettings, hover_height)
       .FIELD(SwipeTaskSettings, max_approach_distance)
@@ -314,12 +316,13 @@ void bind_planner(py::module_& m) {
       }, py::arg("previous"), py::arg("knots_elapsed") = 0, py::arg("max_iterations") = 3,
          "Warm re-solve from the world's current state, seeded by `previous` shifted by knots_elapsed.");
 
-  m.def("execute", [](World& world, const SwipePlan& plan, bool feedback) {
+  m.def("execute", [](World& world, const SwipePlan& plan, bool feedback, const Eigen::Vector3d& intended_offset) {
     py::gil_scoped_release release;
     auto use = world.claim("control.execute");  // steps the world for 3 s: a second thread must not
-    return execute_swipe(world, plan, feedback);
-  }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true,
-     "Executes a plan in the world with u = u_bar + K (x - x_bar); returns the SwipeExecution.");
+    return execute_swipe(world, plan, feedback, intended_offset);
+  }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true, py::arg("intended_offset") = Eigen::Vector3d::Zero(),
+     "Executes a plan in the world with u = u_bar + K (x - x_bar); returns the SwipeExecution (tracking measured "
+     "against the plan's reference moved by intended_offset, m).");
 }
 
 void bind_ik(py::module_& m) {

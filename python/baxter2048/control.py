@@ -67,14 +67,14 @@ def set_fields(struct, values: dict, what: str = "setting") -> None:
 
 def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_substeps: int = 1,
                      swipe_length: float | None = None, prune_collisions: bool = True, ilqr: dict | None = None,
-                     gate_contacts: bool = True) -> SwipePlannerSettings:
+                     gate_contacts: bool = True, task: dict | None = None) -> SwipePlannerSettings:
     """The planner's settings with the options most worth changing: threads for the per-knot
     linearization and line search; the iLQR's iteration budget; linearized_substeps: mjd_transitionFD
     calls per 12 ms knot (1 = reuse for all 6 substeps, 6 = exact chain); swipe_length in m (None: the
     task's default, SwipeTaskSettings: 8 mm);
     prune_collisions: plan on a model whose contacts are pruned to the stylus and the phone; ilqr:
     IlqrSettings fields by name; gate_contacts: skip collision detection on the physics steps where no
-    contact can arise (the same plan, faster)."""
+    contact can arise (the same plan, faster); task: SwipeTaskSettings fields by name (dwell_start, ...)."""
     if threads < 1:
         raise ValueError("threads must be >= 1")
     if max_iterations < 0:
@@ -89,6 +89,7 @@ def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_subs
     if not prune_collisions:
         s.collision_bodies = []
     set_fields(s.ilqr, dict(ilqr or {}), "iLQR setting")
+    set_fields(s.task, dict(task or {}), "swipe task setting")
     return s
 
 
@@ -196,10 +197,15 @@ def plan_swipe(world, direction, **settings) -> SwipePlan:
     return SwipeController(world, **settings).plan(direction)
 
 
-def execute(world, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
-    """Executes a plan made for this world (see SwipeController.execute)."""
+def execute(world, plan: SwipePlan, feedback: bool = True, intended_offset=None) -> SwipeResult:
+    """Executes a plan made for this world (see SwipeController.execute). intended_offset (m, base
+    frame): where the tip is wanted lies this far from the plan's reference (a plan aimed at a glass
+    moved against the arm's sag); the tracking is measured there."""
     world = _sim_world(world)
-    result = SwipeResult(plan, _control.execute(world.core, plan, bool(feedback)))
+    offset = np.zeros(3) if intended_offset is None else np.asarray(intended_offset, dtype=np.float64)
+    if offset.shape != (3,) or not np.isfinite(offset).all():
+        raise ValueError(f"intended_offset must be 3 finite numbers (m), got {intended_offset!r}")
+    result = SwipeResult(plan, _control.execute(world.core, plan, bool(feedback), offset))
     world.apply_touches()
     return result
 

@@ -100,8 +100,9 @@ class RobotSwipe:
     plan made on the robot's model from its viewing pose (plus dq), executed in the world."""
 
     def __init__(self, scene, level: str, seed: int, threads: int, max_iterations: int, ilqr: dict):
-        from baxter2048 import control, robot, sim
+        from baxter2048 import robot, sim
         from baxter2048.reality import Reality
+        from baxter2048.robot.body import SWIPE_TASK
         from baxter2048.robot.referee import phone_errors
 
         self.world = sim.World(scene, reality=Reality.sample(level, seed))
@@ -115,9 +116,15 @@ class RobotSwipe:
         with self.world.referee():
             self.localization = phone_errors(self.model.geometry.screen(self.model.board), self.world.screen_frame,
                                              self.model.nominal_screen)
-        # Made after the phone is placed in the model: the planner plans on its own copy of the model.
-        self.controller = control.SwipeController(self.model.world, threads=threads, max_iterations=max_iterations,
-                                                  ilqr=ilqr)
+        self._planner_options = {"threads": threads, "max_iterations": max_iterations, "ilqr": ilqr,
+                                 "task": SWIPE_TASK}
+        self.replace_controller()
+
+    def replace_controller(self) -> None:
+        """A planner made anew (after the phone was placed in the model: it plans on its own copy)."""
+        from baxter2048 import control
+
+        self.controller = control.SwipeController(self.model.world, **self._planner_options)
 
     def swipe(self, direction, dq=None):
         from baxter2048 import control
@@ -128,7 +135,8 @@ class RobotSwipe:
             q, qdot = self.body.joints()
             self.model.sync_arm(q, qdot, self.world.ctrl)
             plan = self.controller.plan(direction)
-            result = control.execute(self.world, plan, feedback=self.feedback)
+            result = control.execute(self.world, plan, feedback=self.feedback,
+                                     intended_offset=self.body.intended_offset())
         return plan, result
 
 
@@ -180,9 +188,20 @@ def _summary(plan, result) -> dict:
         "registered": result.gesture,
         "registered_intended": bool(result.registered_intended),
         "touches": len(result.touches),
+        # How far each touch moved along the swipe's direction (screen px; 20 make a gesture).
+        "touch_travel_px": [round(_travel_px(t, plan.direction), 2) for t in result.touches],
         "fallback_warnings": [w for w in plan.warnings if "kept iterate" in w or "re-planned" in w],
         "timings": {k: (list(map(float, v)) if isinstance(v, list) else float(v)) for k, v in plan.timings.items()},
     }
+
+
+_DIRECTION_PX = ((0.0, -1.0), (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0))  # up, right, down, left; y down
+
+
+def _travel_px(touch, direction: int) -> float:
+    """Screen px a touch moved along `direction` (a game action), down to up."""
+    vx, vy = _DIRECTION_PX[int(direction)]
+    return float((touch.x_up - touch.x_down) * vx + (touch.y_up - touch.y_down) * vy)
 
 
 def _classify(result) -> str:
@@ -316,9 +335,15 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         report["registered_exactly_once"] = once
         report["not_localized"] = [{"trial": e["trial"], "error": e["error"]} for e in details
                                    if e["outcome"] == "not_localized"]
+        retried = [e["second_try"] for e in details if "second_try" in e]
+        report["second_tries"] = {"tried": len(retried),
+                                  "correct": sum(1 for r in retried if r["outcome"] == "correct"),
+                                  "wrong": sum(1 for r in retried if r["outcome"] == "wrong"),
+                                  "unsafe_force": sum(1 for r in retried if r["unsafe_force"])}
         print(f"trials: {args.trials}, registered correctly {counts['correct']} (exactly once {once}), wrong "
               f"{counts['wrong']}, not registered {counts['none']} (phone not localized in "
-              f"{len(report['not_localized'])}), unsafe force {unsafe}")
+              f"{len(report['not_localized'])}), unsafe force {unsafe}; tried again: "
+              f"{report['second_tries']['tried']}, registered correctly {report['second_tries']['correct']}")
     return _finish(args, nominal, report, counts)
 
 
@@ -417,9 +442,30 @@ def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed:
         entry.update(outcome=_classify(result), unsafe_force=bool(is_unsafe),
                      gestures=[t.gesture for t in result.touches if t.gesture >= 0], **_summary(plan, result))
         entry.pop("timings", None)
+        if entry["outcome"] == "none":
+            entry["second_try"] = _second_try(rs, d, dq)
         return entry
 
     return play
+
+
+def _second_try(rs: RobotSwipe, direction: str, dq: np.ndarray) -> dict:
+    """A swipe nothing registered, tried again as the robot's game does when the board did not change:
+    the glass felt again under the board (moved, and the plan made anew, when it lies off the estimate),
+    then the swipe. Its outcome, gestures and peak force."""
+    from baxter2048.robot.settings import RobotFailure
+
+    try:
+        with rs.world.robot_side():
+            shift = rs.localizer.refeel()
+    except RobotFailure as e:
+        return {"outcome": "none", "error": str(e), "gestures": [], "peak_force_n": 0.0, "unsafe_force": False}
+    if shift:
+        rs.replace_controller()
+    plan, result = rs.swipe(direction, dq)
+    return {"outcome": _classify(result), "gestures": [t.gesture for t in result.touches if t.gesture >= 0],
+            "glass_refelt_mm": 1e3 * shift, "peak_force_n": float(result.peak_force_n),
+            "unsafe_force": bool(result.unsafe_force or result.peak_force_n > 5.0)}
 
 
 # ------------------------------------------------------------------------------------------ Fig. 3

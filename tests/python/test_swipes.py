@@ -69,6 +69,10 @@ def test_swipes_at_a_reality_level_are_the_robots_and_record_where_it_found_the_
     assert d["localization"]["position_error_mm"] < 1.0 and d["localization"]["height_error_mm"] < 0.3
     assert report["trial_details"][0]["reality_seed"] == 3 and "localization" in report["trial_details"][0]
     assert d["registered_intended"] and d["peak_force_n"] < 5.0
+    assert d["touch_travel_px"] and max(d["touch_travel_px"]) > 20  # along "left", more than the game's 10 CSS px
+    trial = report["trial_details"][0]
+    assert ("second_try" in trial) == (trial["outcome"] == "none")
+    assert report["second_tries"]["tried"] == sum("second_try" in e for e in report["trial_details"])
     assert rc == (0 if report["registered_correct"] == 1 else 1)
 
 

@@ -24,8 +24,10 @@ double plane_distance(const SwipeReference& r, const Eigen::Vector3d& p) {
 
 }  // namespace
 
-SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback) {
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback,
+                             const Eigen::Vector3d& intended_offset) {
   SwipeExecution out;
+  if (!intended_offset.allFinite()) throw std::invalid_argument("execute_swipe: intended_offset must be finite");
   const mjModel* m = world.model();
   mjData* d = world.data();
   const int N = static_cast<int>(plan.ilqr.u.size());
@@ -87,8 +89,9 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
         if (other) ++out.other_contact_steps;
         if (f > 0) {
           ++out.contact_steps;
-          const double e = plan.reference.distance_to_contact_segment(p);
-          const double ep = plane_distance(plan.reference, p);
+          const Eigen::Vector3d wanted = p - intended_offset;  // = the tip against the reference moved by the offset
+          const double e = plan.reference.distance_to_contact_segment(wanted);
+          const double ep = plane_distance(plan.reference, wanted);
           sq += e * e;
           sq_plane += ep * ep;
           out.tracking_max_m = std::max(out.tracking_max_m, e);

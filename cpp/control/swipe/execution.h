@@ -29,8 +29,8 @@ struct SwipeExecution {
   int other_contact_steps = 0;          // physics steps with any contact other than stylus-screen
   int contact_steps = 0;                // physics steps with stylus-screen force > 0
   // Tracking of the expected path while in contact (distance from the tip to the polyline's
-  // contact segment, touch start -> touch end, which lies press_depth into the glass), and its part
-  // in the plane of the glass alone.
+  // contact segment, touch start -> touch end, which lies press_depth into the glass, moved by the
+  // execution's intended_offset), and its part in the plane of the glass alone.
   double tracking_rms_m = 0, tracking_max_m = 0;
   double tracking_plane_rms_m = 0, tracking_plane_max_m = 0;
   std::string error;                    // a MuJoCo error that stopped the swipe ("" if none)
@@ -43,6 +43,11 @@ struct SwipeExecution {
 // (std::invalid_argument naming the joint) instead. The robot's re-capture poses lie within 0.05 rad.
 constexpr double kMaxStartJointError = 0.25;
 
-SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true);
+// intended_offset (m, world): where the tip is wanted lies this far from the plan's reference. A robot
+// whose arm sags plans on a glass moved against the sag (and a little into the glass, to press), so
+// that the sagging tip meets the glass where it believes it is: the tracking is measured there, on the
+// robot's own believed glass, not on the moved one the plan aimed at.
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true,
+                             const Eigen::Vector3d& intended_offset = Eigen::Vector3d::Zero());
 
 }  // namespace baxter::control

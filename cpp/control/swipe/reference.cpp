@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace baxter::control {
 namespace {
@@ -70,6 +71,11 @@ SwipeReference make_swipe_reference(const sim::ScreenFrame& screen, const BoardR
     throw std::invalid_argument(
         "SwipeTaskSettings: need 0 < knot_hover < knot_touch_start < knot_touch_end < knot_lift <= horizon");
   }
+  if (s.dwell_start < 0 || s.dwell_end < 0 || s.dwell_start + s.dwell_end >= s.knot_touch_end - s.knot_touch_start) {
+    throw std::invalid_argument("SwipeTaskSettings: need dwell_start, dwell_end >= 0 and dwell_start + dwell_end < "
+                                "knot_touch_end - knot_touch_start (" +
+                                std::to_string(s.knot_touch_end - s.knot_touch_start) + " knots of contact)");
+  }
   if (!(s.swipe_length > 0) || !(s.hover_height > 0) || s.press_depth < 0) {
     throw std::invalid_argument("SwipeTaskSettings: swipe_length and hover_height must be > 0, press_depth >= 0");
   }
@@ -99,7 +105,7 @@ SwipeReference make_swipe_reference(const sim::ScreenFrame& screen, const BoardR
   const Eigen::Vector3d touch_end = screen.pixel_to_world(r.end_px.x(), r.end_px.y(), -s.press_depth);
   const Eigen::Vector3d hover = screen.pixel_to_world(r.start_px.x(), r.start_px.y(), s.hover_height);
   const Eigen::Vector3d lift = screen.pixel_to_world(r.end_px.x(), r.end_px.y(), s.hover_height);
-  const int knot_mid = (s.knot_touch_start + s.knot_touch_end) / 2;
+  const int knot_mid = (s.knot_touch_start + s.dwell_start + s.knot_touch_end - s.dwell_end) / 2;
   r.waypoints = {Waypoint{"hover above start", hover, s.knot_hover},
                  Waypoint{"touch start", touch_start, s.knot_touch_start},
                  Waypoint{"midway", 0.5 * (touch_start + touch_end), knot_mid},
@@ -117,9 +123,11 @@ SwipeReference make_swipe_reference(const sim::ScreenFrame& screen, const BoardR
       r.phase[t] = SwipePhase::kDescend;
       r.tip[t] = hover + smoothstep(frac(s.knot_hover, s.knot_touch_start)) * (touch_start - hover);
     } else if (t <= s.knot_touch_end) {
-      // Touch start .. touch end: one smooth drag through the midway point (on the line, at half time).
+      // Touch start .. touch end: one smooth drag through the midway point (on the line, at half time),
+      // between the dwells on its ends.
       r.phase[t] = SwipePhase::kContact;
-      r.tip[t] = touch_start + smoothstep(frac(s.knot_touch_start, s.knot_touch_end)) * (touch_end - touch_start);
+      const int a = s.knot_touch_start + s.dwell_start, b = s.knot_touch_end - s.dwell_end;
+      r.tip[t] = touch_start + smoothstep(std::clamp(frac(a, b), 0.0, 1.0)) * (touch_end - touch_start);
     } else if (t <= s.knot_lift) {
       r.phase[t] = SwipePhase::kLift;
       r.tip[t] = touch_end + smoothstep(frac(s.knot_touch_end, s.knot_lift)) * (lift - touch_end);

@@ -46,6 +46,11 @@ struct SwipeTaskSettings {
   // The game needs more than 10 CSS px (2 mm) on the dominant axis: 8 mm is 40 CSS px, 4x that, so a
   // touch-down or lift-off a millimetre off its place still swipes.
   double swipe_length = 0.008;  // m; 80 px = 40 CSS px
+  // Knots of the contact phase the tip rests on the start point (pressing) before the drag, and on the
+  // end point after it: a touch that comes down a little late, or a panel whose touch-down threshold
+  // lies higher, still starts where the drag does, so the touch travels the whole swipe_length.
+  int dwell_start = 0;
+  int dwell_end = 0;
   double max_board_fraction = 0.7;  // the swipe spans at most this fraction of the board's extent
   double hover_height = 0.004;  // m above the glass at the hover and lift-off waypoints
   // The farthest the stylus tip may start from the hover point: the approach has knot_hover knots

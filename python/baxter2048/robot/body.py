@@ -29,6 +29,14 @@ STYLUS_IK_TOLERANCE_M = 5e-5
 STYLUS_IK_TOLERANCE_RAD = 2e-3
 
 
+# The robot's swipes: SwipeTaskSettings fields by name over the task's defaults (an 8 mm drag over the
+# whole contact phase). A 3.4 mm drag between dwells (swipe_length 0.0034, dwell_start 5, dwell_end 4:
+# a touch the panel splits makes one gesture at most) fell short of the game's 10 CSS px where the
+# stylus met the glass early and dragged back to the start point: 394 / 400 at `nominal`, 383 / 400
+# at `hard` (`baxter2048 swipes --trials 400 --seed 1`), against 400 / 400 and 385 / 400 with the
+# defaults.
+SWIPE_TASK: dict = {}
+
 # The camera's distance to the glass at the viewing pose: turns the camera's speed into image speed.
 VIEW_DISTANCE_M = 0.17
 
@@ -112,7 +120,7 @@ class Body:
 
     def _make_controller(self) -> control.SwipeController:
         return control.SwipeController(self.model.world, threads=self.settings.planner_threads,
-                                       max_iterations=self.settings.max_iterations)
+                                       max_iterations=self.settings.max_iterations, task=SWIPE_TASK)
 
     def _time(self, stage: str, seconds: float) -> None:
         self.timings[stage] = self.timings.get(stage, 0.0) + seconds
@@ -318,6 +326,16 @@ class Body:
         self._time("solve", solve)
         return plan, solve
 
+    def intended_offset(self) -> np.ndarray:
+        """m, base frame: where the true tip lands from where the model's arm goes -- the sag the touches
+        felt. The plans aim at the model's glass, which lies at the believed glass moved against the sag
+        and press_margin_m into it (RobotModel.place_phone): the tip is wanted at a plan's reference
+        plus this (pressing press_margin_m into the believed glass)."""
+        believed = self.model.geometry.screen(self.model.board)
+        normal = np.asarray(believed.normal, np.float64)
+        return (np.asarray(believed.center, np.float64) - np.asarray(self.model.screen.center, np.float64)
+                - self.settings.press_margin_m * normal)
+
     def swipe(self, action: int, fresh: bool = False):
         """(control.SwipeResult, plan, solve seconds): the swipe for `action` executed in the world
         with its feedback gains. The result goes to the witness; the loop may use the plan only."""
@@ -326,7 +344,8 @@ class Body:
         plan, solve = self.plan(action, fresh)
         self.witness.before_swipe()
         t0 = time.perf_counter()
-        result = control.execute(self.world, plan, feedback=self.settings.swipe_feedback)
+        result = control.execute(self.world, plan, feedback=self.settings.swipe_feedback,
+                                 intended_offset=self.intended_offset())
         self._time("swipe", time.perf_counter() - t0)
         self.witness.swiped(result)
         return result, plan, solve

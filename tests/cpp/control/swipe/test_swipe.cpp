@@ -61,6 +61,35 @@ TEST(SwipeTask, WaypointsFollowTheDirectionOnTheBoard) {
   EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
 }
 
+TEST(SwipeTask, DwellsRestTheTipOnTheEndsOfTheDrag) {
+  const sim::ScreenFrame screen = test_screen();
+  const BoardRect board{40, 400, 600, 960};
+  SwipeTaskSettings s;
+  s.dwell_start = 5;
+  s.dwell_end = 4;
+  const SwipeReference r = make_swipe_reference(screen, board, game::kLeft, screen.center + 0.2 * screen.normal, s);
+  const Eigen::Vector3d a = r.waypoints[1].position, b = r.waypoints[3].position;
+  for (int t = s.knot_touch_start; t <= s.knot_touch_start + s.dwell_start; ++t) {
+    EXPECT_EQ((r.tip[t] - a).norm(), 0.0) << "resting on the start point at t=" << t;
+  }
+  for (int t = s.knot_touch_end - s.dwell_end; t <= s.knot_touch_end; ++t) {
+    EXPECT_LT((r.tip[t] - b).norm(), 1e-12) << "resting on the end point at t=" << t;
+  }
+  const int mid = s.knot_touch_start + s.dwell_start + 1;
+  EXPECT_GT((r.tip[mid] - a).norm(), 0.0) << "dragging right after the dwell";
+  EXPECT_EQ(r.waypoints[2].knot, (s.knot_touch_start + s.dwell_start + s.knot_touch_end - s.dwell_end) / 2)
+      << "the midway point halfway through the drag";
+  SwipeTaskSettings none = s;
+  none.dwell_start = none.dwell_end = 0;
+  const SwipeReference r0 = make_swipe_reference(screen, board, game::kLeft, screen.center + 0.2 * screen.normal, none);
+  EXPECT_GT((r0.tip[s.knot_touch_start + 2] - a).norm(), 0.0) << "without dwells the drag starts at once";
+  SwipeTaskSettings bad = s;
+  bad.dwell_end = s.knot_touch_end - s.knot_touch_start - s.dwell_start;
+  EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
+  bad.dwell_end = -1;
+  EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
+}
+
 TEST(SwipeTask, TimedSetsTheKnotsAndTheHorizonFromPhaseDurations) {
   const SwipeTaskSettings s = SwipeTaskSettings{}.timed(0.3, 0.1, 0.2, 0.05, 0.1, 0.012);
   EXPECT_EQ(s.knot_hover, 25);
