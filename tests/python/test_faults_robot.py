@@ -218,3 +218,29 @@ def test_a_joint_lag_is_judged_against_moves_that_move_each_joint_alike_and_a_fe
     # A move of a kind not seen yet gets the first bar.
     unseen = rec._lag_fraction(d, np.array([0.2, 0.1, 0, 0, 0, 0, 0]), 0.2)
     assert np.allclose(unseen, RecoverySettings().lag_first_per_rad)
+
+
+def test_a_direction_pressed_deeper_is_planned_that_much_lower_into_the_glass_up_to_its_limit():
+    # A swipe the board ignored with the glass where it is believed: that direction's plans aim
+    # retry_press_step_m deeper from then on (the true arm stopped short), at most retry_press_max_m;
+    # the other directions and a phone placed anew are as before.
+    from baxter2048.robot.player import RobotPlayer
+
+    player = RobotPlayer(policy.make_agent("random"), seed=0)
+    body, s = player.body, player.settings
+    normal = np.asarray(body.model.screen.normal)
+    centre = np.asarray(body.model.screen.center)
+
+    def deepest(action):
+        plan, _ = body.plan(action)
+        return float(((np.asarray(plan.reference_tip) - centre) @ normal).min())
+
+    up, left = deepest(0), deepest(3)
+    assert body.press_deeper(0, s.retry_press_step_m, s.retry_press_max_m) == pytest.approx(s.retry_press_step_m)
+    assert deepest(0) == pytest.approx(up - s.retry_press_step_m, abs=2e-5)
+    assert deepest(3) == pytest.approx(left, abs=1e-9)  # the cached plan of another direction stands
+    for _ in range(3):
+        body.press_deeper(0, s.retry_press_step_m, s.retry_press_max_m)
+    assert deepest(0) == pytest.approx(up - s.retry_press_max_m, abs=2e-5)
+    body.phone_placed()
+    assert deepest(0) == pytest.approx(up, abs=2e-5)

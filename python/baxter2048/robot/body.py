@@ -117,6 +117,9 @@ class Body:
         self._stylus_ik = control.stylus_ik(model.world)
         self.controller = self._make_controller()
         self.plans: dict[int, object] = plans if plans is not None else {}
+        # Directions whose swipes press deeper than press_margin_m (press_deeper): (extra m, the planner
+        # on a model whose phone lies that much lower).
+        self.deeper: dict[int, tuple[float, control.SwipeController]] = {}
 
     def _make_controller(self) -> control.SwipeController:
         return control.SwipeController(self.model.world, threads=self.settings.planner_threads,
@@ -307,6 +310,26 @@ class Body:
         plans on its own copy, made when it is built) and plans made for the old place are dropped."""
         self.controller = self._make_controller()
         self.plans.clear()
+        self.deeper.clear()
+
+    def press_deeper(self, action: int, step_m: float, max_m: float) -> float:
+        """The swipes for `action` are planned step_m deeper into the glass from now on, at most max_m
+        deeper in all (a swipe the board ignored though the glass lies where it is believed: the true
+        arm stopped short of it, a few tenths of a millimetre above). Returns the extra depth (m)."""
+        extra = min(self.deeper.get(action, (0.0, None))[0] + step_m, max_m)
+        normal = np.asarray(self.model.screen.normal, dtype=np.float64)
+        pose = np.asarray(self.model.world.core.body_pose("phone"), dtype=np.float64).copy()
+        lowered = pose.copy()
+        lowered[:3, 3] -= extra * normal
+        self.model.world.core.set_body_pose("phone", lowered)
+        try:
+            controller = self._make_controller()  # its dynamics: its own copy of the model, phone lowered
+            controller.screen = self.model.screen  # its reference: the lowered glass (else the model's at each plan)
+            self.deeper[action] = (extra, controller)
+        finally:
+            self.model.world.core.set_body_pose("phone", pose)
+        self.plans.pop(action, None)
+        return extra
 
     def plan(self, action: int, fresh: bool = False):
         """(plan, seconds) for a swipe, on the robot's model in the arm's measured state: made once
@@ -315,10 +338,11 @@ class Body:
         q, qdot = self.joints()
         self.model.sync_arm(q, qdot, np.asarray(self.world.ctrl, dtype=np.float64))
         cached = self.plans.get(action)
+        controller = self.deeper[action][1] if action in self.deeper else self.controller
         if cached is None:
-            plan = self.controller.plan(action)
+            plan = controller.plan(action)
         elif fresh or self.settings.replan_every_move:
-            plan = self.controller.replan(cached, 0)
+            plan = controller.replan(cached, 0)
         else:
             plan = cached
         self.plans[action] = plan

@@ -429,13 +429,20 @@ class RobotPlayer:
                                    f"after {swipes} attempts (no_change: the touches lost, or an app that does "
                                    f"not respond)")
             self.report.retries["swipe"] += 1
+            glass_moved = False
             if len(ignored) == 1 and self.localizer.estimate is not None:
                 # The first swipe of this move the board ignored: perhaps the glass under the board lies
                 # off the estimate's plane (the stylus missed it, or pressed so hard that it stuck).
                 # Feel it there; a touch the panel lost or a frozen app leave it where it was.
                 shift = self.localizer.refeel()
                 self.report.glass_refelt.append(round(1e3 * shift, 3))
+                glass_moved = bool(shift)
                 if shift:
                     self.body.phone_placed()
+            if not glass_moved and len(ignored) <= 2:
+                # The glass lies where it is believed, and the board ignored the
+                # swipe: the true arm may stop a few tenths of a millimetre short of the glass on this
+                # direction's path. Its next swipes press deeper (a lost touch or a frozen app do not mind).
+                self.body.press_deeper(action, self.settings.retry_press_step_m, self.settings.retry_press_max_m)
             if len(ignored) >= 2:
                 self.body.hold(s.freeze_wait_s)  # twice in a row: the app may have frozen

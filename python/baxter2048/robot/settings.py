@@ -102,6 +102,11 @@ class RobotSettings:
     # little unlike the model's make the contact chatter, and one swipe registers two or more gestures.
     # 0.5 mm: at 0.3 mm 2 of 40 `nominal` swipes of the short default swipe made its gesture twice.
     press_margin_m: float = 0.0005
+    # A swipe the board ignored with the glass where it is believed: that direction's swipes are planned
+    # this much deeper still from then on, at most retry_press_max_m (a hard arm stops 0.1-0.3 mm above
+    # the glass on some paths; each 0.3 mm adds about 1 N at the arm's servo stiffness).
+    retry_press_step_m: float = 0.0003
+    retry_press_max_m: float = 0.0006
     planner_threads: int = 2
     max_iterations: int = 15
     # Reading the app honestly: its tiles slide for 100 ms after a move and the new tile pops for 200
