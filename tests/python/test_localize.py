@@ -195,3 +195,29 @@ def test_orbiting_the_board_moves_the_camera_towards_what_was_not_read_and_keeps
         assert np.linalg.norm(corners.mean(axis=0) - centre0) < 5.0  # px: aimed at the board's centre
     with pytest.raises(ValueError):
         localizer.orbit_q(np.zeros(2), GLARE_ORBIT_STEP_RAD)
+
+
+@pytest.mark.parametrize("seed", [256, 398])
+def test_a_glare_patch_over_the_board_at_the_viewing_pose_is_gone_round(seed):
+    # `hard` worlds whose lamp, nearly overhead, mirrors in the glass over the board's middle from the
+    # viewing pose and from 2 cm beside it (a patch of sigma 18-20 mm at 1.2-1.3 times full scale): the
+    # board is seen from the first view only, where it lies aside in the picture. The camera goes round
+    # the board's centre, away from the patch, and the calibration views missed straight over the board
+    # are taken from there too (398 without its rolled view: the phone 2.4 mm off).
+    from baxter2048 import robot
+    from baxter2048.robot.referee import phone_errors
+
+    world = sim.World(reality=Reality.sample("hard", seed))
+    model = robot.RobotModel(scene=world.scene)
+    settings = robot.RobotSettings(planner_threads=1)
+    body = robot.Body(world, model, settings)
+    localizer = robot.Localizer(body, model, settings.localize)
+    with world.robot_side():
+        estimate = localizer.locate()
+        body.move_clear(localizer.viewing_q(estimate.board_pose))
+        _, straight = localizer.look()
+    assert not straight.found  # the patch hides the board from straight over it
+    with world.referee():
+        errors = phone_errors(model.geometry.screen(model.board), world.screen_frame, model.nominal_screen)
+    assert errors["position_error_mm"] < 1.0
+    assert errors["height_error_mm"] < 0.5

@@ -6,7 +6,8 @@ The procedure (`Localizer.locate`):
      grid around the phone's nominal spot, until one sees it (else RobotFailure saying what was seen);
   2. one view's PnP (`_core.vision.ScreenLocalizer`, the believed intrinsics) and the camera's pose
      from forward kinematics of the measured joints give the board's pose in the base frame; the
-     camera moves to the viewing pose over that estimate and looks again;
+     camera moves to the viewing pose over that estimate and looks again (from beside it, or round the
+     board's centre, where a glare patch hides the board there);
   3. calibration views around it (closer, rolled half a turn, to either side, tilted; see
      `CALIBRATION_VIEWS`) and one fit of the board's pose together with the camera's calibration
      errors (`camera_fit`): a single view would confound them by millimetres;
@@ -61,7 +62,8 @@ GLARE_SHIFT_M = 0.03
 # camera aimed at it all along) towards those cells: by GLARE_ORBIT_STEP_RAD at the first, a step more
 # at each next, at most GLARE_ORBIT_MAX_RAD. At the viewing distance (0.17 m) a step moves the camera
 # 3.4 cm and the patch on the glass about as far (Localizer.orbit_q): a `hard` patch (sigma up to 20
-# mm, 1.5 times full scale at its peak) whitens cells some 40 mm from its centre, and needs two.
+# mm, 1.5 times full scale at its peak) whitens cells some 40 mm from its centre, and needs two. The
+# second look of Localizer.locate goes round the same way where a patch hides the whole board.
 GLARE_ORBIT_STEP_RAD = 0.2
 GLARE_ORBIT_MAX_RAD = 0.6
 # Viewing poses where the arm cannot reach the one over the board: (the camera backed off along its
@@ -117,6 +119,12 @@ def _rotation_about(point: np.ndarray, rvec_world: np.ndarray) -> np.ndarray:
     return t
 
 
+def _turned(rotate, first) -> np.ndarray:
+    """The rotation vector of `first`, then `rotate` (both rotation vectors in the board's frame)."""
+    r = camera_fit.rotation(np.asarray(rotate, dtype=np.float64)) @ camera_fit.rotation(np.asarray(first, np.float64))
+    return cv2.Rodrigues(r)[0].ravel()
+
+
 class Localizer:
     """Finds the phone for one Body in one RobotModel."""
 
@@ -167,23 +175,29 @@ class Localizer:
         believed = cam @ np.linalg.inv(self.correction)
         return self.body.camera_q(believed, self.body.home_q if seed is None else seed)
 
-    def orbit_q(self, away_px: np.ndarray, angle: float, seed: np.ndarray | None = None) -> np.ndarray:
-        """Joints of the viewing pose turned by `angle` (rad) about the board's centre, so that the camera
-        moves towards `away_px` (image px from the board's centre at the viewing pose, x right, y down)
-        and stays aimed at the board. ValueError when there is no estimate or direction, or the arm
-        cannot reach it (UnreachablePoseError)."""
-        if self.estimate is None:
+    def orbit_q(self, away_px: np.ndarray, angle: float, seed: np.ndarray | None = None,
+                board_pose: np.ndarray | None = None) -> np.ndarray:
+        """Joints of the viewing pose over `board_pose` (the estimate's by default) turned by `angle` (rad)
+        about the board's centre, so that the camera moves towards `away_px` (image px from the board's
+        centre at the viewing pose, x right, y down) and stays aimed at the board. ValueError when there
+        is no board pose or direction, or the arm cannot reach it (UnreachablePoseError)."""
+        board = self.estimate.board_pose if board_pose is None and self.estimate is not None else board_pose
+        return self.view_q(board, rotate=self.orbit_rotation(away_px, angle, board), seed=seed)
+
+    def orbit_rotation(self, away_px: np.ndarray, angle: float, board_pose: np.ndarray | None) -> np.ndarray:
+        """orbit_q's rotation about the board's centre (a rotation vector in the board's frame, rad)."""
+        if board_pose is None:
             raise ValueError("orbit_q: the phone has not been localized")
         away = np.asarray(away_px, dtype=np.float64)
         if away.shape != (2,) or not np.linalg.norm(away) > 0:
             raise ValueError(f"orbit_q: away_px must be a nonzero 2-vector, got {away_px!r}")
-        board = self.estimate.board_pose
+        board = np.asarray(board_pose, dtype=np.float64)
         cam = board @ self.view_in_board  # OpenCV's camera frame: x right, y down in the image
         towards = away[0] * cam[:3, 0] + away[1] * cam[:3, 1]
         out = cam[:3, 3] - board[:3, 3]
         axis = np.cross(out / np.linalg.norm(out), towards)
         axis /= np.linalg.norm(axis)
-        return self.view_q(board, rotate=board[:3, :3].T @ (float(angle) * axis), seed=seed)
+        return board[:3, :3].T @ (float(angle) * axis)
 
     def viewing_q(self, board_pose: np.ndarray, seed: np.ndarray | None = None, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
         """The viewing pose over `board_pose` (moved by `shift`), or where the arm cannot reach it (a
@@ -318,8 +332,12 @@ class Localizer:
         self.estimate = None
         board, scanned = self.find()
         # The viewing pose over the first estimate, and a second look from there (or, if the light
-        # hides the board there, from a little beside it).
+        # hides the board there, from a little beside it, else from round the board's centre away from
+        # the glare: _look_round_glare).
         seen = []
+        round_glare = None  # the turn about the board's centre that took the second look round a glare patch
+        glare_away = q_straight = None  # image px from the board's centre to the brightest spot on it, and
+        #                                 the joints, at the viewing pose
         for shift in LOOK_AGAIN_SHIFTS:
             try:
                 q_view = self.viewing_q(board, shift=shift)
@@ -332,14 +350,17 @@ class Localizer:
             if second is not None:
                 break
             seen.append(e.reason if not e.found else "no board pose explains the corners")
+            if glare_away is None and not any(shift):
+                q_straight = q_view
+                glare_away = glare.away_from_glare(self.body.last_image, camera_fit.predict(
+                    board, self.body.camera_pose(q), self.k, self.geometry.side))
         else:
-            raise RobotFailure(f"phone lost: the board was seen, but not from the viewing pose over it nor beside "
-                               f"it ({'; '.join(seen)})")
+            q_view, q, e, second, round_glare = self._look_round_glare(board, glare_away, seen, q_straight)
         board = second
         single = board.copy()
         views = [camera_fit.View(self.body.camera_pose(q), camera_fit.order_corners(
             e.corners, camera_fit.predict(board, self.body.camera_pose(q), self.k, self.geometry.side)))]
-        views += self._calibration_views(board, q_view)
+        views += self._calibration_views(board, q_view, round_glare)
         fit = self._fit(views, board, None)
         contacts = []
         if self.settings.feel_glass:
@@ -353,13 +374,53 @@ class Localizer:
         self.model.place_phone(fit.board_pose, aim=-self.estimate.sag - margin)
         return self.estimate
 
-    def _calibration_views(self, board: np.ndarray, q_view: np.ndarray) -> list[camera_fit.View]:
+    def _look_round_glare(self, board: np.ndarray, away: np.ndarray | None, seen: list[str], seed: np.ndarray):
+        """The second look where neither the viewing pose over the first estimate nor the shifts beside it
+        found the board: a glare patch over it (a lamp nearly overhead mirrors in the glass right under a
+        camera straight above the board; a `hard` patch whitens some 40 mm round its centre, and moves a
+        2 cm shift's 2 cm). The camera goes round the board's centre towards the brightest spot seen on
+        it, GLARE_ORBIT_STEP_RAD a step up to GLARE_ORBIT_MAX_RAD, and the patch slides off the board
+        the other way in the image. (joints, joints, extraction, single-view board pose, the turn about the
+        board's centre as a rotation vector in its frame), or RobotFailure naming what each look saw."""
+        if away is not None and np.linalg.norm(away) > 0:
+            # Towards the patch first; where the arm cannot go that way (a phone at the edge of its
+            # reach), or the patch lies near the board's centre, a quarter turn either side, then back.
+            turns = [np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ away
+                     for a in (0.0, np.pi / 2, -np.pi / 2, np.pi)]
+            unreachable = 0
+            for k in range(1, int(round(GLARE_ORBIT_MAX_RAD / GLARE_ORBIT_STEP_RAD)) + 1):
+                for towards in turns:
+                    try:
+                        rotate = self.orbit_rotation(towards, k * GLARE_ORBIT_STEP_RAD, board)
+                        q_view = self.view_q(board, rotate=rotate, seed=seed)
+                        self.body.move_clear(q_view)
+                    except (ValueError, NoClearPath):
+                        unreachable += 1
+                        continue
+                    q, e = self.look()
+                    second = self.single_view(q, self.oriented(q, e.corners)) if e.found else None
+                    if second is not None:
+                        return q_view, q, e, second, rotate
+                    seen.append(e.reason if not e.found else "no board pose explains the corners")
+            if unreachable:
+                seen.append(f"{unreachable} of the poses round it out of reach")
+        raise RobotFailure(f"phone lost: the board was seen, but not from the viewing pose over it, beside it nor "
+                           f"round it ({'; '.join(seen)})")
+
+    def _calibration_views(self, board: np.ndarray, q_view: np.ndarray,
+                           round_glare: np.ndarray | None = None) -> list[camera_fit.View]:
         """The calibration views' pictures (a view the arm cannot reach, or whose picture shows no board
-        where the estimate puts it, gives way to its alternative, if any)."""
+        where the estimate puts it, gives way to its alternative, if any; where the second look had to go
+        round a glare patch, `round_glare`, then to both taken from there: the rolled view, from straight
+        over the board, has the patch where the viewing pose had it, and without it the fit cannot tell
+        the camera's mount offset from the board's position, by millimetres)."""
         out = []
         for view in CALIBRATION_VIEWS:
             alternative = ALTERNATIVE_VIEWS.get(view[0])
-            for _, shift, rotate, roll in [view] + ([alternative] if alternative else []):
+            tries = [view] + ([alternative] if alternative else [])
+            if round_glare is not None:
+                tries += [(name, shift, _turned(rotate, round_glare), roll) for name, shift, rotate, roll in tries]
+            for _, shift, rotate, roll in tries:
                 try:
                     q_target = self.view_q(board, shift, rotate, roll, seed=q_view)
                 except ValueError:
