@@ -221,3 +221,22 @@ def test_a_glare_patch_over_the_board_at_the_viewing_pose_is_gone_round(seed):
         errors = phone_errors(model.geometry.screen(model.board), world.screen_frame, model.nominal_screen)
     assert errors["position_error_mm"] < 1.0
     assert errors["height_error_mm"] < 0.5
+
+
+def test_the_stylus_keeps_clear_of_a_tilted_phone_between_the_calibration_views():
+    # The game and world of `evaluate --robot --reality hard` game 4,000,034: its phone 34 mm off its
+    # nominal spot and tilted 13 degrees on a stand. The moves between the calibration views are judged
+    # against the glass as the robot now believes it, not where the model's phone last lay (flat, at the
+    # nominal spot), which had the stylus drag 27 mm across the real glass at 8.9 N on its way to the
+    # rolled view.
+    from baxter2048.policy import make_agent
+    from baxter2048.robot.player import RobotPlayer
+
+    player = RobotPlayer(make_agent("random"), seed=4000034, reality=Reality.sample("hard", 4000034))
+    world = player.body.world
+    with world.robot_side():
+        player.localize()
+    touches = world.touches()
+    assert touches  # the touch refinement felt the glass
+    assert not [t for t in touches if t.unsafe]
+    assert max(np.hypot(t.x_up - t.x_down, t.y_up - t.y_down) for t in touches) < 10.0  # px: taps, no drag

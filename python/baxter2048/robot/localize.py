@@ -331,6 +331,11 @@ class Localizer:
         self.compute_s = self.compute_cpu_s = 0.0
         self.estimate = None
         board, scanned = self.find()
+        # The model's phone follows each estimate: the arm's moves between views keep the stylus clear
+        # of the glass where it is now believed (Body.move_clear), not where the last game left it (a
+        # phone tilted 13 degrees on a stand and 34 mm off: an 8.9 N drag across it on the way to a
+        # calibration view, 25 mm above the old glass by the robot's own reckoning).
+        self.model.place_phone(board)
         # The viewing pose over the first estimate, and a second look from there (or, if the light
         # hides the board there, from a little beside it, else from round the board's centre away from
         # the glare: _look_round_glare).
@@ -357,6 +362,7 @@ class Localizer:
         else:
             q_view, q, e, second, round_glare = self._look_round_glare(board, glare_away, seen, q_straight)
         board = second
+        self.model.place_phone(board)
         single = board.copy()
         views = [camera_fit.View(self.body.camera_pose(q), camera_fit.order_corners(
             e.corners, camera_fit.predict(board, self.body.camera_pose(q), self.k, self.geometry.side)))]
