@@ -120,6 +120,9 @@ class Body:
         # Directions whose swipes press deeper than press_margin_m (press_deeper): (extra m, the planner
         # on a model whose phone lies that much lower).
         self.deeper: dict[int, tuple[float, control.SwipeController]] = {}
+        # The board pose (4 x 4, base frame) whose glass the moves keep clear of while a localization
+        # has an estimate the model's phone does not have yet; None: the model's glass.
+        self.clearance_board: np.ndarray | None = None
 
     def _make_controller(self) -> control.SwipeController:
         return control.SwipeController(self.model.world, threads=self.settings.planner_threads,
@@ -249,18 +252,26 @@ class Body:
         self.witness.arm_moved()
         self._time("move_to_view", time.perf_counter() - t0)
 
+    def _clearance_plane(self) -> tuple[np.ndarray, np.ndarray]:
+        """(normal, a point) of the believed glass: the board pose clearance_board while a localization
+        has one, else the model's glass."""
+        if self.clearance_board is not None:
+            board = np.asarray(self.clearance_board, np.float64)
+            return board[:3, 2].copy(), board[:3, 3].copy()
+        screen = self.model.screen
+        return np.asarray(screen.normal, np.float64), np.asarray(screen.center, np.float64)
+
     def tip_clearance(self, q0: np.ndarray, q1: np.ndarray, samples: int = 25) -> float:
         """m: the lowest the stylus tip comes over the plane of the believed glass along the straight
         joint path from q0 to q1 (the robot's own kinematics)."""
-        screen = self.model.screen
-        n, c = np.asarray(screen.normal, np.float64), np.asarray(screen.center, np.float64)
+        n, c = self._clearance_plane()
         q0, q1 = np.asarray(q0, np.float64), np.asarray(q1, np.float64)
         return min(float((self.stylus_tip(q0 + (q1 - q0) * a) - c) @ n) for a in np.linspace(0.0, 1.0, samples))
 
     def _lifted(self, q: np.ndarray, lift: float) -> np.ndarray:
         """q with the camera moved `lift` m along the believed glass' normal (same orientation)."""
         pose = self.camera_arm.fk(q)
-        pose[:3, 3] += lift * np.asarray(self.model.screen.normal, np.float64)
+        pose[:3, 3] += lift * self._clearance_plane()[0]
         return self.camera_arm.ik(pose, q)
 
     def move_clear(self, q_target: np.ndarray) -> None:

@@ -331,11 +331,18 @@ class Localizer:
         self.compute_s = self.compute_cpu_s = 0.0
         self.estimate = None
         board, scanned = self.find()
-        # The model's phone follows each estimate: the arm's moves between views keep the stylus clear
-        # of the glass where it is now believed (Body.move_clear), not where the last game left it (a
-        # phone tilted 13 degrees on a stand and 34 mm off: an 8.9 N drag across it on the way to a
-        # calibration view, 25 mm above the old glass by the robot's own reckoning).
-        self.model.place_phone(board)
+        try:
+            return self._locate(board, scanned)
+        finally:
+            self.body.clearance_board = None
+
+    def _locate(self, board: np.ndarray, scanned: int) -> PhoneEstimate:
+        """locate() from the first estimate `board` (found by find() after `scanned` scan poses)."""
+        # The arm's moves between views keep the stylus clear of the glass where each estimate puts it
+        # (Body.move_clear), not where the model's phone lies (a phone tilted 13 degrees on a stand and
+        # 34 mm off: an 8.9 N drag across it on the way to a calibration view, 25 mm above the model's
+        # glass by the robot's own reckoning). The model's phone moves only once the fit is made.
+        self.body.clearance_board = board
         # The viewing pose over the first estimate, and a second look from there (or, if the light
         # hides the board there, from a little beside it, else from round the board's centre away from
         # the glare: _look_round_glare).
@@ -362,12 +369,13 @@ class Localizer:
         else:
             q_view, q, e, second, round_glare = self._look_round_glare(board, glare_away, seen, q_straight)
         board = second
-        self.model.place_phone(board)
+        self.body.clearance_board = board
         single = board.copy()
         views = [camera_fit.View(self.body.camera_pose(q), camera_fit.order_corners(
             e.corners, camera_fit.predict(board, self.body.camera_pose(q), self.k, self.geometry.side)))]
         views += self._calibration_views(board, q_view, round_glare)
         fit = self._fit(views, board, None)
+        self.body.clearance_board = fit.board_pose
         contacts = []
         if self.settings.feel_glass:
             contacts = self._feel(fit.board_pose)
