@@ -244,3 +244,39 @@ def test_a_direction_pressed_deeper_is_planned_that_much_lower_into_the_glass_up
     assert deepest(0) == pytest.approx(up - s.retry_press_max_m, abs=2e-5)
     body.phone_placed()
     assert deepest(0) == pytest.approx(up, abs=2e-5)
+
+
+def test_a_reading_whose_hidden_cells_could_hold_the_gesture_applied_twice_is_not_taken_for_one_move():
+    # `hard` game 4,000,003, move 120: the panel split a left swipe, the app moved left twice, and a
+    # glare patch hid the cell the second slide had moved the first new tile to. What the camera read
+    # confidently is also one left move with its new tile: taken for that, the robot played on a board
+    # one tile short. It must look again until the hidden cells decide.
+    from baxter2048.robot.player import RobotPlayer
+    from baxter2048.robot.settings import RobotFailure
+    from baxter2048.vision import BoardReading
+
+    prev = np.array([[0, 2, 0, 0], [0, 0, 4, 0], [0, 2, 8, 2], [16, 32, 64, 128]])
+    seen = np.array([[2, 0, 0, 0], [4, 0, 0, 0], [2, 8, 2, 2], [16, 32, 64, 128]])  # the truth: (1, 1) is a 2
+    hidden = np.zeros((4, 4), bool)
+    hidden[1, 1] = hidden[1, 2] = hidden[2, 1] = True
+    left = game.ACTIONS.index("left")
+    assert rules.is_successor(prev, left, seen)  # one left and a new 2 ...
+    truth = seen.copy()
+    truth[1, 1] = 2
+    assert rules.repeated_successor(prev, left, truth) == 2  # ... and two, with the second's tile hidden
+    reading = BoardReading(True, seen, np.where(hidden, 0.2, 0.99).astype(np.float32), np.zeros((4, 2), np.float32))
+    player = RobotPlayer(policy.make_agent("random"), seed=0)
+    looks = []
+    player._look_settled = lambda: (looks.append(1), (reading, 1))[1]
+    player.view = lambda q=None: None
+    player.body.hold = lambda seconds: None
+    player._recapture_q = lambda away, orbits: None
+    player.exposure.update = lambda image, r: False
+    player._check_place = lambda r: None
+    with pytest.raises(RobotFailure, match="tell apart outcomes"):
+        player._read_confident(prev, left)
+    assert len(looks) == player.settings.max_captures
+    # ... and with the hidden cells read, the same board is taken at once.
+    reading = BoardReading(True, seen, np.full((4, 4), 0.99, np.float32), np.zeros((4, 2), np.float32))
+    looks.clear()
+    assert np.array_equal(player._read_confident(prev, left)[0].values, seen) and len(looks) == 1

@@ -267,13 +267,18 @@ class RobotPlayer:
                 return dataclasses.replace(reading, values=prev.copy()), captures
             if prev is not None and is_successor(prev, action, reading.values):
                 spawn_cell = reading.values != slid
-                if not (uncertain & spawn_cell).any():
-                    self._check_place(reading)
-                    if uncertain.any():
-                        rep.model_assisted_reads += 1
-                    return reading, captures
-                last = "the new tile's cell is read with low confidence"
-                continue
+                if (uncertain & spawn_cell).any():
+                    last = "the new tile's cell is read with low confidence"
+                    continue
+                if uncertain.any() and rules.unique_successor(prev, action, reading.values, ~uncertain) is None:
+                    # What is read confidently fits another outcome too (the gesture applied twice: a
+                    # new tile that the second slide moved under the glare): the glare must decide.
+                    last = "the cells read with low confidence would tell apart outcomes of the move"
+                    continue
+                self._check_place(reading)
+                if uncertain.any():
+                    rep.model_assisted_reads += 1
+                return reading, captures
             if prev is not None and uncertain.any():
                 filled = rules.unique_successor(prev, action, reading.values, ~uncertain)
                 if filled is not None:
