@@ -68,6 +68,7 @@ struct PyExtraction {
   py::array_t<uint8_t> cells;  // 16 x tile_size x tile_size, before normalisation
   int candidates;
   bool low_contrast;
+  bool near;
 };
 
 PyExtraction to_python(const baxter::vision::Extraction& e, int tile_size) {
@@ -76,6 +77,7 @@ PyExtraction to_python(const baxter::vision::Extraction& e, int tile_size) {
   p.reason = e.reason;
   p.candidates = e.candidates;
   p.low_contrast = e.low_contrast;
+  p.near = e.near;
   p.corners = py::array_t<float>({4, 2});
   auto c = p.corners.mutable_unchecked<2>();
   for (int i = 0; i < 4; ++i) {
@@ -303,7 +305,9 @@ void bind_vision(py::module_& m) {
       .def_readwrite("max_candidates", &ExtractorOptions::max_candidates)
       .def_readwrite("normalise_sigma", &ExtractorOptions::normalise_sigma)
       .def_readwrite("normalise_floor", &ExtractorOptions::normalise_floor)
-      .def_readwrite("normalise_clip", &ExtractorOptions::normalise_clip);
+      .def_readwrite("normalise_clip", &ExtractorOptions::normalise_clip)
+      .def_readwrite("near_radius_px", &ExtractorOptions::near_radius_px)
+      .def_readwrite("near_agreement_px", &ExtractorOptions::near_agreement_px);
 
   py::class_<PyExtraction>(m, "Extraction", "Result of BoardExtractor.extract (copies)")
       .def_readonly("found", &PyExtraction::found)
@@ -313,6 +317,7 @@ void bind_vision(py::module_& m) {
       .def_readonly("cells", &PyExtraction::cells)
       .def_readonly("candidates", &PyExtraction::candidates)
       .def_readonly("low_contrast", &PyExtraction::low_contrast)
+      .def_readonly("near", &PyExtraction::near)
       .def("__repr__", [](const PyExtraction& e) {
         return e.found ? std::string("<Extraction found>") : "<Extraction not found: " + e.reason + ">";
       });
@@ -336,6 +341,22 @@ void bind_vision(py::module_& m) {
           py::arg("image"), py::arg("channels") = "bgr",
           "Find the board in an HxWx3 uint8 image whose channels are in the order `channels` (\"bgr\" or "
           "\"rgb\"). Detection is the same for either order; the order only weighs the tiles' luminance")
+      .def(
+          "extract_near",
+          [](PyBoardExtractor& self, const py::array& image, const py::array& expected, const std::string& channels) {
+            const cv::Mat mat = as_mat(image, "BoardExtractor.extract_near", true);
+            const Quad q = as_quad(expected, "BoardExtractor.extract_near expected");
+            const Channels order = baxter::vision::parse_channels(channels);
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> guard(self.lock);
+            const auto& e = self.extractor.extract_near(mat, q, order);
+            py::gil_scoped_acquire acquire;
+            return to_python(e, self.extractor.options().tile_size);
+          },
+          py::arg("image"), py::arg("expected"), py::arg("channels") = "bgr",
+          "extract() where the board is expected (4x2 corners: TL, TR, BR, BL): its outline refined and "
+          "verified from there, else (or more than options.near_agreement_px away) the whole image searched; "
+          "`near` on the result says which")
       .def(
           "extract_at",
           [](PyBoardExtractor& self, const py::array& image, const py::array& corners, const std::string& channels) {

@@ -31,6 +31,8 @@ void check_options(const ExtractorOptions& o) {
   if (!(o.normalise_sigma > 0.0 && o.normalise_floor > 0.0 && o.normalise_clip > 0.0))
     throw std::invalid_argument("ExtractorOptions.normalise_* must be positive");
   if (o.max_candidates < 1) throw std::invalid_argument("ExtractorOptions.max_candidates < 1");
+  if (!(o.near_radius_px > 0.0 && o.near_agreement_px > 0.0))
+    throw std::invalid_argument("ExtractorOptions.near_radius_px and near_agreement_px must be positive");
 }
 
 }  // namespace
@@ -71,6 +73,7 @@ const Extraction& BoardExtractor::extract(const cv::Mat& image, Channels channel
   check_input(image);
   result_.candidates = 0;
   result_.low_contrast = false;
+  result_.near = false;
   result_.verdict = Verdict{};
   if (image.rows < 32 || image.cols < 32) return not_found("image smaller than 32 x 32 px");
   // Edges are found on a downscaled copy; the full-resolution image is only sampled near the
@@ -100,37 +103,68 @@ bool BoardExtractor::detect(const cv::Mat& image, const cv::Mat& small, int fact
   result_.candidates += finder_.find(small, candidates_, low_contrast);
   if (candidates_.empty()) return false;
   const double radius = 2.0 * factor + 2.0;
-  const float lo = static_cast<float>(options_.border_margin_px);
-  const float hi_x = static_cast<float>(image.cols - 1 - options_.border_margin_px);
-  const float hi_y = static_cast<float>(image.rows - 1 - options_.border_margin_px);
   if (reason == "no quadrilateral outline of plausible size") reason = "no candidate outline could be refined";
   for (Quad q : candidates_) {
     // Small pixel i covers full-resolution pixels factor*i .. factor*i + factor - 1.
     for (auto& p : q) p = p * static_cast<float>(factor) + cv::Point2f(0.5f, 0.5f) * static_cast<float>(factor - 1);
-    if (!refiner_.refine(image, radius, q, channels)) continue;
-    if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
-      reason = "refined outline is not a plausible square";
-      continue;
-    }
-    bool inside = true;
-    for (const auto& p : q) inside = inside && p.x >= lo && p.y >= lo && p.x <= hi_x && p.y <= hi_y;
-    if (!inside) {
-      touched_border = true;
-      continue;
-    }
-    result_.verdict = verifier_.verify(image, q);
-    if (!result_.verdict.is_board) {
-      reason = result_.verdict.reason;
-      continue;
-    }
-    result_.found = true;
-    result_.reason.clear();
-    result_.corners = q;
-    result_.low_contrast = low_contrast;
-    cut_tiles(image, q, channels);
-    return true;
+    if (accept(image, q, radius, low_contrast, channels, reason, touched_border)) return true;
   }
   return false;
+}
+
+bool BoardExtractor::accept(const cv::Mat& image, Quad q, double radius, bool low_contrast, Channels channels,
+                            std::string& reason, bool& touched_border) {
+  const float lo = static_cast<float>(options_.border_margin_px);
+  const float hi_x = static_cast<float>(image.cols - 1 - options_.border_margin_px);
+  const float hi_y = static_cast<float>(image.rows - 1 - options_.border_margin_px);
+  if (!refiner_.refine(image, radius, q, channels)) return false;
+  if (!is_convex(q) || side_ratio(q) < options_.min_side_ratio) {
+    reason = "refined outline is not a plausible square";
+    return false;
+  }
+  bool inside = true;
+  for (const auto& p : q) inside = inside && p.x >= lo && p.y >= lo && p.x <= hi_x && p.y <= hi_y;
+  if (!inside) {
+    touched_border = true;
+    return false;
+  }
+  result_.verdict = verifier_.verify(image, q);
+  if (!result_.verdict.is_board) {
+    reason = result_.verdict.reason;
+    return false;
+  }
+  result_.found = true;
+  result_.reason.clear();
+  result_.corners = q;
+  result_.low_contrast = low_contrast;
+  cut_tiles(image, q, channels);
+  return true;
+}
+
+const Extraction& BoardExtractor::extract_near(const cv::Mat& image, const Quad& expected, Channels channels) {
+  check_input(image);
+  bool finite = true;
+  for (const auto& p : expected) finite = finite && std::isfinite(p.x) && std::isfinite(p.y);
+  if (!finite) throw std::invalid_argument("BoardExtractor.extract_near: the expected corners must be finite");
+  if (image.rows >= 32 && image.cols >= 32 && is_convex(expected)) {
+    result_.candidates = 1;
+    result_.low_contrast = false;
+    result_.verdict = Verdict{};
+    std::string reason;
+    bool touched_border = false;
+    if (accept(image, expected, options_.near_radius_px, false, channels, reason, touched_border)) {
+      double off = 0.0;
+      for (int i = 0; i < 4; ++i) {
+        const cv::Point2f d = result_.corners[i] - expected[i];
+        off = std::max(off, static_cast<double>(std::hypot(d.x, d.y)));
+      }
+      if (off <= options_.near_agreement_px) {
+        result_.near = true;
+        return result_;
+      }
+    }
+  }
+  return extract(image, channels);
 }
 
 const Extraction& BoardExtractor::extract_at(const cv::Mat& image, const Quad& corners, Channels channels) {
@@ -142,6 +176,7 @@ const Extraction& BoardExtractor::extract_at(const cv::Mat& image, const Quad& c
   result_.corners = corners;
   result_.candidates = 0;
   result_.low_contrast = false;
+  result_.near = false;
   result_.verdict = Verdict{};
   cut_tiles(image, corners, channels);
   return result_;

@@ -43,6 +43,7 @@ struct Extraction {
   cv::Mat cells;             // 16 x tile_size^2 CV_8U: the same cells before normalisation
   int candidates = 0;        // quadrilaterals considered
   bool low_contrast = false; // found by the second, fainter-edge pass
+  bool near = false;         // found by extract_near where it was expected (no search of the image)
   Verdict verdict;           // of the accepted board, or of the last candidate verified
 };
 
@@ -55,6 +56,12 @@ class BoardExtractor {
   // its tiles.
   const Extraction& extract(const cv::Mat& image, Channels channels = Channels::kBgr);
 
+  // extract() where the board is expected at `expected` (TL, TR, BR, BL): the outline's edges are
+  // refined from there and the board verified as extract() verifies a candidate, which skips the search
+  // for candidates over the whole image (most of extract's time); when that fails or the refined corners
+  // lie more than options.near_agreement_px from `expected`, it is extract(). `near` says which found it.
+  const Extraction& extract_near(const cv::Mat& image, const Quad& expected, Channels channels = Channels::kBgr);
+
   // Extracts tiles from a board whose corners are known (TL, TR, BR, BL), without detection or
   // verification: for training-data augmentation (jittered corners) and for tests.
   const Extraction& extract_at(const cv::Mat& image, const Quad& corners, Channels channels = Channels::kBgr);
@@ -66,6 +73,10 @@ class BoardExtractor {
   void check_input(const cv::Mat& image) const;
   // One detection pass over the candidates of `small` (the downscaled image); true when found.
   bool detect(const cv::Mat& image, const cv::Mat& small, int factor, bool low_contrast, Channels channels,
+              std::string& reason, bool& touched_border);
+  // Refines candidate q (full-resolution pixels) and verifies it; true (and result_ filled) when it is
+  // the board.
+  bool accept(const cv::Mat& image, Quad q, double radius, bool low_contrast, Channels channels,
               std::string& reason, bool& touched_border);
   void cut_tiles(const cv::Mat& image, const Quad& corners, Channels channels);
   const Extraction& not_found(const std::string& reason);

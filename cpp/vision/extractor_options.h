@@ -19,6 +19,12 @@ struct ExtractorOptions {
   double normalise_sigma = 6.0;    // Gaussian sigma (tile pixels) of the local-mean subtraction
   double normalise_floor = 6.0;    // grey levels: contrast floor, so a flat (empty) cell stays flat
   double normalise_clip = 4.0;     // normalised values are clipped to +-clip, then divided by it
+  // extract_near: how far across each side of the expected outline the edges are looked for, and how
+  // close to it the refined corners must lie (else the whole image is searched, as extract does). A
+  // robot that knows where its camera is predicts the outline to a fraction of a pixel; a board that
+  // moved by more (the phone nudged) is left to the full search, whose corners then show the move.
+  double near_radius_px = 3.0;
+  double near_agreement_px = 1.5;
 };
 
 }  // namespace baxter::vision

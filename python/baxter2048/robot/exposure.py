@@ -49,6 +49,9 @@ def _srgb_to_linear(v: np.ndarray) -> np.ndarray:
     return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
 
 
+_LINEAR = _srgb_to_linear(np.arange(256, dtype=np.float64))  # of each 8-bit level: a lookup, the same numbers
+
+
 def gap_points(layout: display.Layout = display.LAYOUT, per_line: int = 24) -> np.ndarray:
     """N x 2 points of the gaps' centre lines in board coordinates ([0, 1]^2, x right, y down): the
     five vertical and five horizontal gaps, each sampled along the cells' spans (the crossings left
@@ -79,7 +82,7 @@ class ExposureControl:
         p = cv2.perspectiveTransform(self._unit[None], h)[0]
         x = np.clip(np.rint(p[:, 0]).astype(int), 0, rgb.shape[1] - 1)
         y = np.clip(np.rint(p[:, 1]).astype(int), 0, rgb.shape[0] - 1)
-        lin = _srgb_to_linear(rgb[y, x].astype(np.float64))
+        lin = _LINEAR[rgb[y, x]]
         return float(np.median(lin @ np.array([0.2126, 0.7152, 0.0722])))
 
     def error_ev(self, rgb: np.ndarray, corners: np.ndarray) -> float:

@@ -138,7 +138,10 @@ class RobotPlayer:
         rgb = self.recovery.capture()
         self._last_q = self.body.joints()[0]
         t0 = time.perf_counter()
-        reading = self.reader.read(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))  # the same array, 40x faster
+        # Where the estimate puts the board from these joints: its outline is looked for there first.
+        expected = self.localizer.predicted_corners(self._last_q) if self.localizer.estimate is not None else None
+        bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)  # the same array, 40x faster
+        reading = self.reader.read(bgr, expected=expected)
         self.report.time_split_s["vision"] += time.perf_counter() - t0
         return reading, rgb
 

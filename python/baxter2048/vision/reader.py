@@ -94,12 +94,18 @@ class BoardReader:
         idx, conf = predict(self.model, features(tiles, cells, self.model.inputs))
         return CLASS_VALUES[idx], conf
 
-    def read(self, image, channels: str = "bgr") -> BoardReading:
+    def read(self, image, channels: str = "bgr", expected=None) -> BoardReading:
         """Reads an HxWx3 uint8 image whose channels are in the order `channels` ("bgr", as OpenCV and
         the C++ core give, or "rgb", as the simulator renders and most image libraries load). The
-        board is found the same way in either order; the order weighs the tiles' luminance."""
+        board is found the same way in either order; the order weighs the tiles' luminance.
+        `expected` (4x2 corners, TL TR BR BL): where the board should be (a robot that knows where its
+        camera is): its outline is refined and verified there first, and the whole image searched only
+        when that fails (BoardExtractor.extract_near) -- found or not, the same checks decide."""
         image = _check_image(image, channels)
-        extraction = self.extractor.extract(image, channels)
+        if expected is None:
+            extraction = self.extractor.extract(image, channels)
+        else:
+            extraction = self.extractor.extract_near(image, np.asarray(expected, dtype=np.float64), channels)
         if not extraction.found:
             return _not_found(extraction.reason)
         values, conf = classify_extraction(self.model, extraction)
