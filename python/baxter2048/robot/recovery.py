@@ -114,6 +114,8 @@ class Recovery:
         self.last_lag: tuple[np.ndarray, np.ndarray] | None = None  # (command, error) of the last watched move
         # (direction, each joint's motion, each joint's miss / the move's size) of the watched moves
         self._lag_moves: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._lag_arrays: list[np.ndarray] | None = None  # _lag_table's copy of _lag_moves, its first
+        self._lag_rows = 0                                 # _lag_rows rows filled
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -208,13 +210,32 @@ class Recovery:
         (rad)."""
         s = self.settings
         near = s.lag_near * motion
-        alike = [ratio for d, moved, ratio in self._lag_moves
-                 if float(d @ direction) >= s.lag_alike and float(np.linalg.norm(moved - joint_motion)) <= near]
-        if not alike:
+        d, moved, ratio = self._lag_table()
+        alike = (d @ direction >= s.lag_alike) & (np.sqrt(((moved - joint_motion) ** 2).sum(axis=1)) <= near)
+        if not alike.any():
             return np.full(7, s.lag_first_per_rad)
-        ratios = np.array(alike)
+        ratios = ratio[alike]
         low = np.percentile(ratios, 25, axis=0)
         return (1.0 + s.lag_margin) * low + s.lag_spread * np.percentile(np.abs(ratios - low), 25, axis=0)
+
+    def _lag_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The watched moves (_lag_moves) as three n x 7 arrays: directions, joint motions, ratios (rows
+        appended as moves come, in arrays that grow by doubling: a look at all of them is one product)."""
+        n, rows = len(self._lag_moves), self._lag_rows
+        if rows < n:
+            if self._lag_arrays is None or len(self._lag_arrays[0]) < n:
+                grown = [np.empty((max(64, 2 * n), 7)) for _ in range(3)]
+                if self._lag_arrays is not None:
+                    for g, a in zip(grown, self._lag_arrays):
+                        g[:rows] = a[:rows]
+                self._lag_arrays = grown
+            for i in range(rows, n):
+                for a, v in zip(self._lag_arrays, self._lag_moves[i]):
+                    a[i] = v
+            self._lag_rows = n
+        if self._lag_arrays is None:
+            return tuple(np.empty((0, 7)) for _ in range(3))
+        return tuple(a[:n] for a in self._lag_arrays)
 
     def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
         """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
