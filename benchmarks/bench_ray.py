@@ -8,8 +8,9 @@ command's processes (polled every 0.25 s, the driver, Ray's and the workers'); a
 the machine took meanwhile (its busy CPU seconds less the command's, the load average) and left idle:
 with no CPU idle, a command's wall time is the share of the cores the other jobs left it, and its
 CPU seconds are the figure to compare. The three JSONs must be equal, timing and worker fields
-aside. The engine column of a Ray run includes the wait for Ray's runtime and the actors' imports;
-the local pool's robot column includes its workers' start."""
+aside, and no process of a command may be left once it has ended (`left_running`). A Ray run's
+engine games are played by the command while Ray's runtime starts; its robot column includes the
+wait for the actors (their start and imports), as the local pool's includes its workers' start."""
 
 from __future__ import annotations
 
@@ -110,6 +111,7 @@ def _timed(cmd: list[str]) -> dict:
         time.sleep(POLL_S)
     wall = time.perf_counter() - t0
     busy = _busy_s() - busy0
+    left = sorted(f"{pid} {name_of.get(pid, '?')}" for pid in cpu_of if pid != proc.pid and _running(pid, name_of))
     err = proc.stderr.read()
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: {err[-2000:]}")
@@ -122,7 +124,18 @@ def _timed(cmd: list[str]) -> dict:
     return {"wall_s": wall, "cpu_s": ours, "cpu_s_by_process": dict(sorted(by_name.items(), key=lambda kv: -kv[1])),
             "others_cpu_s": others, "others_share": others / ((os.cpu_count() or 1) * wall),
             "idle_share": max(0.0, 1.0 - busy / ((os.cpu_count() or 1) * wall)),  # ~0: the command got what was left
-            "load_mean": statistics.fmean(loads), "load_max": max(loads)}
+            "load_mean": statistics.fmean(loads), "load_max": max(loads),
+            "left_running": left}  # the command's processes still there once it has ended: none
+
+
+def _running(pid: int, name_of: dict[int, str]) -> bool:
+    """`pid` is still one of the command's processes (not a zombie, nor a new process under its number)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            state = f.read().rpartition(")")[2].split()[0]
+    except OSError:
+        return False
+    return state != "Z" and _short_name(pid) == name_of.get(pid)
 
 
 def _without_timing(x):
@@ -185,4 +198,7 @@ def format_result(res: dict) -> str:
     lines.append(f"ray 2 workers against local 2: {100 * b['wall_s']:+.1f} % whole, {100 * b['robot_s']:+.1f} % robot "
                  "games")
     lines.append(f"JSONs equal (timing and worker fields aside): {res['jsons_equal']}")
+    left = [f"{name} round {run['round'] + 1}: {p}" for name, runs in res["runs"].items() for run in runs
+            for p in run.get("left_running", [])]
+    lines.append("processes left running after a command: " + ("; ".join(left) if left else "none"))
     return "\n".join(lines)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 from baxter2048.evaluate import evaluate, executor, robot
-from baxter2048.evaluate.ray_backend import RayConnectError, import_ray, run_games_ray
+from baxter2048.evaluate.ray_backend import RayConnectError, idle_actors, import_ray, run_games_ray
 
 # ray_backend has set RAY_USAGE_STATS_ENABLED=0 before Ray is imported; this file's factories travel by value
 import_ray().cloudpickle.register_pickle_by_value(sys.modules[__name__])
@@ -252,10 +252,14 @@ def _tagged_factory(tag: str):
 
 def test_a_later_run_of_the_process_starts_on_the_actors_of_the_one_before_with_its_own_player():
     first = executor.run_games(functools.partial(_tagged_factory, "engine"), range(6), workers=2, backend="ray")
+    # the first run's actors, kept idle: those that played and any still starting when its games ran out
+    ray = import_ray()
+    kept = {ray.get(a.warm.remote(())) for a in idle_actors(ray)}
     second = executor.run_games(functools.partial(_tagged_factory, "robot"), range(6), workers=2, backend="ray")
     assert {r["tag"] for r in first.results.values()} == {"engine"}
     assert {r["tag"] for r in second.results.values()} == {"robot"}
-    assert {r["pid"] for r in second.results.values()} <= {r["pid"] for r in first.results.values()}
+    assert {r["pid"] for r in first.results.values()} <= kept and len(kept) == 2
+    assert {r["pid"] for r in second.results.values()} <= kept
     assert second.lost_workers == 0
 
 
@@ -306,15 +310,17 @@ def test_swipe_trials_on_ray_have_the_local_backends_outcomes(tmp_path):
 
 def test_a_ray_runtime_started_beside_the_commands_own_start_lives_to_its_last_game(tmp_path):
     """evaluate starts Ray in a thread while it loads the agent; Ray's processes die with the thread
-    that started them (PR_SET_PDEATHSIG), so that thread must outlive the run."""
+    that started them (PR_SET_PDEATHSIG), so that thread must outlive the run. The robot's games: the
+    engine's may all be played by the command itself while Ray starts (ray_backend's inline)."""
     out = tmp_path / "e.json"
     cmd = [sys.executable, "-c", "import sys; from baxter2048 import cli; sys.exit(cli.main(sys.argv[1:]))",
-           "evaluate", "--agent", "random", "--games", "40", "--seed", "5", "--backend", "ray", "--workers", "2",
-           "--quiet", "--json", str(out)]
+           "evaluate", "--robot", "--agent", "random", "--games", "2", "--seed", "5", "--max-moves", "3",
+           "--backend", "ray", "--workers", "2", "--quiet", "--json", str(out)]
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
     env.pop("RAY_ADDRESS", None)
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=150)
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-3000:]
     got = json.loads(out.read_text())
-    assert got["complete"] and got["games"] == 40
-    assert without_timing(got) == without_timing(evaluate("random", 40, 5, workers=1, progress=False))
+    assert got["complete"] and got["robot"]["games"] == 2 and got["simulator"]["games"] == 2
+    local = json.loads(json.dumps(robot.evaluate("random", 2, 5, workers=1, max_moves=3, progress=False)))
+    assert without_timing(got) == without_timing(local)

@@ -77,9 +77,10 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
     """Plays every seed once on `workers` workers and returns what came back. `on_result(seed, record)`
     and `progress(n_done)` are called here, in completion order, as each game ends. `chunk` seeds
     travel together (fast engine games). `window`: a chunk is handed out only when the window admits
-    its first seed (map_in_order). Local only: `start_method` of the worker processes ("fork", or
-    "spawn" where the parent holds threads or a renderer), and `inline=True` plays a one-worker run in
-    this process."""
+    its first seed (map_in_order). `inline=True` (games that take this process little): a local
+    one-worker run is played in this process; on Ray this process plays the games until Ray's runtime
+    and its first actor have started (ray_backend.run_games_ray). Local only: `start_method` of the
+    worker processes ("fork", or "spawn" where the parent holds threads or a renderer)."""
     check_backend(backend)
     if max_retries < 0:
         raise ValueError(f"max_retries must be 0 or more, got {max_retries}")
@@ -94,7 +95,7 @@ def run_games(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int]
         try:
             return run_games_ray(factory, seeds, workers=check_workers(workers, "ray"), on_result=on_result,
                                  address=address, max_retries=max_retries, chunk=chunk, progress=progress,
-                                 window=window)
+                                 window=window, inline=inline)
         except RayGameError as exc:
             raise GameError(str(exc)) from exc
     workers = check_workers(workers)

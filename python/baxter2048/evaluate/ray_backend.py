@@ -12,16 +12,24 @@ played its engine's games). A game that raises stops the run with that error. An
 `address=None` starts a Ray runtime on this machine alone, on the loopback address; `"auto"` joins the
 cluster `ray start` made here (or RAY_ADDRESS), `"HOST:PORT"` the one at that address; either is kept
 for the process's later runs. An address where nothing answers fails within seconds, naming it.
+
+A runtime of its own is a light one: the GCS and a raylet (with the two agents the raylet cannot do
+without), no dashboard API server, no autoscaler monitor, no log monitor, no metrics, no workers
+started before an actor asks for one; its CPUs this machine's. It stops when the process
+exits, before Ray's own exit handler (which sleeps half a second first and gives the GCS a second
+to end that it does not take): stop_own_runtime.
 """
 
 from __future__ import annotations
 
+import atexit
 import gc
 import importlib
 import logging
 import os
 import signal
 import socket
+import subprocess
 import sys
 import threading
 import time
@@ -39,6 +47,10 @@ CONNECT_TIMEOUT_S = 3.0             # how long an --address may take to answer a
 STALL_S = 300.0                     # no actor started or finished anything for this long: give up
 INSTALL_HINT = "--backend ray needs Ray: pip install 'baxter2048[ray]'"
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+# A runtime of its own: no metrics (the agents and every worker would export them every few seconds),
+# no idle workers started when the driver joins (the actors start their own).
+LIGHT_CONFIG = {"enable_metrics_collection": False, "prestart_worker_first_driver": False}
+STOP_WAIT_S = 5.0                   # how long the raylet may take to end its workers and itself
 
 
 class RayConnectError(ConnectionError, ValueError, RuntimeError):
@@ -214,6 +226,80 @@ def settle_early(address: str | None) -> None:
         entry[2].wait()
 
 
+_OWN: dict = {}  # the runtime this process started: {"node": Ray's Node of its GCS and raylet}
+
+
+def _start_own_runtime(ray, cpus: int) -> None:
+    """A light runtime on the loopback address (see the module's docstring), joined as its driver;
+    token authentication as ray.init's own runtime has it."""
+    from ray._private import node, parameter
+    from ray._private.authentication import authentication_token_setup as auth
+
+    class LightNode(node.Node):
+        def start_api_server(self, *, include_dashboard, raise_on_failure):  # the dashboard's and the
+            return None  # job API's server: neither is used by a runtime that lives for one command
+
+    auth.enable_token_auth_by_default()
+    auth.ensure_token_if_auth_enabled({}, create_token_if_missing=True)
+    params = parameter.RayParams(node_ip_address=LOOPBACK, num_cpus=cpus, object_store_memory=OBJECT_STORE_BYTES,
+                                 include_dashboard=False, include_log_monitor=False, no_monitor=True,
+                                 _system_config=dict(LIGHT_CONFIG))
+    own = LightNode(params, head=True, shutdown_at_exit=False, spawn_reaper=True)
+    _OWN["node"] = own
+    atexit.register(stop_own_runtime)  # after Ray's import: run before Ray's own exit handler
+    ray.init(address=own.address, _node_ip_address=LOOPBACK, log_to_driver=False, logging_level=logging.WARNING,
+             configure_logging=False)
+
+
+def stop_own_runtime() -> None:
+    """Ends the runtime this process started, if any, and every process of it: the driver leaves
+    (its actors end with it); the raylet, sent SIGTERM, ends its workers and agents and leaves the
+    GCS (in ~0.05 s; killed, with what it started, after STOP_WAIT_S); then the GCS is killed - told
+    to end, it waits on for a minute and more, where Ray's own exit gives it a second and kills it."""
+    global _JOINED
+    own = _OWN.pop("node", None)
+    if own is None:
+        return
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized() and _JOINED is None:
+        ray.shutdown()
+        _JOINED = _NONE
+    processes = {kind: [info.process for info in infos] for kind, infos in own.all_processes.items()}
+    for kind in sorted(processes, key=lambda k: k != "raylet"):  # the raylet first, the GCS after it
+        for p in processes[kind]:
+            if p.poll() is not None:
+                continue
+            if kind != "raylet":
+                p.kill()
+                p.wait()
+                continue
+            children = _children(p.pid)
+            p.terminate()
+            try:
+                p.wait(timeout=STOP_WAIT_S)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+                for pid in children:  # its agents and workers, which outlive a raylet killed
+                    _kill_quietly(pid)
+    own.all_processes.clear()
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as f:
+            return [int(x) for x in f.read().split()]
+    except OSError:
+        return []
+
+
+def _kill_quietly(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        pass
+
+
 def connect(address: str | None, _early: bool = False):
     """Ray, initialised: a runtime of its own on the loopback address (address None) or joined to the
     cluster at `address`. What this makes is kept for the rest of the process (the engine's and the
@@ -228,6 +314,7 @@ def connect(address: str | None, _early: bool = False):
             return ray  # someone else's, or ours for this address
         ray.shutdown()  # ours, for another address
     _JOINED = _NONE
+    stop_own_runtime()  # one left by a ray.shutdown() elsewhere (a test's), or the one just left
     quiet = logging.getLogger("ray._private.authentication.authentication_token_setup")
     level = quiet.level
     quiet.setLevel(logging.ERROR)  # Ray's notice that it made a token for its own runtime
@@ -236,9 +323,7 @@ def connect(address: str | None, _early: bool = False):
     try:
         if address is None:
             keep_loopback()
-            ray.init(num_cpus=os.cpu_count() or 1, _node_ip_address=LOOPBACK, include_dashboard=False,
-                     object_store_memory=OBJECT_STORE_BYTES, log_to_driver=False, logging_level=logging.WARNING,
-                     configure_logging=False)
+            _start_own_runtime(ray, os.cpu_count() or 1)
         else:
             resolved = resolve_address(address)
             check_reachable(resolved)
@@ -266,14 +351,25 @@ def cluster_cpus(ray) -> int:
 def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[int], *, workers: int,
                   on_result: Callable[[int, dict], None] | None = None, address: str | None = None,
                   max_retries: int = 2, chunk: int = 1, progress: Callable[[int], None] | None = None,
-                  window=None) -> RunOutcome:
+                  window=None, inline: bool = False) -> RunOutcome:
     """Plays every seed once on `workers` Ray actors of one CPU each; see the module's docstring.
-    `window` (executor.Window): a chunk is handed out only when it admits the chunk's first seed."""
+    `window` (executor.Window): a chunk is handed out only when it admits the chunk's first seed.
+    `inline=True` (games that take this process little, the engine's): until Ray's runtime (one of
+    its own, started by connect_early) and the first actor have started, this process plays the
+    chunks itself, one after another."""
     if workers < 1:
         raise ValueError(f"--workers must be at least 1, got {workers}")
     seeds = list(seeds)
     if not seeds:
         return RunOutcome({}, [], 0)
+    here = _Here(factory, on_result, progress) if inline and window is None else None
+    early = _EARLY.get(address) if address is None else None  # a cluster's address: checked first
+    if here is not None and early is not None:
+        while seeds and not early[2].is_set():  # the runtime is starting in connect_early's thread
+            task, seeds = seeds[:chunk], seeds[chunk:]
+            here.play(task)
+        if not seeds:
+            return here.outcome
     ray = connect(address)
     cpus = cluster_cpus(ray)
     if workers > cpus:
@@ -281,11 +377,32 @@ def run_games_ray(factory: Callable[[], Callable[[int], dict]], seeds: Iterable[
         print(f"warning: --workers {workers} is more than the {cpus} CPUs of {where}; using {cpus}", file=sys.stderr)
         workers = max(cpus, 1)
     workers = min(workers, -(-len(seeds) // chunk))
-    return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window).run()
+    return _RayRun(ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window, here).run()
+
+
+class _Here:
+    """The games this process plays itself (run_games_ray's inline), their records passed on as the
+    actors' are."""
+
+    def __init__(self, factory, on_result, progress):
+        self.factory, self._play = factory, None
+        self.on_result, self.progress = on_result, progress
+        self.outcome = RunOutcome({}, [], 0)
+
+    def play(self, task: list[int]) -> None:
+        if self._play is None:
+            self._play = self.factory()
+        for s in task:
+            try:
+                record = self._play(s)
+            except Exception as exc:  # a bug in the game, as an actor's would be reported
+                raise RayGameError(f"a game raised in game seed {s}: {type(exc).__name__}: {exc}") from exc
+            self.outcome.take(s, record, self.on_result, self.progress)
 
 
 class _RayRun:
-    def __init__(self, ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window=None):
+    def __init__(self, ray, factory, seeds, workers, on_result, max_retries, chunk, progress, window=None,
+                 here: _Here | None = None):
         self.ray = ray
         # One CPU each, no restarts or task retries by Ray: a dead actor's chunk is ours to place again.
         self.actor_class = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(GameActor)
@@ -302,6 +419,9 @@ class _RayRun:
         self.replacements = workers * (max_retries + 1)  # actors started in place of dead ones, at most
         self.window = window
         self.waiting: list = []   # actors the window holds back, idle
+        self.here = here          # this process, playing while no actor has started
+        if here is not None:
+            self.outcome = here.outcome  # and what it played before Ray's runtime was up
 
     def run(self) -> RunOutcome:
         ray = self.ray
@@ -312,6 +432,9 @@ class _RayRun:
             while self._busy() or (self.queue and (self.pending or self.waiting)):
                 self._release_waiting()
                 timeout = 0.05 if self.waiting else 1.0 if self.window is not None else 10.0
+                if self.here is not None and self.queue and not self.pids:  # no actor has started yet
+                    self.here.play(self.queue.popleft())
+                    timeout = 0.0
                 done, _ = ray.wait(list(self.pending), num_returns=1, timeout=timeout)
                 if not done:
                     if not self._busy() and time.monotonic() - last_event > STALL_S:
@@ -339,6 +462,8 @@ class _RayRun:
                 self._give_task(actor)
             if self.queue:  # every actor dead and no more replacements
                 self._give_up(f"no Ray worker left after {self.outcome.lost_workers} deaths")
+            for actor in [a for a, task in self.pending.values() if task is None]:
+                self._retire(actor, keep=True)  # still starting (this process played the games): kept
             self.outcome.missing.sort()
             return self.outcome
         finally:

@@ -112,9 +112,8 @@ def play_recorded(factory: Callable, seeds: list[int], key: RunKey, *, workers: 
         try:
             if todo:
                 out = executor.run_games(factory, todo, workers=workers, on_result=done, backend=backend,
-                                         address=address, chunk=chunk, **(
-                                             {"start_method": start_method, "inline": inline}
-                                             if backend == "local" else {}))
+                                         address=address, chunk=chunk, inline=inline,
+                                         **({"start_method": start_method} if backend == "local" else {}))
                 played.lost_workers = out.lost_workers
         except executor.GameError as exc:
             played.error = exc
