@@ -24,8 +24,13 @@ The classes (`FAULT_CLASSES`) and what each does:
   World.stall_next_motion): its servo moves it only with stall_torque of its torque limit, and only
   once its error is large enough to saturate the servo; then it lets go.
 A fault is counted as injected when it is asked for and as having taken effect when its event comes
-(for a nudge, at once). The figures are the reality's faults group; an ideal reality (or none) takes
-the group's nominal figures (the same at every level), so faults can come on top of any level.
+(for a nudge, at once). Some take effect without a trace anything could sense (`unobservable`): a
+double gesture whose second application moved nothing (moved_again False), and a lost swipe whose
+stroke the panel reported as two touches, the second with the same gesture, down within
+SAME_STROKE_S of the lost one's lift and applied by the app (same_stroke True: the game moved once,
+as that swipe registered once moves it). The figures are the reality's faults group; an ideal
+reality (or none) takes the group's nominal figures (the same at every level), so faults can come
+on top of any level.
 Noticing and recovering are the robot's business; the referee reads the counts.
 """
 
@@ -39,6 +44,20 @@ from baxter2048 import placement
 from baxter2048 import reality as reality_mod
 
 FAULT_CLASSES = ("phone_nudge", "swipe_dropped", "double_gesture", "frame_lost", "app_freeze", "joint_stall")
+# s: a touch that came down this soon after the previous one lifted is the same stroke (a bounce of the
+# stylus, a touch the panel split); the robot's swipes are a move to the view and a picture apart (> 0.5 s).
+SAME_STROKE_S = 0.1
+
+
+def unobservable(entry: dict) -> bool:
+    """Did the fault of this log entry take effect without a trace (see the module's doc)?"""
+    if entry["effect_at"] is None:
+        return False
+    if entry["class"] == "double_gesture":
+        return not entry.get("moved_again", True)
+    if entry["class"] == "swipe_dropped":
+        return bool(entry.get("same_stroke", False))
+    return False
 
 
 class FrameLost(RuntimeError):
@@ -114,6 +133,7 @@ class WorldFaults:
         self._turned_deg = 0.0
         self._freeze: dict = {}  # the app_freeze entry of the app's last freeze
         self._doubled: dict = {}  # the double_gesture entry that took effect last
+        self._received: dict[float, str | None] = {}  # time_up of each gesture the app received: on_gesture's answer
 
     # ---------------------------------------------------------------- injecting
     def between_moves(self) -> str | None:
@@ -135,6 +155,7 @@ class WorldFaults:
                                      rng.uniform(-f["nudge_max_deg"], f["nudge_max_deg"])))
             entry["effect_at"] = entry["time"]
         elif fault_class == "swipe_dropped":
+            entry["_touches_before"] = int(self._core.touch_count)
             self._core.drop_next_swipe(1)
         elif fault_class == "app_freeze":
             entry["duration_s"] = float(rng.uniform(f["freeze_min_s"], f["freeze_max_s"]))
@@ -182,6 +203,11 @@ class WorldFaults:
     def on_gesture(self, time: float) -> str | None:
         """A gesture reaches the app at `time`: "ignore" (the app is frozen, or a freeze starts now),
         "twice" (a double_gesture), or None (the app applies it once)."""
+        answer = self._on_gesture(time)
+        self._received[float(time)] = answer
+        return answer
+
+    def _on_gesture(self, time: float) -> str | None:
         if self._app.frozen(time):
             self._freeze["ignored_gestures"] += 1
             return "ignore"
@@ -204,13 +230,34 @@ class WorldFaults:
         drops = self._waiting["swipe_dropped"]
         while drops and len(drops) > self._core.drops_pending:
             lost = self._core.dropped_touches()
-            self._took_effect("swipe_dropped", lost[-1].time_up if lost else self._core.time)
+            entry = self._took_effect("swipe_dropped", lost[-1].time_up if lost else self._core.time)
+            if lost:
+                entry["_lost"] = (lost[-1].time_down, lost[-1].time_up, int(lost[-1].gesture))
+        for entry in self.log:
+            if entry["class"] == "swipe_dropped" and "_lost" in entry and "same_stroke" not in entry:
+                self._same_stroke(entry)
         stalls = self._core.stalls
         while self._waiting["joint_stall"] and len(stalls) > self._waiting["joint_stall"][0]["_stalls_before"]:
             entry = self._waiting["joint_stall"][0]
             s = stalls[entry["_stalls_before"]]
             entry["joint"] = int(s["actuator"])
             self._took_effect("joint_stall", s["start"])
+
+    def _same_stroke(self, entry: dict) -> None:
+        """A lost swipe's same_stroke, once the touch after it is in the log and its gesture was offered
+        to the app: that touch came down within SAME_STROKE_S of the lost one's lift with the same
+        gesture, and the app applied it (it was not frozen)."""
+        down, up, gesture = entry["_lost"]
+        later = [t for t in self._core.touches(entry["_touches_before"]) if t.time_down > down]
+        if not later:
+            return
+        after = min(later, key=lambda t: t.time_down)
+        if after.gesture == gesture and after.time_down - up <= SAME_STROKE_S:
+            if after.time_up not in self._received:
+                return  # not offered to the app yet
+            entry["same_stroke"] = self._received[after.time_up] != "ignore"
+        else:
+            entry["same_stroke"] = False
 
     # ---------------------------------------------------------------- the record
     def counts(self) -> dict[str, dict[str, int]]:

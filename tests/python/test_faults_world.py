@@ -169,3 +169,81 @@ def test_a_stalled_joint_lags_its_command():
     assert lag > free_lag + 0.03  # held while its command went on
     assert counts(stalled, "joint_stall") == {"injected": 1, "took_effect": 1}
     assert counts(free, "joint_stall") == {"injected": 0, "took_effect": 0}
+
+
+class _Panel:
+    """The C++ world's touch log as the faults see it: a touch lifts and is lost (a drop pending) or logged."""
+
+    screen_frame = type("Frame", (), {"center": np.zeros(3)})()
+    stalls: list = []
+    stalls_pending = 0
+    time = 0.0
+
+    def __init__(self):
+        self.log, self.lost, self.drops_pending = [], [], 0
+
+    touch_count = property(lambda self: len(self.log))
+
+    def drop_next_swipe(self, n):
+        self.drops_pending += n
+
+    def dropped_touches(self):
+        return list(self.lost)
+
+    def touches(self, start=0):
+        return self.log[start:]
+
+    def touch(self, down, up, gesture):
+        t = type("Touch", (), {"time_down": down, "time_up": up, "gesture": gesture})()
+        if self.drops_pending:
+            self.drops_pending -= 1
+            self.lost.append(t)
+        else:
+            self.log.append(t)
+        return t
+
+
+class _App:
+    def __init__(self):
+        self.until = -1.0
+
+    def freeze(self, start, end):
+        self.until = end
+
+    def frozen(self, time):
+        return time < self.until
+
+
+def test_a_lost_swipe_whose_stroke_touched_again_with_the_same_gesture_leaves_no_trace():
+    # `hard` game 4,000,012 near t = 41.2 s: the stylus bounced on a left swipe (two touches 30 ms
+    # apart, both left); the fault lost the first, the app applied the second: the game moved once, as
+    # the swipe asked - nothing the robot senses differs from a swipe without the fault.
+    from baxter2048.robot.referee import fault_accounts
+
+    left, down = game.ACTIONS.index("left"), game.ACTIONS.index("down")
+
+    def lost_then(gap_s, gesture, frozen=False):
+        panel = _Panel()
+        wf = faults.WorldFaults(panel, _App())
+        wf.inject("swipe_dropped")
+        if frozen:
+            wf.inject("app_freeze")  # the app hangs at the next gesture it receives
+        panel.touch(41.086, 41.198, left)
+        after = panel.touch(41.198 + gap_s, 41.198 + gap_s + 0.07, gesture)
+        wf.sync()
+        entry = wf.log[0]
+        assert entry["effect_at"] == 41.198
+        if gap_s < faults.SAME_STROKE_S and gesture == left:
+            assert "same_stroke" not in entry  # undecided until the app had the next touch
+        wf.on_gesture(after.time_up)
+        wf.sync()
+        return entry
+    bounced = lost_then(0.03, left)
+    assert bounced["same_stroke"] and faults.unobservable(bounced)
+    assert fault_accounts([bounced], [])["swipe_dropped"] == {"injected": 1, "detected": 0, "recovered": 0,
+                                                             "unobservable": 1}
+    # The robot's next swipe (a view and a picture later), another gesture, or a frozen app that
+    # ignored the second touch: the lost swipe shows (the board did not change).
+    for entry in (lost_then(0.8, left), lost_then(0.03, down), lost_then(0.03, left, frozen=True)):
+        assert entry["same_stroke"] is False and not faults.unobservable(entry)
+    assert not faults.unobservable({"class": "joint_stall", "effect_at": 1.0})

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from baxter2048.faults import FAULT_CLASSES
+from baxter2048.faults import FAULT_CLASSES, unobservable
 from baxter2048.reality import Reality
 from baxter2048.robot.recovery import SYMPTOM_OF, SYMPTOMS
 from baxter2048.robot.report import GameReport, MoveRecord
@@ -42,8 +42,9 @@ def fault_accounts(fault_log: list[dict], notices: list) -> dict:
     """Per fault class {"injected", "detected", "recovered", "unobservable"}, and "unmatched" (notices by
     symptom that no injected fault explains). An injected fault is detected when a notice of its
     symptom (recovery.SYMPTOM_OF) has its effect's time in its window (each notice explains one
-    fault), recovered when that notice says so; unobservable when it took effect without a trace (a
-    double gesture whose second application moved nothing). A fault still waiting for its event at
+    fault), recovered when that notice says so; unobservable when it took effect without a trace
+    (faults.unobservable: a double gesture whose second application moved nothing, a lost swipe whose
+    stroke's next touch made the same gesture and reached the game). A fault still waiting for its event at
     the end is injected only."""
     out = {c: {"injected": 0, "detected": 0, "recovered": 0, "unobservable": 0} for c in FAULT_CLASSES}
     used = [False] * len(notices)
@@ -53,7 +54,7 @@ def fault_accounts(fault_log: list[dict], notices: list) -> dict:
         t = entry["effect_at"]
         if t is None:
             continue
-        if entry["class"] == "double_gesture" and not entry.get("moved_again", True):
+        if unobservable(entry):
             acc["unobservable"] += 1
             continue
         for i, n in enumerate(notices):
