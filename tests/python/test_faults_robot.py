@@ -220,6 +220,53 @@ def test_a_joint_lag_is_judged_against_moves_that_move_each_joint_alike_and_a_fe
     assert np.allclose(unseen, RecoverySettings().lag_first_per_rad)
 
 
+def test_a_joint_lag_on_a_move_watched_before_is_judged_against_that_moves_own_misses():
+    # `hard` game 4,000,004: back to the view after a right swipe, joint 0 turns 7 mrad of a 200 mrad
+    # move and misses the model by 0.3-0.7 mrad each time (the other joints by up to 20 mrad, alike
+    # each time); stalled for 0.1-0.25 s, it missed by 1.2-2.0 mrad - under the bar of moves alike
+    # (1.5 mrad and a share of the move's size), unnoticed, 4 stalls of 4. Against the same move's own
+    # misses, knot by knot, the stall shows; a miss like the earlier ones does not, nor a joint that
+    # leads its prediction (a stall only holds a joint back), nor one of the few moves that start at
+    # another phase of the joint loop.
+    from baxter2048.robot.recovery import Recovery
+
+    rng = np.random.default_rng(0)
+    rec = Recovery(body=None)
+    start = np.zeros(7)
+    target = np.array([0.007, -0.149, 0.119, 0.031, 0.103, 0.199, 0.0004])
+    knots = 26
+    s = np.linspace(0.0, 1.0, knots)[:, None]
+    progress = 10 * s**3 - 15 * s**4 + 6 * s**5
+    model_miss = np.array([0.0005, 0.015, 0.014, 0.0045, 0.012, 0.02, 0.0004]) * np.sin(np.pi * s) * np.sign(target)
+
+    def move(sd=0.0001):
+        return model_miss + rng.normal(0.0, sd, (knots, 7))
+
+    def record(error):
+        starts, errors = rec._lag_traces.setdefault(rec._target_key(target), ([], []))
+        starts.append(start + rng.normal(0, 0.0005, 7))
+        errors.append(error)
+    for _ in range(RecoverySettings().lag_same_min - 1):
+        record(move())
+    assert rec._lag_beyond_same(start, target, move()) is None  # not watched often enough yet
+    shift = np.zeros((knots, 7))  # a move that starts at another phase of the 100 Hz joint loop: the
+    shift[1:, 5] = np.diff(model_miss[:, 5])  # fast wrist's misses a few mrad off, now and then
+    for k in range(20):
+        record(move() + (shift if k % 5 == 2 else 0.0))
+    assert rec._lag_beyond_same(start, target, move()).max() < 0
+    assert 1e3 * np.abs(shift).max() > 1.5 and rec._lag_beyond_same(start, target, move() + shift).max() < 0
+    stalled = move()
+    held = s[:, 0] < 0.35  # joint 0 held for the first 0.1 s of the move, then it catches up
+    stalled[held, 0] -= target[0] * progress[held, 0]
+    stalled[~held, 0] -= target[0] * progress[held, 0][-1] * np.exp(-(s[~held, 0] - 0.35) / 0.1)
+    assert 1e3 * np.abs(stalled[:, 0]).max() < 2.5  # a miss the rule of moves alike lets pass
+    excess = rec._lag_beyond_same(start, target, stalled)
+    assert int(np.argmax(excess)) == 0 and excess[0] > 0
+    ahead = move()
+    ahead[:, 0] += target[0] * progress[:, 0] * np.sin(np.pi * s[:, 0])
+    assert rec._lag_beyond_same(start, target, ahead)[0] < 0
+
+
 def test_a_direction_pressed_deeper_is_planned_that_much_lower_into_the_glass_up_to_its_limit():
     # A swipe the board ignored with the glass where it is believed: that direction's plans aim
     # retry_press_step_m deeper from then on (the true arm stopped short), at most retry_press_max_m;

@@ -10,8 +10,9 @@ whether it recovered):
 - "moved_twice": the board changed as two moves in the swipe's direction would -> go on from the
   board the camera sees;
 - "joint_lag": during a move to a view, a joint's encoders missed the robot's own model's prediction
-  for the same joint targets far more than the true arm's moves alike have missed it
-  (`Recovery.move`) -> hold until the arm is at rest (else move again).
+  for the same joint targets far more than the true arm's moves alike have missed it, or, for a move
+  watched often before, fell behind that move's own misses knot by knot (`Recovery.move`) -> hold
+  until the arm is at rest (else move again).
 The referee matches the notices with the faults the world injected (by class and time window) for the
 report's per-class counts (`referee.fault_accounts`).
 """
@@ -59,6 +60,21 @@ class RecoverySettings:
     lag_spread: float = 3.0
     lag_first_per_rad: float = 0.2
     lag_min_motion_rad: float = 0.01  # moves smaller than this teach nothing
+    # ... unless the same move was watched before: at least lag_same_min earlier moves to the same
+    # target (each joint's rounded to lag_same_rad) from about the same start (every joint's command
+    # within lag_same_rad), whose misses trace about the same path knot by knot (the model errs alike
+    # on the same motion). Then a joint lags when, at some knot, it falls behind (against its motion)
+    # the median of the last lag_same_max such moves' misses by more than lag_same_spread times the
+    # 90th percentile of their own largest distances from that median (a move that starts at another
+    # phase of the 100 Hz joint loop misses a fast joint's path by a few mrad more: one in five or
+    # so), plus lag_same_floor_mrad (the encoders' noise). A move watched fewer
+    # times is judged against moves alike, but a miss it did not fall behind those few by more than
+    # lag_model_mrad is none.
+    lag_same_rad: float = 0.003
+    lag_same_min: int = 6
+    lag_same_max: int = 30
+    lag_same_spread: float = 2.0
+    lag_same_floor_mrad: float = 0.3
     rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
     rest_hold_s: float = 0.1        # ... of this long
     max_rest_holds: int = 5         # holds before the move is made again
@@ -116,6 +132,9 @@ class Recovery:
         self._lag_moves: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self._lag_arrays: list[np.ndarray] | None = None  # _lag_table's copy of _lag_moves, its first
         self._lag_rows = 0                                 # _lag_rows rows filled
+        # Per target (each joint's rounded to lag_same_rad): the start commands and the misses at each
+        # knot (knot x joint) of the watched moves to it.
+        self._lag_traces: dict[tuple, tuple[list, list]] = {}
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -197,12 +216,55 @@ class Recovery:
         self.last_lag = (command, error)
         s = self.settings
         joint_motion = np.abs(command - start).max(axis=0)
-        fraction = self._lag_fraction(direction, joint_motion, motion)
-        excess = 1e3 * (np.abs(error).max(axis=0) - fraction * motion) - s.lag_model_mrad
+        excess = self._lag_beyond_same(start, q_target, error)
+        if excess is None:
+            fraction = self._lag_fraction(direction, joint_motion, motion)
+            excess = 1e3 * (np.abs(error).max(axis=0) - fraction * motion) - s.lag_model_mrad
+            same = self._behind_same(start, q_target, error)
+            if same is not None:  # a miss the same move has shown before, within lag_model_mrad, is none
+                excess = np.minimum(excess, same[0] - s.lag_model_mrad)
         if motion >= s.lag_min_motion_rad:  # every move (a rare lag leaves the lower quartile as it was)
             self._lag_moves.append((direction, joint_motion, np.abs(error).max(axis=0) / motion))
+        starts, errors = self._lag_traces.setdefault(self._target_key(q_target), ([], []))
+        starts.append(start)
+        errors.append(error)
         joint = int(np.argmax(excess))
         return (joint, float(excess[joint])) if excess[joint] > 0 else None
+
+    def _behind_same(self, start: np.ndarray, q_target: np.ndarray, error: np.ndarray):
+        """(mrad per joint: how far the move's misses, `error` (knot x joint), fell behind against the
+        joint's motion those of the same move watched before, at most - their median at each knot;
+        mrad per joint: the 90th percentile of those moves' own largest distances from that median; how
+        many), or None when that move was not watched before."""
+        s = self.settings
+        starts, errors = self._lag_traces.get(self._target_key(q_target), ([], []))
+        if not starts:
+            return None
+        near = np.flatnonzero(np.abs(np.array(starts) - start).max(axis=1) <= s.lag_same_rad)
+        if not len(near):
+            return None
+        same = [errors[i] for i in near[-s.lag_same_max:]]
+        knots = min(len(error), *(len(e) for e in same))
+        traces = np.array([e[:knots] for e in same])
+        median = np.median(traces, axis=0)
+        behind = -(error[:knots] - median) * np.sign(q_target - start)
+        spread = np.percentile(np.abs(traces - median).max(axis=1), 90, axis=0)
+        return 1e3 * behind.max(axis=0), 1e3 * spread, len(same)
+
+    def _target_key(self, q_target: np.ndarray) -> tuple:
+        """A watched move's target, each joint's rounded to lag_same_rad."""
+        return tuple(np.round(q_target / self.settings.lag_same_rad).astype(int).tolist())
+
+    def _lag_beyond_same(self, start: np.ndarray, q_target: np.ndarray, error: np.ndarray) -> np.ndarray | None:
+        """Per joint, mrad: how far the move's misses (`error`, knot x joint) fell behind, against each
+        joint's motion, those of the same move watched before beyond what they vary among themselves;
+        None when that move was not watched lag_same_min times yet."""
+        s = self.settings
+        same = self._behind_same(start, q_target, error)
+        if same is None or same[2] < s.lag_same_min:
+            return None
+        behind, spread, _ = same
+        return behind - s.lag_same_spread * spread - s.lag_same_floor_mrad
 
     def _lag_fraction(self, direction: np.ndarray, joint_motion: np.ndarray, motion: float) -> np.ndarray:
         """Per joint, the fraction of a move's size (`motion`) by which the arm may miss the model's
