@@ -327,3 +327,28 @@ def test_a_reading_whose_hidden_cells_could_hold_the_gesture_applied_twice_is_no
     reading = BoardReading(True, seen, np.full((4, 4), 0.99, np.float32), np.zeros((4, 2), np.float32))
     looks.clear()
     assert np.array_equal(player._read_confident(prev, left)[0].values, seen) and len(looks) == 1
+
+
+def test_a_move_that_ends_the_game_only_applied_twice_is_taken_for_the_end_when_the_screen_goes_unreadable():
+    # `hard` game 4,000,009 at 5453fa0, move 508: the app applied the gesture twice (a double gesture)
+    # and the second slide's new tile left no legal move; the game-over overlay washed the tiles out,
+    # and as the move applied once could not end the game, the robot failed ("no usable reading").
+    from types import SimpleNamespace
+
+    from baxter2048.robot.player import RobotPlayer, can_end
+    from baxter2048.robot.settings import RobotFailure
+
+    board = np.array([[256, 16, 2, 256], [512, 16, 512, 32], [8, 32, 32, 8], [64, 256, 256, 2]])
+    up = game.ACTIONS.index("up")
+    assert rules.terminal_successors(board, up)[0] == 0 and can_end(board, up)
+    assert not can_end(board, up, repeats=1) and not can_end(np.array([[2, 0, 0, 0]] + [[0] * 4] * 3), up)
+    player = RobotPlayer(policy.make_agent("random"), seed=0)
+    player.swipe = lambda action, fresh=False: (SimpleNamespace(gesture="up", peak_force_n=1.0), 0.0)
+
+    def unreadable(prev, action):
+        raise RobotFailure("move 1: no usable reading after 6 captures")
+    player.read_confident = unreadable
+    player.referee.between_moves = lambda: None
+    player.referee.end_move = lambda *args: None
+    player.referee.inferred_game_over = lambda: None
+    assert player._move(board, up) is None and player.report.ended.startswith("game over (inferred")

@@ -63,6 +63,27 @@ from baxter2048.stats import FirstReach
 from baxter2048.vision import BoardReader, BoardReading, default_reader
 
 
+def can_end(board: np.ndarray, action: int, repeats: int = 2) -> bool:
+    """Can `action` on `board` leave a board with no legal move, its gesture applied once or up to
+    `repeats` times (a gesture the app applied twice, a stroke the panel reported as two touches),
+    each slide followed by a new 2 or 4?"""
+    level = [np.asarray(board)]
+    for _ in range(repeats):
+        after_all = []
+        for b in level:
+            if terminal_successors(b, action)[0] > 0:
+                return True
+            after, moved = legal_successors(b, action)
+            if moved:
+                for r, c in np.argwhere(after == 0):
+                    for v in (2, 4):
+                        spawned = after.copy()
+                        spawned[r, c] = v
+                        after_all.append(spawned)
+        level = after_all
+    return False
+
+
 class _Relocalize(Exception):
     """The board moved in the image: localize again and read again."""
 
@@ -414,7 +435,7 @@ class RobotPlayer:
             try:
                 reading, n = self.read_confident(board, action)
             except RobotFailure:
-                if terminal_successors(board, action)[0] > 0:
+                if can_end(board, action):
                     # The move can have ended the game, and the screen has become unreadable: it shows
                     # the game-over overlay, which washes the tiles out (the classifier is not made to
                     # read through it). Any other outcome leaves a readable board.
