@@ -204,6 +204,54 @@ def _travel_px(touch, direction: int) -> float:
     return float((touch.x_up - touch.x_down) * vx + (touch.y_up - touch.y_down) * vy)
 
 
+def split_harmless(world, result, direction: int, phases: int = 8, draws: int = 101) -> float | None:
+    """Referee: the share of the panel's possible splits of this swipe's touch (its lift for one report
+    in the touch's middle half by report count, TouchPanel.split_prob) that would still make exactly one
+    gesture, the intended one: the swipe replayed through the panel's rules (its report rate and
+    touch-down threshold, report phases spread over a period, no jitter). None: no touch of the swipe
+    makes the intended gesture, or the panel reports every step and never splits."""
+    from baxter2048.sim import gesture_of
+
+    panel, cfg = world.core.touch_panel, world.touch_config()
+    samples = np.asarray(world.touch_samples())
+    t = np.asarray(result.time, dtype=np.float64)
+    if not len(t) or panel.report_hz <= 0:
+        return None
+    at = {round(float(s[0]), 6): s[1:] for s in samples if t[0] - 1e-9 <= s[0] <= t[-1] + 1e-9}
+    period, down = 1.0 / panel.report_hz, cfg.down_force * panel.down_force_scale
+    scale = 1.0 / cfg.pixels_per_css_pixel
+
+    def gesture(a, b) -> int:
+        return gesture_of((b[0] - a[0]) * scale, (b[1] - a[1]) * scale, cfg.swipe_threshold_css)
+
+    shares = []
+    for phase in np.arange(phases) * period / phases:
+        touches, now, nxt = [], None, t[0] + phase
+        for ti in t:
+            if ti < nxt - 1e-9:
+                continue
+            nxt += period
+            x, y, f = at.get(round(float(ti), 6), (0.0, 0.0, 0.0))
+            if now is None and f >= down:
+                now = []
+            if now is not None and f >= cfg.up_force:
+                now.append((x, y))
+            elif now is not None:
+                touches.append(now)
+                now = None
+        main = [r for r in touches + ([now] if now else []) if len(r) >= 2 and gesture(r[0], r[-1]) == direction]
+        if not main:
+            return None
+        r, n = main[0], len(main[0])
+        ok = 0
+        for u in np.linspace(0.0, 1.0, draws):
+            k = int(np.clip(np.floor((0.25 + 0.5 * u) * n + 0.5), 1, n - 1))
+            g = [gesture(r[0], r[k - 1]), gesture(r[k], r[n - 1])]
+            ok += g.count(-1) == 1 and direction in g
+        shares.append(ok / draws)
+    return float(np.mean(shares))
+
+
 def _classify(result) -> str:
     if result.registered_intended:
         return "correct"
@@ -335,6 +383,10 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
         report["registered_exactly_once"] = once
         report["not_localized"] = [{"trial": e["trial"], "error": e["error"]} for e in details
                                    if e["outcome"] == "not_localized"]
+        shares = [e["split_harmless"] for e in details if e.get("split_harmless") is not None]
+        if shares:  # the panel's splits this run's swipes would survive (see split_harmless)
+            report["split_harmless"] = {"mean": float(np.mean(shares)), "min": float(np.min(shares)),
+                                        "swipes": len(shares), "all": sum(1 for v in shares if v == 1.0)}
         retried = [e["second_try"] for e in details if "second_try" in e]
         report["second_tries"] = {"tried": len(retried),
                                   "correct": sum(1 for r in retried if r["outcome"] == "correct"),
@@ -433,11 +485,17 @@ def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed:
             entry.update(outcome="not_localized", error=str(e))
             return entry
         entry["localization"] = rs.localization
+        with rs.world.referee():
+            before = rs.world.touch_events()
         try:
             plan, result = rs.swipe(d, dq)
         except control.UnreachableWaypoint as e:
             entry.update(outcome="unreachable", error=str(e))
             return entry
+        with rs.world.referee():  # what the panel did to this swipe's touches (the report's, after the fact)
+            after = rs.world.touch_events()
+            entry["panel"] = {k: after[k] - before[k] for k in ("dropped", "split")}
+            entry["split_harmless"] = split_harmless(rs.world, result, control.DIRECTIONS.index(d))
         is_unsafe = result.unsafe_force or result.peak_force_n > 5.0
         entry.update(outcome=_classify(result), unsafe_force=bool(is_unsafe),
                      gestures=[t.gesture for t in result.touches if t.gesture >= 0], **_summary(plan, result))
