@@ -71,7 +71,7 @@ def planner_settings(threads: int = 2, max_iterations: int = 15, linearized_subs
     """The planner's settings with the options most worth changing: threads for the per-knot
     linearization and line search; the iLQR's iteration budget; linearized_substeps: mjd_transitionFD
     calls per 12 ms knot (1 = reuse for all 6 substeps, 6 = exact chain); swipe_length in m (None: the
-    task's default, SwipeTaskSettings: 6 mm);
+    task's default, SwipeTaskSettings: 8 mm);
     prune_collisions: plan on a model whose contacts are pruned to the stylus and the phone; ilqr:
     IlqrSettings fields by name; gate_contacts: skip collision detection on the physics steps where no
     contact can arise (the same plan, faster); task: SwipeTaskSettings fields by name (dwell_start, ...)."""

@@ -43,19 +43,13 @@ struct SwipeTaskSettings {
   int knot_touch_start = 30;    // 0.36 s: on the glass at the start point
   int knot_touch_end = 48;      // 0.58 s: on the glass at the end point (midway halfway between)
   int knot_lift = 52;           // 0.62 s: lifted above the end point, then held
-  // The game needs more than 10 CSS px (2 mm) on the dominant axis: 6 mm is 30 CSS px, 3x that, so a
+  // The game needs more than 10 CSS px (2 mm) on the dominant axis: 8 mm is 40 CSS px, 4x that, so a
   // touch-down or lift-off a millimetre off its place still swipes.
-  double swipe_length = 0.006;  // m; 60 px = 30 CSS px
+  double swipe_length = 0.008;  // m; 80 px = 40 CSS px
   // Knots of the contact phase the tip rests on the start point (pressing) before the drag, and on the
-  // end point after it. A panel that splits a touch (lifts it for one report in the touch's middle
-  // half by report count: TouchPanel.split_prob) makes two gestures of a drag spread over the whole
-  // touch. Resting 11 of the 18 knots first and dragging in the last 7 puts the splits where the first
-  // part has moved less than the game's 2 mm and the second more: one gesture either way, in the same
-  // robot time. The touch ends with the arm's own lift, so where its last quarter begins hardly
-  // depends on when it came down (a drag at the start and a resting end would: measured, 6 of 8 hard
-  // swipes registered). A 6-knot drag pressed harder (the drag's in-plane push shows on the glass:
-  // 4.95 N at most over 400 hard swipes against 3.47 N for the drag over the whole contact).
-  int dwell_start = 11;
+  // end point after it: a touch that comes down a little late, or a panel whose touch-down threshold
+  // lies higher, still starts where the drag does, so the touch travels the whole swipe_length.
+  int dwell_start = 0;
   int dwell_end = 0;
   double max_board_fraction = 0.7;  // the swipe spans at most this fraction of the board's extent
   double hover_height = 0.004;  // m above the glass at the hover and lift-off waypoints

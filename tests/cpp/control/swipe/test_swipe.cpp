@@ -2,7 +2,6 @@
 // and one full plan + execution whose gesture the touchscreen must register.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -89,32 +88,6 @@ TEST(SwipeTask, DwellsRestTheTipOnTheEndsOfTheDrag) {
   EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
   bad.dwell_end = -1;
   EXPECT_THROW(make_swipe_reference(screen, board, game::kUp, screen.center, bad), std::invalid_argument);
-}
-
-TEST(SwipeTask, TheDefaultDragMakesOneGestureWhereverAPanelSplitsTheTouch) {
-  // A panel that splits a touch lifts it for one report in the touch's middle half (by report count):
-  // two touches, each with its own gesture if it moved more than the game's 10 CSS px (20 px here).
-  // The reference's touch is its contact phase, touch start to touch end; at its knots, every split of
-  // the touch's middle half leaves one piece under the threshold and one over it.
-  const sim::ScreenFrame screen = test_screen();
-  const BoardRect board{40, 400, 600, 960};
-  const SwipeTaskSettings s;
-  const Eigen::Vector2d dir_px[4] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
-  for (int d = 0; d < 4; ++d) {
-    const SwipeReference r =
-        make_swipe_reference(screen, board, static_cast<game::Direction>(d), screen.center + 0.2 * screen.normal, s);
-    auto along = [&](int a, int b) {
-      const Eigen::Vector2d pa = screen.world_to_pixel(r.tip[a]), pb = screen.world_to_pixel(r.tip[b]);
-      return (pb - pa).dot(dir_px[d]);
-    };
-    const int t0 = s.knot_touch_start, t1 = s.knot_touch_end, n = t1 - t0 + 1;
-    EXPECT_GT(along(t0, t1), 2 * 20.0) << "the whole touch swipes, with room to spare";
-    for (int k = t0 + static_cast<int>(std::lround(0.25 * n)); k <= t0 + static_cast<int>(std::lround(0.75 * n)); ++k) {
-      const double first = along(t0, k - 1), second = along(k, t1);
-      EXPECT_LT(std::abs(first), 20.0) << "split at knot " << k << ": the first piece would swipe too";
-      EXPECT_GT(second, 20.0) << "split at knot " << k << ": the second piece would not swipe";
-    }
-  }
 }
 
 TEST(SwipeTask, TimedSetsTheKnotsAndTheHorizonFromPhaseDurations) {
