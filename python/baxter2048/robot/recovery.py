@@ -25,7 +25,6 @@ import numpy as np
 
 from baxter2048 import faults as faults_mod
 from baxter2048.robot.body import Body
-from baxter2048.robot.model_follower import ModelFollower
 from baxter2048.robot.settings import RobotFailure
 
 SYMPTOMS = ("no_frame", "board_moved", "no_change", "moved_twice", "joint_lag")
@@ -86,15 +85,13 @@ class _JointWatch:
     """The world as a watched move sees it: every knot it follows is stepped alone (the same physics)
     and recorded with the encoders' reading after it; the rest is the world's."""
 
-    def __init__(self, world, model: ModelFollower):
+    def __init__(self, world):
         self.world = world
-        self.model = model
         self.command: list[np.ndarray] = []
         self.measured: list[np.ndarray] = []
 
     def follow(self, ctrl_trajectory, substeps: int = 6) -> None:
         traj = np.asarray(ctrl_trajectory, dtype=np.float64)
-        self.model.add(traj[:, :7], substeps)  # the model plays the same knots meanwhile, on its thread
         # What it returns is the touch log: the world's, unread.
         self.world.follow(traj, substeps, encoders=self.measured)
         self.command.extend(u[:7].copy() for u in traj)
@@ -204,21 +201,16 @@ class Recovery:
         body = self.body
         start = np.asarray(body.world.ctrl, dtype=np.float64)[:7]
         q0, qdot0 = body.joints()
-        model = ModelFollower(body.model.world, q0, qdot0, start)
-        watch = _JointWatch(body.world, model)
+        watch = _JointWatch(body.world)
         body.world = watch
         try:
             body.move_to(q_target)
-        except BaseException:
+        finally:
             body.world = watch.world
-            model.close()
-            raise
-        body.world = watch.world
-        predicted = model.joints()  # the arm's joints after each knot as the robot's model has them
         if not watch.command:
             return None
         command = np.array(watch.command)
-        error = np.array(watch.measured) - predicted
+        error = np.array(watch.measured) - self._predict(q0, qdot0, start, command)
         motion = float(np.abs(command - start).max())  # the move's size
         direction = (q_target - start) / max(float(np.linalg.norm(q_target - start)), 1e-12)
         self.last_lag = (command, error)
@@ -306,6 +298,25 @@ class Recovery:
         if self._lag_arrays is None:
             return tuple(np.empty((0, 7)) for _ in range(3))
         return tuple(a[:n] for a in self._lag_arrays)
+
+    def _predict(self, q0: np.ndarray, qdot0: np.ndarray, ctrl0: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """The arm's joints after each knot of `command` from (q0, qdot0, ctrl0) as the robot's model
+        has it (its nominal world, put back as it was)."""
+        world = self.body.model.world
+        saved = world.get_state()
+        state = {k: np.array(v, dtype=np.float64, copy=True) if k != "time" else v for k, v in saved.items()}
+        state["qpos"][:7], state["qvel"][:7], state["ctrl"][:7] = q0, qdot0, ctrl0
+        world.set_state(state)
+        core = world.core
+        out = np.empty_like(command)
+        try:
+            for k, u in enumerate(command):
+                core.set_ctrl(u)
+                core.step(6)
+                out[k] = np.asarray(core.get_state()[1], dtype=np.float64)[:7]
+        finally:
+            world.set_state(saved)
+        return out
 
     def _rest(self) -> bool:
         """Holds until no joint moves more than rest_mrad in a hold; True if it came to rest."""
