@@ -2,6 +2,8 @@
 //   extract_ms_<name>        one extract() with the extractor's buffers reused (the run-time path)
 //   fresh_extractor_ms_<name>  baseline: a new BoardExtractor per image (every buffer allocated again)
 //   extract_at_ms_<name>     tiles from known corners only (no detection)
+//   extract_near_ms_<name>   extract_near() from the corners a third of a pixel off (where a robot
+//                            that knows its camera expects the board): refine + verify, no search
 //   extract_ms_camera_640x400_x1.4   the 640x400 view 1.4 times brighter (washed out: the second,
 //                            fainter-edge detection pass runs)
 //   optics_ms_640x400        CameraOptics.apply with distortion, light, glare, blur, auto-exposure, noise
@@ -92,8 +94,16 @@ int main(int argc, char** argv) {
       e.extract(image);
     });
     const double at = median_ms(repeats, [&] { extractor.extract_at(image, corners); });
-    std::printf(",\n  \"extract_ms_%s\": %.3f,\n  \"fresh_extractor_ms_%s\": %.3f,\n  \"extract_at_ms_%s\": %.3f",
-                name.c_str(), reuse, name.c_str(), fresh, name.c_str(), at);
+    bv::Quad expected = corners;
+    for (auto& p : expected) p += cv::Point2f(0.3f, -0.2f);
+    if (!extractor.extract_near(image, expected).near) {
+      std::fprintf(stderr, "bench_vision: extract_near did not find the board where expected in %s\n", name.c_str());
+      return 1;
+    }
+    const double near = median_ms(repeats, [&] { extractor.extract_near(image, expected); });
+    std::printf(",\n  \"extract_ms_%s\": %.3f,\n  \"fresh_extractor_ms_%s\": %.3f,\n  \"extract_at_ms_%s\": %.3f"
+                ",\n  \"extract_near_ms_%s\": %.3f",
+                name.c_str(), reuse, name.c_str(), fresh, name.c_str(), at, name.c_str(), near);
   }
   const cv::Mat& view = images[2].second;
   cv::Mat bright;
