@@ -168,6 +168,17 @@ class Game:
         return f"Game(seed={self.seed}, score={self.score}, moves={self.moves}, max_tile={self.max_tile})"
 
 
+def random_moves(g: Game, seed: int, moves: int):
+    """Plays up to `moves` uniformly random legal moves on `g` (numpy's generator seeded `seed`), yielding
+    `g` after each; it stops early at the game's end."""
+    rng = np.random.default_rng(seed)
+    for _ in range(moves):
+        if g.over:
+            break
+        g.step(int(rng.choice(g.legal_actions())))
+        yield g
+
+
 def render_text(board, score: int | None = None) -> str:
     """A board as a box of text for terminals."""
     b = check_board(board)

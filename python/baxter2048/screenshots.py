@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from baxter2048 import _core, display, game, sim
 
 
@@ -22,11 +20,8 @@ def save_screenshots(folder, seed: int = 0, moves: int = 60) -> list[Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     g = game.Game(seed=seed)
-    rng = np.random.default_rng(seed)
-    for _ in range(moves):
-        if g.over:
-            break
-        g.step(int(rng.choice(g.legal_actions())))
+    for _ in game.random_moves(g, seed, moves):
+        pass
     world = sim.World(game=g)
     screen = display.draw_game(g)
     out = [folder / "display.png", folder / "hand_camera.png", folder / "overview.png"]

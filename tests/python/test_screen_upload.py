@@ -36,13 +36,7 @@ def _same_frames(worlds, picture=None) -> bool:
 
 
 def _games(seed: int, moves: int):
-    g = game.Game(seed=seed)
-    rng = np.random.default_rng(seed)
-    for _ in range(moves):
-        if g.over:
-            break
-        g.step(int(rng.choice(g.legal_actions())))
-        yield g
+    return game.random_moves(game.Game(seed=seed), seed, moves)
 
 
 # ------------------------------------------------------------------------ the texture upload
