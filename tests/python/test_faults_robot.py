@@ -329,7 +329,7 @@ def test_a_reading_whose_hidden_cells_could_hold_the_gesture_applied_twice_is_no
     assert np.array_equal(player._read_confident(prev, left)[0].values, seen) and len(looks) == 1
 
 
-def test_a_move_that_ends_the_game_only_applied_twice_is_taken_for_the_end_when_the_screen_goes_unreadable():
+def test_a_move_that_ends_the_game_only_applied_twice_is_taken_for_the_end_and_its_double_noticed():
     # `hard` game 4,000,009 at 5453fa0, move 508: the app applied the gesture twice (a double gesture)
     # and the second slide's new tile left no legal move; the game-over overlay washed the tiles out,
     # and as the move applied once could not end the game, the robot failed ("no usable reading").
@@ -352,3 +352,6 @@ def test_a_move_that_ends_the_game_only_applied_twice_is_taken_for_the_end_when_
     player.referee.end_move = lambda *args: None
     player.referee.inferred_game_over = lambda: None
     assert player._move(board, up) is None and player.report.ended.startswith("game over (inferred")
+    # ... and the double is noticed: only two applications of the move can have ended the game.
+    assert player.report.repeated_gestures == 1
+    assert [n.symptom for n in player.recovery.notices] == ["moved_twice"]

@@ -319,3 +319,30 @@ def test_refeeling_the_glass_under_the_board_corrects_an_estimate_off_along_its_
     assert np.abs(est.board_pose[:3, 3] - before[:3, 3]).max() < 1e-4
     with player.body.world.referee():
         assert not any(t.gesture >= 0 or t.unsafe for t in player.body.world.touches())
+
+
+def test_one_tap_that_reads_the_glass_high_does_not_move_the_estimate(monkeypatch):
+    # The glass where it is believed; the first tap of the refeel reads it 0.7 mm high (as one tap did at
+    # `hard`): the estimate stays, where trusting that tap would have lifted every later swipe off the glass.
+    import dataclasses
+
+    from baxter2048.policy import make_agent
+    from baxter2048.robot import touch
+
+    player = robot.RobotPlayer(make_agent("random"), seed=0)
+    feel, calls = touch.feel, []
+
+    def feel_first_high(body, point, normal, settings=None):
+        contact = feel(body, point, normal, settings)
+        calls.append(contact)
+        if len(calls) == 1:
+            contact = dataclasses.replace(contact, point=contact.point + 0.0007 * np.asarray(normal))
+        return contact
+
+    with player.body.world.robot_side():
+        player.localize()
+        before = player.localizer.estimate.board_pose.copy()
+        monkeypatch.setattr(touch, "feel", feel_first_high)
+        shift = player.localizer.refeel()
+    assert shift == 0.0 and len(calls) == 3  # felt again, twice, and the two true taps outvote the high one
+    assert np.array_equal(player.localizer.estimate.board_pose, before)

@@ -546,14 +546,30 @@ class Localizer:
         that much (the swipes are planned anew). The shift (m, along the normal; 0.0 when left alone).
         After a swipe the board ignored: the estimate's plane, from three touches beside the board,
         may lie a few tenths of a millimetre off under it, enough for a short swipe to miss the glass
-        or to press so hard that the stylus sticks."""
+        or to press so hard that the stylus sticks.
+        One tap is not trusted to move the estimate: a tap that says it lies off is felt again, and
+        the estimate moves by the two taps' mean when they agree within min_shift_m, else by the
+        median of three (a single bad tap, 0.7 mm high at `hard`, would make every later swipe of the
+        move miss the glass)."""
         est = self.estimate
         board = est.board_pose
         normal = board[:3, 2]
         x0, y0, x1, y1 = self.model.world.layout.board_px
         point = self.geometry.point(board, (x0 + x1) / 2, (y0 + y1) / 2)
-        contact = touch.feel(self.body, point, normal, self.settings.touch)
-        shift = float((contact.point - self.touch_offset() * normal - point) @ normal)
+
+        def tap() -> float:
+            contact = touch.feel(self.body, point, normal, self.settings.touch)
+            return float((contact.point - self.touch_offset() * normal - point) @ normal)
+
+        taps = [tap()]
+        if abs(taps[0]) <= min_shift_m:
+            return 0.0
+        taps.append(tap())
+        if abs(taps[1] - taps[0]) <= min_shift_m:
+            shift = 0.5 * (taps[0] + taps[1])
+        else:
+            taps.append(tap())
+            shift = float(np.median(taps))
         if abs(shift) <= min_shift_m:
             return 0.0
         moved = board.copy()

@@ -439,6 +439,12 @@ class RobotPlayer:
                     # The move can have ended the game, and the screen has become unreadable: it shows
                     # the game-over overlay, which washes the tiles out (the classifier is not made to
                     # read through it). Any other outcome leaves a readable board.
+                    if not can_end(board, action, repeats=1):
+                        # Applied once the move cannot end the game: the app applied the gesture twice.
+                        self.report.repeated_gestures += 1
+                        self.recovery.notice("moved_twice", self._swipe_start, recovered=True,
+                                             detail=f"the game ended as only two {game_mod.ACTIONS[action]} "
+                                                    f"moves can end it")
                     self.referee.end_move(board, action, result, solve, captures, swipes)
                     self.report.ended = "game over (inferred: the last move can end it; the screen is unreadable)"
                     self.referee.inferred_game_over()
