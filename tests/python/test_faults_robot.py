@@ -267,6 +267,45 @@ def test_a_joint_lag_on_a_move_watched_before_is_judged_against_that_moves_own_m
     assert rec._lag_beyond_same(start, target, ahead)[0] < 0
 
 
+def test_a_joint_held_on_a_move_that_turns_it_about_1_mrad_is_seen_from_what_it_took_back_of_its_motion():
+    # `hard` game 4,000,027 at t = 824.15 s: back to the view, joint 0's command swings 2-5 mrad only to
+    # counter the other joints, the joint itself turns about 1 mrad; the encoders' noise is 0.175 mrad.
+    # Stalled for the whole move (0.17 s), it stayed where it was: a miss of about its motion, under 2x
+    # the same move's own spread (the knots early in the move, where the start's noise shows), unseen.
+    # What the misses take back of the joint's motion (about all of it) shows it; the same move's own
+    # misses do not, nor a joint whose motion is within its noise (the last, 0.1 mrad).
+    from baxter2048.robot.recovery import Recovery
+
+    rng = np.random.default_rng(1)
+    rec = Recovery(body=None)
+    start = np.zeros(7)
+    target = np.array([-0.001, -0.129, 0.114, 0.052, 0.033, 0.197, 0.0001])
+    knots = 15
+    u = np.linspace(0.0, 1.0, knots)[:, None]
+    motion = target * (10 * u**3 - 15 * u**4 + 6 * u**5)
+    model_miss = np.array([0.0001, 0.011, 0.009, 0.004, 0.004, 0.02, 0.0]) * np.sin(np.pi * u) * np.sign(target)
+
+    def move():  # each reading's noise, and the start's, which the model's prediction starts from
+        return model_miss + rng.normal(0.0, 0.000175, (knots, 7)) + np.where(u < 0.3, 1, 0.3) * rng.normal(0, 0.0003, 7)
+
+    key = rec._target_key(target)
+    for _ in range(30):
+        starts, errors = rec._lag_traces.setdefault(key, ([], []))
+        starts.append(start + rng.normal(0, 0.0005, 7))
+        errors.append(move())
+        rec._lag_motions.setdefault(key, []).append(motion + rng.normal(0, 0.00005, (knots, 7)))
+    stalled = move()
+    stalled[:, 0] -= motion[:, 0]  # held where it was for the whole move
+    assert rec._lag_beyond_same(start, target, stalled).max() < 0  # under the same move's own spread
+    held = rec._held_same(start, target, stalled, motion)
+    assert int(np.argmax(held)) == 0 and held[0] > 0
+    for _ in range(30):
+        assert rec._held_same(start, target, move(), motion).max() < 0
+    tiny = move()
+    tiny[:, 6] -= motion[:, 6]
+    assert rec._held_same(start, target, tiny, motion)[6] == -np.inf
+
+
 def test_a_direction_pressed_deeper_is_planned_that_much_lower_into_the_glass_up_to_its_limit():
     # A swipe the board ignored with the glass where it is believed: that direction's plans aim
     # retry_press_step_m deeper from then on (the true arm stopped short), at most retry_press_max_m;

@@ -11,8 +11,8 @@ whether it recovered):
   board the camera sees;
 - "joint_lag": during a move to a view, a joint's encoders missed the robot's own model's prediction
   for the same joint targets far more than the true arm's moves alike have missed it, or, for a move
-  watched often before, fell behind that move's own misses knot by knot (`Recovery.move`) -> hold
-  until the arm is at rest (else move again).
+  watched often before, fell behind that move's own misses knot by knot or took back its motion as
+  a joint held where it was does (`Recovery.move`) -> hold until the arm is at rest (else move again).
 The referee matches the notices with the faults the world injected (by class and time window) for the
 report's per-class counts (`referee.fault_accounts`).
 """
@@ -75,6 +75,21 @@ class RecoverySettings:
     lag_same_max: int = 30
     lag_same_spread: float = 2.0
     lag_same_floor_mrad: float = 0.3
+    # A stalled joint is held where it was: on a move watched lag_same_min times, a joint whose motion
+    # (the model's from this start plus the median of the same move's misses) stands lag_held_path
+    # times out of those misses' scatter (their median distance from the median) is held when its
+    # misses, less those of the same move, take back between lag_held_min and lag_held_max of that
+    # motion (least squares, knot by knot; the start taken from the reading at the move's start and
+    # its first lag_held_start_knots knots, before the joint loop passes the new command on), and
+    # more than lag_held_spread times the 90th percentile of what the earlier such moves took back
+    # (a joint turned only ~1 mrad to counter the others, under its moves' own spread, is seen), by
+    # lag_held_floor_mrad more (a wrist turned a few tenths of a mrad misses by about that, now and then).
+    lag_held_min: float = 0.5
+    lag_held_max: float = 1.5
+    lag_held_spread: float = 2.0
+    lag_held_path: float = 4.0
+    lag_held_start_knots: int = 2
+    lag_held_floor_mrad: float = 0.1
     rest_mrad: float = 1.0          # after a lag: the arm is at rest when no joint moves more than this in a hold ...
     rest_hold_s: float = 0.1        # ... of this long
     max_rest_holds: int = 5         # holds before the move is made again
@@ -133,8 +148,10 @@ class Recovery:
         self._lag_arrays: list[np.ndarray] | None = None  # _lag_table's copy of _lag_moves, its first
         self._lag_rows = 0                                 # _lag_rows rows filled
         # Per target (each joint's rounded to lag_same_rad): the start commands and the misses at each
-        # knot (knot x joint) of the watched moves to it.
+        # knot (knot x joint) of the watched moves to it, and (_lag_motions) the model's motion of each
+        # from its start (knot x joint).
         self._lag_traces: dict[tuple, tuple[list, list]] = {}
+        self._lag_motions: dict[tuple, list] = {}
 
     def notice(self, symptom: str, t0: float, t1: float | None = None, detail: str = "",
                recovered: bool = False) -> Notice:
@@ -210,7 +227,10 @@ class Recovery:
         if not watch.command:
             return None
         command = np.array(watch.command)
-        error = np.array(watch.measured) - self._predict(q0, qdot0, start, command)
+        # From rest: a move to the view starts where a swipe's lift or a hold ended still, and the
+        # encoders' velocity (two readings a command period apart) is mostly their noise there.
+        predicted = self._predict(q0, np.zeros_like(qdot0), start, command)
+        error = np.array(watch.measured) - predicted
         motion = float(np.abs(command - start).max())  # the move's size
         direction = (q_target - start) / max(float(np.linalg.norm(q_target - start)), 1e-12)
         self.last_lag = (command, error)
@@ -223,11 +243,16 @@ class Recovery:
             same = self._behind_same(start, q_target, error)
             if same is not None:  # a miss the same move has shown before, within lag_model_mrad, is none
                 excess = np.minimum(excess, same[0] - s.lag_model_mrad)
+        else:
+            excess = np.maximum(excess, self._held_same(start, q_target, error, predicted - q0))
         if motion >= s.lag_min_motion_rad:  # every move (a rare lag leaves the lower quartile as it was)
             self._lag_moves.append((direction, joint_motion, np.abs(error).max(axis=0) / motion))
         starts, errors = self._lag_traces.setdefault(self._target_key(q_target), ([], []))
         starts.append(start)
         errors.append(error)
+        motions = self._lag_motions.setdefault(self._target_key(q_target), [])
+        motions.extend([None] * (len(errors) - 1 - len(motions)))
+        motions.append(predicted - q0)
         joint = int(np.argmax(excess))
         return (joint, float(excess[joint])) if excess[joint] > 0 else None
 
@@ -250,6 +275,41 @@ class Recovery:
         behind = -(error[:knots] - median) * np.sign(q_target - start)
         spread = np.percentile(np.abs(traces - median).max(axis=1), 90, axis=0)
         return 1e3 * behind.max(axis=0), 1e3 * spread, len(same)
+
+    def _held_same(self, start: np.ndarray, q_target: np.ndarray, error: np.ndarray,
+                   motion: np.ndarray) -> np.ndarray:
+        """Per joint, mrad: how much of its motion (`motion`: the model's from this start, knot x joint,
+        plus the median of the same move's misses) the move's misses (`error`) took back beyond the
+        bar of a held joint (RecoverySettings.lag_held_*); -inf where no bar holds (the move not
+        watched lag_same_min times with its motions, or a joint the test does not apply to)."""
+        s = self.settings
+        out = np.full(7, -np.inf)
+        key = self._target_key(q_target)
+        starts, errors = self._lag_traces.get(key, ([], []))
+        motions = self._lag_motions.get(key, [])
+        near = [i for i in np.flatnonzero(np.abs(np.array(starts) - start).max(axis=1) <= s.lag_same_rad)
+                if i < len(motions) and motions[i] is not None] if starts else []
+        near = near[-s.lag_same_max:]
+        if len(near) < s.lag_same_min:
+            return out
+        knots = min(len(error), *(len(errors[i]) for i in near))
+        traces = np.array([errors[i][:knots] for i in near])
+        median = np.median(traces, axis=0)
+        n0 = s.lag_held_start_knots
+
+        def taken_back(miss, path):  # the share of `path` that `miss` took back, per joint
+            miss = miss - miss[:n0].sum(axis=0) / (n0 + 1)  # the start: its reading (a miss of 0) and n0 knots
+            return -(miss * path).sum(axis=0) / np.maximum((path * path).sum(axis=0), 1e-18)
+
+        path = motion[:knots] + median
+        held = taken_back(error[:knots] - median, path)
+        before = np.array([taken_back(traces[k] - median, motions[i][:knots] + median) for k, i in enumerate(near)])
+        bar = np.maximum(s.lag_held_min, s.lag_held_spread * np.percentile(np.abs(before), 90, axis=0))
+        size = np.abs(path).max(axis=0)
+        scatter = np.median(np.abs(traces - median), axis=(0, 1))
+        applies = (size > s.lag_held_path * scatter) & (held <= s.lag_held_max)
+        out[applies] = (1e3 * (held - bar) * size - s.lag_held_floor_mrad)[applies]
+        return out
 
     def _target_key(self, q_target: np.ndarray) -> tuple:
         """A watched move's target, each joint's rounded to lag_same_rad."""
