@@ -88,6 +88,10 @@ void bind_settings(py::module_& m) {
   py::enum_<RegularizationType>(m, "RegularizationType")
       .value("CONTROL", RegularizationType::kControl)
       .value("STATE", RegularizationType::kState);
+  py::enum_<SwipeFeedback>(m, "SwipeFeedback", "cpp/control/swipe/execution.h")
+      .value("OPEN_LOOP", SwipeFeedback::kOpenLoop)
+      .value("FULL", SwipeFeedback::kFull)
+      .value("TANGENTIAL", SwipeFeedback::kTangential);
   py::class_<FiniteDifferenceSettings>(m, "FiniteDifferenceSettings", "cpp/control/ilqr/settings.h")
       .def(py::init<>())
       .FIELD(FiniteDifferenceSettings, epsilon)
@@ -256,6 +260,8 @@ void bind_plan(py::module_& m) {
       .def_property_readonly("end_px", [](const SwipePlan& p) { return p.reference.end_px; })
       .def_property_readonly("predicted_tip", [](const SwipePlan& p) { return stack3(p.predicted_tip); })
       .def_property_readonly("predicted_force", [](const SwipePlan& p) { return p.predicted_force; })
+      .def_property_readonly("tip_jacobian", [](const SwipePlan& p) { return gains(p.tip_jacobian); },
+                             "N+1 x 3 x 7: d tip / d q along the plan, on the planning model")
       .def_property_readonly("knot_duration", [](const SwipePlan& p) { return p.substeps * 0.002; })
       .def_property_readonly("duration_s", [](const SwipePlan& p) { return p.ilqr.u.size() * p.substeps * 0.002; },
                              "the swipe's robot time: its knots x the knot duration");
@@ -316,13 +322,20 @@ void bind_planner(py::module_& m) {
       }, py::arg("previous"), py::arg("knots_elapsed") = 0, py::arg("max_iterations") = 3,
          "Warm re-solve from the world's current state, seeded by `previous` shifted by knots_elapsed.");
 
-  m.def("execute", [](World& world, const SwipePlan& plan, bool feedback, const Eigen::Vector3d& intended_offset) {
+  m.def("execute", [](World& world, const SwipePlan& plan, SwipeFeedback feedback, const Eigen::Vector3d& intended_offset) {
     py::gil_scoped_release release;
     auto use = world.claim("control.execute");  // steps the world for 3 s: a second thread must not
     return execute_swipe(world, plan, feedback, intended_offset);
-  }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true, py::arg("intended_offset") = Eigen::Vector3d::Zero(),
-     "Executes a plan in the world with u = u_bar + K (x - x_bar); returns the SwipeExecution (tracking measured "
+  }, py::arg("world"), py::arg("plan"), py::arg("feedback"), py::arg("intended_offset") = Eigen::Vector3d::Zero(),
+     "Executes a plan in the world (SwipeFeedback: OPEN_LOOP, FULL u = u_bar + K (x - x_bar), or TANGENTIAL: the "
+     "plan's targets corrected by the tip's lag in the glass's plane until the touch); returns the SwipeExecution (tracking measured "
      "against the plan's reference moved by intended_offset, m).");
+  m.def("execute", [](World& world, const SwipePlan& plan, bool feedback, const Eigen::Vector3d& intended_offset) {
+    py::gil_scoped_release release;
+    auto use = world.claim("control.execute");
+    return execute_swipe(world, plan, feedback, intended_offset);
+  }, py::arg("world"), py::arg("plan"), py::arg("feedback") = true, py::arg("intended_offset") = Eigen::Vector3d::Zero(),
+     "execute with feedback True (FULL) or False (OPEN_LOOP).");
 }
 
 void bind_ik(py::module_& m) {

@@ -37,6 +37,10 @@ RegularizationType = _control.RegularizationType
 FiniteDifferenceMode = _control.FiniteDifferenceMode
 ArmIk = _control.ArmIk  # ArmIk(world.core, frame="stylus_tip", camera=False, settings=ArmIkSettings())
 ArmIkSettings = _control.ArmIkSettings
+SwipeFeedback = _control.SwipeFeedback
+# How execute plays a plan: its targets alone; u = u_bar + K (x - x_bar); or its targets corrected by the tip's
+# lag in the plane of the glass until the touch, the press left open loop (cpp/control/swipe/execution.h)
+FEEDBACK_MODES = {"open": SwipeFeedback.OPEN_LOOP, "full": SwipeFeedback.FULL, "tangential": SwipeFeedback.TANGENTIAL}
 DIRECTIONS = game.ACTIONS
 direction_name = game.direction_name
 PHASES = ("approach", "descend", "contact", "lift", "hold")
@@ -134,6 +138,17 @@ class SwipeResult:
         return self.tip[self.force > 0]
 
 
+def feedback_mode(feedback) -> SwipeFeedback:
+    """True: "full", False: "open", or one of FEEDBACK_MODES by name (or a SwipeFeedback)."""
+    if isinstance(feedback, SwipeFeedback):
+        return feedback
+    if isinstance(feedback, (bool, np.bool_)):
+        return SwipeFeedback.FULL if feedback else SwipeFeedback.OPEN_LOOP
+    if isinstance(feedback, str) and feedback in FEEDBACK_MODES:
+        return FEEDBACK_MODES[feedback]
+    raise ValueError(f"feedback must be True, False or one of {', '.join(FEEDBACK_MODES)}; got {feedback!r}")
+
+
 def _sim_world(world) -> sim.World:
     if not isinstance(world, sim.World):
         raise TypeError(f"expected a baxter2048.sim.World, got {type(world).__name__}")
@@ -182,12 +197,12 @@ class SwipeController:
         reference too: the result covers the remaining horizon - knots_elapsed knots)."""
         return self._planner.replan(plan, int(knots_elapsed), int(max_iterations))
 
-    def execute(self, plan: SwipePlan, feedback: bool = True) -> SwipeResult:
+    def execute(self, plan: SwipePlan, feedback: bool | str = True) -> SwipeResult:
         """Plays the plan in the world (plan.duration_s of simulation); the touches it registers reach
-        the world's game (sim.World.apply_touches), as after any physics step."""
+        the world's game (sim.World.apply_touches), as after any physics step. feedback: see feedback_mode."""
         return execute(self.world, plan, feedback)
 
-    def swipe(self, direction, feedback: bool = True) -> tuple[SwipePlan, SwipeResult]:
+    def swipe(self, direction, feedback: bool | str = True) -> tuple[SwipePlan, SwipeResult]:
         plan = self.plan(direction)
         return plan, self.execute(plan, feedback=feedback)
 
@@ -197,7 +212,7 @@ def plan_swipe(world, direction, **settings) -> SwipePlan:
     return SwipeController(world, **settings).plan(direction)
 
 
-def execute(world, plan: SwipePlan, feedback: bool = True, intended_offset=None) -> SwipeResult:
+def execute(world, plan: SwipePlan, feedback: bool | str = True, intended_offset=None) -> SwipeResult:
     """Executes a plan made for this world (see SwipeController.execute). intended_offset (m, base
     frame): where the tip is wanted lies this far from the plan's reference (a plan aimed at a glass
     moved against the arm's sag); the tracking is measured there."""
@@ -205,7 +220,7 @@ def execute(world, plan: SwipePlan, feedback: bool = True, intended_offset=None)
     offset = np.zeros(3) if intended_offset is None else np.asarray(intended_offset, dtype=np.float64)
     if offset.shape != (3,) or not np.isfinite(offset).all():
         raise ValueError(f"intended_offset must be 3 finite numbers (m), got {intended_offset!r}")
-    result = SwipeResult(plan, _control.execute(world.core, plan, bool(feedback), offset))
+    result = SwipeResult(plan, _control.execute(world.core, plan, feedback_mode(feedback), offset))
     world.apply_touches()
     return result
 

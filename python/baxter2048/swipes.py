@@ -90,6 +90,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="where the trials run: local (processes on this machine) or ray (a Ray runtime here, "
                              "or the cluster at --address); the trials' outcomes are the same")
     parser.add_argument("--address", metavar="ADDR", help="--backend ray: the cluster's address (auto, or HOST:PORT)")
+    parser.add_argument("--feedback", choices=("open", "full", "tangential"), default=None,
+                        help="how the swipes use the plan's gains (control.FEEDBACK_MODES; default: the robot's "
+                             "RobotSettings.swipe_feedback, and full at --reality ideal)")
     from baxter2048.play import add_reality_arguments
 
     add_reality_arguments(parser)
@@ -99,7 +102,7 @@ class RobotSwipe:
     """One swipe as the robot makes it, in a world drawn at a reality level: the phone found, the
     plan made on the robot's model from its viewing pose (plus dq), executed in the world."""
 
-    def __init__(self, scene, level: str, seed: int, threads: int, max_iterations: int, ilqr: dict):
+    def __init__(self, scene, level: str, seed: int, threads: int, max_iterations: int, ilqr: dict, feedback=None):
         from baxter2048 import robot, sim
         from baxter2048.reality import Reality
         from baxter2048.robot.body import SWIPE_TASK
@@ -109,7 +112,7 @@ class RobotSwipe:
         self.model = robot.RobotModel(scene=self.world.scene)
         settings = robot.RobotSettings(planner_threads=threads, max_iterations=max_iterations)
         self.body = robot.Body(self.world, self.model, settings)
-        self.feedback = settings.swipe_feedback
+        self.feedback = settings.swipe_feedback if feedback is None else feedback
         self.localizer = robot.Localizer(self.body, self.model, settings.localize)
         with self.world.robot_side():
             self.localizer.locate()
@@ -286,7 +289,7 @@ def run(args) -> int:
             print(f"baxter2048 swipes: error: {exc}", file=sys.stderr)
             return 2
     scene = sim.scene_path(args.scene)
-    report: dict = {"directions": {}, "scene": str(scene), "reality": args.reality}
+    report: dict = {"directions": {}, "scene": str(scene), "reality": args.reality, "feedback": args.feedback}
     if args.reality != "ideal":
         return _run_robot_swipes(args, directions, scene, report)
 
@@ -298,7 +301,7 @@ def run(args) -> int:
         ctl = control.SwipeController(world, threads=args.threads, max_iterations=args.max_iterations,
                                       ilqr=parse_ilqr(args.ilqr))
         try:
-            plan, result = ctl.swipe(d)
+            plan, result = ctl.swipe(d, feedback=True if args.feedback is None else args.feedback)
         except control.UnreachableWaypoint as e:
             print(f"swipe {d}: {e}", file=sys.stderr)
             return 1
@@ -315,7 +318,7 @@ def run(args) -> int:
     draws = [{"dq": rng.uniform(-0.02, 0.02, size=7).tolist(), "dpos": rng.uniform(-0.005, 0.005, size=3).tolist(),
               "drot": np.deg2rad(rng.uniform(-3.0, 3.0, size=3)).tolist()} for _ in range(args.trials)]
     details = _play_trials(args, functools.partial(_ideal_trials, str(scene), directions, args.threads,
-                                                   args.max_iterations, list(args.ilqr), draws))
+                                                   args.max_iterations, list(args.ilqr), draws, args.feedback))
     counts, unsafe = _count(details)
     report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
                   not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed))
@@ -356,7 +359,7 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
     reality_seed = args.seed if args.reality_seed is None else args.reality_seed
     ilqr = parse_ilqr(args.ilqr)
     nominal = {}
-    rs = RobotSwipe(scene, args.reality, reality_seed, args.threads, args.max_iterations, ilqr)
+    rs = RobotSwipe(scene, args.reality, reality_seed, args.threads, args.max_iterations, ilqr, args.feedback)
     for d in directions:
         try:
             plan, result = rs.swipe(d)
@@ -373,7 +376,8 @@ def _run_robot_swipes(args, directions, scene, report) -> int:
     rng = np.random.default_rng(args.seed)
     draws = [rng.uniform(-0.02, 0.02, size=7).tolist() for _ in range(args.trials)]
     details = _play_trials(args, functools.partial(_robot_trials, str(scene), directions, args.reality, reality_seed,
-                                                   args.threads, args.max_iterations, list(args.ilqr), draws))
+                                                   args.threads, args.max_iterations, list(args.ilqr), draws,
+                                                   args.feedback))
     counts, unsafe = _count(details)
     report.update(trials=int(args.trials), registered_correct=counts["correct"], registered_wrong=counts["wrong"],
                   not_registered=counts["none"], unsafe_force=unsafe, seed=int(args.seed), reality_seed=reality_seed)
@@ -429,7 +433,7 @@ def _count(details: list[dict]) -> tuple[dict, int]:
 
 
 def _ideal_trials(scene: str, directions: list[str], threads: int, max_iterations: int, ilqr_items: list[str],
-                  draws: list[dict]):
+                  draws: list[dict], feedback=None):
     """The executor's factory: play(i) -> trial i's entry, the phone moved and the arm started as draws[i]."""
     import warnings
 
@@ -451,7 +455,7 @@ def _ideal_trials(scene: str, directions: list[str], threads: int, max_iteration
             entry = {"trial": i, "direction": d, "dq": dq.tolist(), "phone_dpos_m": dpos.tolist(),
                      "phone_drot_deg": np.rad2deg(drot).tolist()}
             try:
-                plan, result = ctl.swipe(d)
+                plan, result = ctl.swipe(d, feedback=True if feedback is None else feedback)
             except control.UnreachableWaypoint as e:
                 entry.update(outcome="unreachable", error=str(e))
                 return entry
@@ -464,7 +468,7 @@ def _ideal_trials(scene: str, directions: list[str], threads: int, max_iteration
 
 
 def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed: int, threads: int,
-                  max_iterations: int, ilqr_items: list[str], draws: list[list[float]]):
+                  max_iterations: int, ilqr_items: list[str], draws: list[list[float]], feedback=None):
     """The executor's factory: play(i) -> trial i's entry, the robot's swipe in the world drawn from
     reality_seed + 1 + i, its joints perturbed by draws[i]."""
     import warnings
@@ -480,7 +484,7 @@ def _robot_trials(scene: str, directions: list[str], reality: str, reality_seed:
         dq = np.array(draws[i])
         entry = {"trial": i, "direction": d, "dq": dq.tolist(), "reality_seed": reality_seed + 1 + i}
         try:
-            rs = RobotSwipe(scene, reality, reality_seed + 1 + i, threads, max_iterations, ilqr)
+            rs = RobotSwipe(scene, reality, reality_seed + 1 + i, threads, max_iterations, ilqr, feedback)
         except RobotFailure as e:  # the phone of this world not found or not felt: a failed trial, named
             entry.update(outcome="not_localized", error=str(e))
             return entry

@@ -125,6 +125,12 @@ Eigen::Vector3d SwipeCost::tip_position(const Eigen::VectorXd& x, int worker) co
   return k.p;
 }
 
+Eigen::MatrixXd SwipeCost::tip_jacobian(const Eigen::VectorXd& x, int worker) const {
+  Kinematics k;
+  kinematics(x, worker, true, k);
+  return k.Jp;
+}
+
 double SwipeCost::contact_force(const Eigen::VectorXd& x, int worker) const {
   return force_at(x, data_.at(worker));
 }

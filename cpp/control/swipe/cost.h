@@ -97,6 +97,8 @@ class SwipeCost : public Cost {
 
   // Diagnostics at a state: stylus tip position, and the normal force on the screen (N).
   Eigen::Vector3d tip_position(const Eigen::VectorXd& x, int worker) const;
+  // d tip / d q at a state (3 x nv), on the cost's model.
+  Eigen::MatrixXd tip_jacobian(const Eigen::VectorXd& x, int worker) const;
   double contact_force(const Eigen::VectorXd& x, int worker) const;
 
  private:

@@ -22,9 +22,29 @@ double plane_distance(const SwipeReference& r, const Eigen::Vector3d& p) {
   return (a + s * ab - q).norm();
 }
 
+void check_tangential(const mjModel* m, const SwipePlan& plan, int N) {
+  if (static_cast<int>(plan.tip_jacobian.size()) < N || static_cast<int>(plan.reference.phase.size()) < N) {
+    throw std::invalid_argument("execute_swipe: tangential feedback needs the plan's tip Jacobians and phases (one a knot)");
+  }
+  if (m->nq != m->nv || m->nu != m->nv) {
+    throw std::invalid_argument("execute_swipe: tangential feedback needs nq = nv = nu");
+  }
+  for (int i = 0; i < m->nu; ++i) {
+    const int j = m->actuator_trnid[2 * i];
+    if (m->actuator_trntype[i] != mjTRN_JOINT || j < 0 || m->jnt_dofadr[j] != i || m->jnt_qposadr[j] != i) {
+      throw std::invalid_argument("execute_swipe: tangential feedback needs actuator i on hinge dof i");
+    }
+  }
+  for (int t = 0; t < N; ++t) {
+    if (plan.tip_jacobian[static_cast<size_t>(t)].rows() != 3 || plan.tip_jacobian[static_cast<size_t>(t)].cols() != m->nv) {
+      throw std::invalid_argument("execute_swipe: the plan's tip Jacobians are not 3 x nv");
+    }
+  }
+}
+
 }  // namespace
 
-SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback,
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, SwipeFeedback feedback,
                              const Eigen::Vector3d& intended_offset) {
   SwipeExecution out;
   if (!intended_offset.allFinite()) throw std::invalid_argument("execute_swipe: intended_offset must be finite");
@@ -53,9 +73,12 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
                                   "): plan from the arm's current state (SwipeController.replan)");
     }
   }
+  if (feedback == SwipeFeedback::kTangential) check_tangential(m, plan, N);
   const size_t touches_before = world.touchscreen().touches().size();
 
   const FeedbackPolicy policy(plan.ilqr.x, plan.ilqr.u, plan.ilqr.K);
+  const Eigen::Vector3d n = plan.reference.screen.normal.normalized();
+  Eigen::VectorXd held = Eigen::VectorXd::Zero(nu);  // the tangential feedback's target correction
   Eigen::VectorXd x(nq + nv + nu), u(nu);
   double sq = 0, sq_plane = 0;
   try {
@@ -63,8 +86,24 @@ SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feed
       // What the arm's encoders say (the world's noise on them, if its reality has any), not the truth.
       const sim::WorldState measured = world.measured_state();
       x << measured.qpos, measured.qvel, measured.ctrl;
-      if (feedback) {
+      if (feedback == SwipeFeedback::kFull) {
         policy.control(t, x, u);
+      } else if (feedback == SwipeFeedback::kTangential) {
+        // Until the touch: the tip's lag in the glass's plane behind where it is wanted (the plan's tip
+        // moved by intended_offset), e = (I - n n^T) (offset + J (q_bar - q)), from the encoders through
+        // the plan's Jacobian; the targets end the knot at the plan's plus gain J^+ e. On the glass and
+        // while lifting off it: plus the correction the touch-down was made with, held (corrected there
+        // too, the stick-slip of the drag made the stylus hop: two touches where open loop made one).
+        const Eigen::VectorXd& xb = plan.ilqr.x[t];
+        const SwipePhase phase = plan.reference.phase.at(static_cast<size_t>(t));
+        if (phase != SwipePhase::kContact && phase != SwipePhase::kLift) {
+          const Eigen::MatrixXd& J = plan.tip_jacobian[static_cast<size_t>(t)];
+          Eigen::Vector3d e = intended_offset + J * (xb.head(nv) - x.head(nv));
+          e -= n * n.dot(e);
+          const Eigen::Matrix3d JJt = J * J.transpose();
+          held = kTangentialGain * (J.transpose() * JJt.ldlt().solve(e));
+        }
+        u = plan.ilqr.u[t] + held - (x.tail(nu) - xb.tail(nu));
       } else {
         u = plan.ilqr.u[t];
       }

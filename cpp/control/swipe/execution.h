@@ -36,6 +36,27 @@ struct SwipeExecution {
   std::string error;                    // a MuJoCo error that stopped the swipe ("" if none)
 };
 
+// How the plan's gains are used.
+//   kOpenLoop:   u_t = u_bar_t (the plan's targets).
+//   kFull:       u_t = u_bar_t + K_t (x_t - x_bar_t).
+//   kTangential: the plan's targets, corrected by the tip's lag in the plane of the glass only: with the
+//                plan's tip Jacobian J_t (made on the planning model at x_bar_t) and the normal n of the
+//                glass the plan was made on (reference.screen.normal), from the encoders' q_t,
+//                  e_t = (I - n n^T) (intended_offset + J_t (q_bar_t - q_t))   (where the tip is wanted less
+//                                                                      where it is, to first order),
+//                the targets end knot t at q_target_bar_{t+1} + kTangentialGain J_t^+ e_t through the
+//                approach and the descent; on the glass and while lifting off it the correction of the last
+//                knot before the touch is held. The stylus lands where it is wanted, and its press and drag
+//                are the plan's open-loop ones: the plan's gains K are made on the model's contact, and a glass
+//                a few hundredths of a mm off the estimate reads to them as a deviation to push away with
+//                newtons; this reads only the tip's in-plane position.
+//                Needs nq = nv = nu with actuator i on dof i (the arm), and plan.tip_jacobian.
+enum class SwipeFeedback : int { kOpenLoop = 0, kFull = 1, kTangential = 2 };
+// Joint target (J^+) per tip lag (m/m). `baxter2048 swipes --reality nominal --seed 1`'s trial 108 (servos
+// x0.76, masses x1.15, glass friction 0.56) tracks its swipe to 1.19 mm RMS open loop, 0.58 / 0.36 / 0.24 mm
+// at 0.5 / 0.75 / 1, at a peak force of 2.11 N open loop, 2.35 / 2.30 / 2.11 N.
+constexpr double kTangentialGain = 1.0;
+
 // Runs the plan from the world's current state (which should be the plan's x0). feedback = false
 // plays the nominal controls open loop (for comparison).
 // A plan is a correction around its own start: executed from an arm this far (rad, on any joint) from the
@@ -47,7 +68,11 @@ constexpr double kMaxStartJointError = 0.25;
 // whose arm sags plans on a glass moved against the sag (and a little into the glass, to press), so
 // that the sagging tip meets the glass where it believes it is: the tracking is measured there, on the
 // robot's own believed glass, not on the moved one the plan aimed at.
-SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true,
+SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, SwipeFeedback feedback,
                              const Eigen::Vector3d& intended_offset = Eigen::Vector3d::Zero());
+inline SwipeExecution execute_swipe(sim::World& world, const SwipePlan& plan, bool feedback = true,
+                                    const Eigen::Vector3d& intended_offset = Eigen::Vector3d::Zero()) {
+  return execute_swipe(world, plan, feedback ? SwipeFeedback::kFull : SwipeFeedback::kOpenLoop, intended_offset);
+}
 
 }  // namespace baxter::control

@@ -322,6 +322,7 @@ SwipePlan SwipePlanner::solve(const Eigen::VectorXd& x0, SwipeReference referenc
   for (const auto& x : plan.ilqr.x) {
     plan.predicted_tip.push_back(cost.tip_position(x, 0));
     plan.predicted_force.push_back(cost.contact_force(x, 0));
+    plan.tip_jacobian.push_back(cost.tip_jacobian(x, 0));
   }
   return plan;
 }

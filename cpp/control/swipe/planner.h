@@ -109,6 +109,7 @@ struct SwipePlan {
   IlqrResult ilqr;                       // x = (q, qdot, q_target), u = delta q_target, K
   std::vector<Eigen::Vector3d> predicted_tip;  // tip along the optimized trajectory, one a knot
   std::vector<double> predicted_force;         // N, stylus-screen normal force, one a knot
+  std::vector<Eigen::MatrixXd> tip_jacobian;   // d tip / d q (3 x nv) along it, one a knot, on the planning model
   double solve_s = 0;                    // wall time of plan(): IK + iLQR
   int substeps = 6;                      // physics steps a knot (as the dynamics planned them)
   bool ramp_ctrl = true;                 // targets ramp over each knot (MujocoDynamicsSettings)
