@@ -95,8 +95,12 @@ class RobotSettings:
     replan_every_move: bool = False
     # Execute the plan open loop (its joint targets) or with its feedback gains. The gains are made
     # for the robot's model's contact: where the glass lies 0.01-0.03 mm off the estimate they turn the
-    # difference into presses of 6-470 N; the plan's own targets stay under 1 N.
-    swipe_feedback: bool = False
+    # difference into presses of 6-470 N; the plan's own targets stay under 1 N. "tangential"
+    # (control.FEEDBACK_MODES) lands the stylus where it is wanted in the glass's plane and presses open
+    # loop: `baxter2048 swipes --trials 400 --seed 1 --feedback tangential` at f4cd06e, nominal 400/400,
+    # worst tracking 0.65 mm RMS (open loop 1.19 mm), peak 3.10 N; hard 391/400 first try (open loop 393),
+    # 0 above 5 N (a drag at the 20 px threshold, a stick-slip hop making its gesture twice, a dropped touch).
+    swipe_feedback: bool | str = False
     # The swipes are planned on a glass this much below the estimate, so the stylus presses this much
     # deeper than the plan's own target (about 0.5 N more): at the plan's depth a true arm and glass a
     # little unlike the model's make the contact chatter, and one swipe registers two or more gestures.
