@@ -25,7 +25,9 @@ The classes (`FAULT_CLASSES`) and what each does:
   once its error is large enough to saturate the servo; then it lets go.
 A fault is counted as injected when it is asked for and as having taken effect when its event comes
 (for a nudge, at once). Some take effect without a trace anything could sense (`unobservable`): a
-double gesture whose second application moved nothing (moved_again False), and a lost swipe whose
+double gesture whose second application moved nothing (moved_again False) or left a board one
+application can give (looks_once True: the second slide moved only the first one's new tile, or the
+two look like one move of another direction), and a lost swipe whose
 stroke the panel reported as two touches, the second with the same gesture, down within
 SAME_STROKE_S of the lost one's lift and applied by the app (same_stroke True: the game moved once,
 as that swipe registered once moves it). The figures are the reality's faults group; an ideal
@@ -40,7 +42,7 @@ import math
 
 import numpy as np
 
-from baxter2048 import placement
+from baxter2048 import game, placement
 from baxter2048 import reality as reality_mod
 
 FAULT_CLASSES = ("phone_nudge", "swipe_dropped", "double_gesture", "frame_lost", "app_freeze", "joint_stall")
@@ -49,12 +51,29 @@ FAULT_CLASSES = ("phone_nudge", "swipe_dropped", "double_gesture", "frame_lost",
 SAME_STROKE_S = 0.1
 
 
+def looks_once(before: np.ndarray, after: np.ndarray) -> bool:
+    """Is `after` a board that one application of some gesture gives from `before` (its slide and
+    merges, then one new 2 or 4 on an empty cell)? A double gesture whose second slide moved only the
+    first one's new tile leaves such a board: no picture tells it from a single move."""
+    before, after = np.asarray(before), np.asarray(after)
+    for action in range(4):
+        slid, _ = game.slide(before, action)
+        if np.array_equal(slid, before):
+            continue
+        diff = slid != after
+        if diff.sum() == 1:
+            r, c = np.argwhere(diff)[0]
+            if slid[r, c] == 0 and after[r, c] in (2, 4):
+                return True
+    return False
+
+
 def unobservable(entry: dict) -> bool:
     """Did the fault of this log entry take effect without a trace (see the module's doc)?"""
     if entry["effect_at"] is None:
         return False
     if entry["class"] == "double_gesture":
-        return not entry.get("moved_again", True)
+        return not entry.get("moved_again", True) or bool(entry.get("looks_once", False))
     if entry["class"] == "swipe_dropped":
         return bool(entry.get("same_stroke", False))
     return False
@@ -221,9 +240,11 @@ class WorldFaults:
             return "twice"
         return None
 
-    def applied_twice(self, moved_again: bool) -> None:
-        """The app applied the double_gesture's gesture a second time: did the game move again?"""
+    def applied_twice(self, moved_again: bool, looks_once: bool = False) -> None:
+        """The app applied the double_gesture's gesture a second time: did the game move again, and
+        does the board it left look like one application (`looks_once`)?"""
         self._doubled["moved_again"] = bool(moved_again)
+        self._doubled["looks_once"] = bool(moved_again and looks_once)
 
     def sync(self) -> None:
         """Marks the touchscreen's dropped touches and the joints' stalls that have come since."""

@@ -253,10 +253,12 @@ class World:
         fault = self._faults.on_gesture(touch.time_up)
         if fault == "ignore":  # the app is frozen
             return (False, 0)
+        before = self._game.board
         moved, gain = self._move(touch)
         if fault == "twice":
             again, more = self._move(touch) if not self._game.over else (False, 0)
-            self._faults.applied_twice(again)  # a second application that moved nothing leaves no trace
+            # A second application that moved nothing, or left a board one application gives, leaves no trace.
+            self._faults.applied_twice(again, faults_mod.looks_once(before, self._game.board))
             moved, gain = moved or again, gain + more
         return moved, gain
 

@@ -118,8 +118,23 @@ def test_a_double_gesture_moves_the_game_twice(ik):  # noqa: F811
     assert w.game.moves == 2 and np.array_equal(w.game.board, twice.board) and w.game.score == twice.score
     assert [m[:2] for m in w.moves] == [(touch.index, touch.gesture)] * 2
     assert counts(w, "double_gesture") == {"injected": 1, "took_effect": 1}
+    assert w.fault_log[0]["moved_again"] and w.fault_log[0]["looks_once"] is False  # two moves, as seen
     swipe_left(w, ik)
     assert w.game.moves == 3  # once again
+
+
+def test_a_double_gesture_that_leaves_a_board_one_move_gives_leaves_no_trace():
+    # `hard` game 4,000,024 (faults 0.05): the app applied a gesture twice and the board it left is one
+    # that a single move gives (a slide and one new tile): no picture tells it from a single move.
+    once = np.array([[4, 0, 2, 0], [8, 2, 0, 0], [64, 8, 4, 2], [256, 32, 16, 8]]), \
+        np.array([[4, 2, 0, 0], [8, 2, 4, 0], [64, 8, 4, 2], [256, 32, 16, 8]])
+    seen = np.array([[4, 0, 0, 0], [2, 0, 0, 0], [16, 4, 0, 0], [64, 128, 8, 2]]), \
+        np.array([[2, 0, 0, 4], [0, 0, 0, 4], [0, 0, 16, 4], [64, 128, 8, 2]])
+    assert faults.looks_once(*once) and not faults.looks_once(*seen)
+    entry = {"class": "double_gesture", "effect_at": 426.525, "moved_again": True}
+    assert faults.unobservable({**entry, "looks_once": True})
+    assert not faults.unobservable({**entry, "looks_once": False})
+    assert faults.unobservable({**entry, "moved_again": False})
 
 
 def test_a_lost_frame_raises_once():

@@ -43,7 +43,8 @@ def fault_accounts(fault_log: list[dict], notices: list) -> dict:
     symptom that no injected fault explains). An injected fault is detected when a notice of its
     symptom (recovery.SYMPTOM_OF) has its effect's time in its window (each notice explains one
     fault), recovered when that notice says so; unobservable when it took effect without a trace
-    (faults.unobservable: a double gesture whose second application moved nothing, a lost swipe whose
+    (faults.unobservable: a double gesture whose second application moved nothing or left a board one
+    move gives, a lost swipe whose
     stroke's next touch made the same gesture and reached the game). A fault still waiting for its event at
     the end is injected only."""
     out = {c: {"injected": 0, "detected": 0, "recovered": 0, "unobservable": 0} for c in FAULT_CLASSES}
