@@ -82,8 +82,11 @@ def _short_name(pid: int) -> str:
     exe = text.split(" ", 1)[0].rsplit("/", 1)[-1]
     if exe in ("raylet", "gcs_server"):
         return exe
-    if text.startswith("ray::") or "default_worker" in text:
-        return "ray worker"  # an actor's process titles itself ray::...; before that, default_worker.py
+    if "ray_zygote.py --serve" in text:
+        return "ray template"  # the process Ray's workers are forked from (until a worker retitles itself)
+    if text.startswith("ray::") or "default_worker" in text or "ray_zygote.py" in text:
+        return "ray worker"  # an actor's process titles itself ray::...; before that, default_worker.py (or the
+        # stand-in the raylet starts for a worker forked from the template)
     for key in ("dashboard", "log_monitor", "monitor.py", "runtime_env", "spawn_main", "evaluate"):
         if key in text:
             return key
@@ -103,7 +106,7 @@ def _timed(cmd: list[str]) -> dict:
         procs = _processes()
         for pid in _tree(proc.pid, procs):
             cpu_of[pid] = max(cpu_of.get(pid, 0.0), procs[pid][1])
-            if pid not in name_of:
+            if name_of.get(pid, "ray template") == "ray template":  # a forked worker retitles itself
                 name_of[pid] = _short_name(pid)
         if time.perf_counter() - last_load > 5.0:
             loads.append(os.getloadavg()[0])

@@ -119,3 +119,28 @@ def test_engine_figures_played_partly_here_equal_the_local_backends(tmp_path):
 
 def _without_timing(summary: dict) -> dict:
     return {k: v for k, v in summary.items() if not k.endswith("_s") and not k.startswith("seconds")}
+
+
+FORKED = """
+import json, os, sys
+from baxter2048.evaluate import executor, ray_backend
+
+def parent_factory():
+    return lambda seed: {"seed": seed, "pid": os.getpid(), "parent": os.getppid(),
+                         "imported": "baxter2048.evaluate.engine" in sys.modules}
+
+ray_backend.connect_early(None, 2, ("baxter2048.evaluate.engine",))
+out = executor.run_games(parent_factory, range(100, 104), workers=2, backend="ray")
+template = ray_backend._OWN["template"].pid
+print(json.dumps({"template": template, "robot": out.results}))
+"""
+
+
+def test_a_commands_workers_are_forked_from_a_process_that_imported_the_games_modules():
+    p = subprocess.run([sys.executable, "-c", FORKED], env=ENV, capture_output=True, text=True, timeout=180)
+    assert p.returncode == 0, p.stderr[-3000:]
+    got = json.loads(p.stdout.strip().splitlines()[-1])
+    assert sorted(int(s) for s in got["robot"]) == list(range(100, 104))
+    assert {r["parent"] for r in got["robot"].values()} == {got["template"]}, "a worker not forked from the template"
+    assert all(r["imported"] for r in got["robot"].values())
+    assert not os.path.exists(f"/proc/{got['template']}/cmdline"), "the template outlived the command"

@@ -15,9 +15,11 @@ for the process's later runs. An address where nothing answers fails within seco
 
 A runtime of its own is a light one: the GCS and a raylet (with the two agents the raylet cannot do
 without), no dashboard API server, no autoscaler monitor, no log monitor, no metrics, no workers
-started before an actor asks for one; its CPUs this machine's. It stops when the process
-exits, before Ray's own exit handler (which sleeps half a second first and gives the GCS a second
-to end that it does not take): stop_own_runtime.
+started before an actor asks for one; its CPUs this machine's. Started by connect_early with the
+games' modules, its workers are forked from a process that has imported Ray and those modules
+while the raylet waited for its agents (ray_zygote), not each a fresh Python importing them all.
+It stops when the process exits, before Ray's own exit handler (which sleeps half a second first
+and gives the GCS a second to end that it does not take): stop_own_runtime.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import gc
 import importlib
 import logging
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -189,7 +192,7 @@ def connect_early(address: str | None, workers: int, modules: tuple[str, ...] = 
 
     def start() -> None:
         try:
-            ray = connect(address, _early=True)
+            ray = connect(address, _early=True, preload=tuple(modules))
             idle = idle_actors(ray)
             actor_class = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(GameActor)
             for _ in range(max(0, min(workers, cluster_cpus(ray)) - len(idle))):
@@ -229,9 +232,10 @@ def settle_early(address: str | None) -> None:
 _OWN: dict = {}  # the runtime this process started: {"node": Ray's Node of its GCS and raylet}
 
 
-def _start_own_runtime(ray, cpus: int) -> None:
+def _start_own_runtime(ray, cpus: int, preload: tuple[str, ...] = ()) -> None:
     """A light runtime on the loopback address (see the module's docstring), joined as its driver;
-    token authentication as ray.init's own runtime has it."""
+    token authentication as ray.init's own runtime has it. `preload`: its workers are forked from a
+    process that has imported Ray and these modules (ray_zygote)."""
     from ray._private import node, parameter
     from ray._private.authentication import authentication_token_setup as auth
 
@@ -239,11 +243,29 @@ def _start_own_runtime(ray, cpus: int) -> None:
         def start_api_server(self, *, include_dashboard, raise_on_failure):  # the dashboard's and the
             return None  # job API's server: neither is used by a runtime that lives for one command
 
+        def start_raylet(self, *args, **kwargs):
+            super().start_raylet(*args, **kwargs)
+            if listening:  # the workers' template, while the raylet waits for its agents
+                from baxter2048.evaluate import ray_zygote
+
+                raylet = self.all_processes["raylet"][0].process.pid
+                _OWN["template"] = ray_zygote.start_template(listening.pop(), preload, {
+                    "RAY_RAYLET_PID": str(raylet), "RAY_JOB_ID": ray.JobID.from_int(1).hex(),  # the driver's
+                    "RAY_LD_PRELOAD_ON_WORKERS": os.environ.get("RAY_LD_PRELOAD_ON_WORKERS", "0")})  # as Ray's
+
     auth.enable_token_auth_by_default()
     auth.ensure_token_if_auth_enabled({}, create_token_if_missing=True)
+    template, listening = {}, []
+    if preload:
+        from baxter2048.evaluate import ray_zygote
+
+        server, address = ray_zygote.listen()
+        listening.append(server)
+        _OWN["template_folder"] = os.path.dirname(address)
+        template = {"worker_path": ray_zygote.__file__, "env_vars": {ray_zygote.ADDRESS_VARIABLE: address}}
     params = parameter.RayParams(node_ip_address=LOOPBACK, num_cpus=cpus, object_store_memory=OBJECT_STORE_BYTES,
                                  include_dashboard=False, include_log_monitor=False, no_monitor=True,
-                                 _system_config=dict(LIGHT_CONFIG))
+                                 _system_config=dict(LIGHT_CONFIG), **template)
     own = LightNode(params, head=True, shutdown_at_exit=False, spawn_reaper=True)
     _OWN["node"] = own
     atexit.register(stop_own_runtime)  # after Ray's import: run before Ray's own exit handler
@@ -259,6 +281,7 @@ def stop_own_runtime() -> None:
     global _JOINED
     own = _OWN.pop("node", None)
     if own is None:
+        _stop_template()
         return
     ray = sys.modules.get("ray")
     if ray is not None and ray.is_initialized() and _JOINED is None:
@@ -283,6 +306,18 @@ def stop_own_runtime() -> None:
                 for pid in children:  # its agents and workers, which outlive a raylet killed
                     _kill_quietly(pid)
     own.all_processes.clear()
+    _stop_template()
+
+
+def _stop_template() -> None:
+    """The process the workers were forked from (its children, the workers, end with it)."""
+    template = _OWN.pop("template", None)
+    if template is not None and template.poll() is None:
+        template.kill()
+        template.wait()
+    folder = _OWN.pop("template_folder", None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _children(pid: int) -> list[int]:
@@ -300,7 +335,7 @@ def _kill_quietly(pid: int) -> None:
         pass
 
 
-def connect(address: str | None, _early: bool = False):
+def connect(address: str | None, _early: bool = False, preload: tuple[str, ...] = ()):
     """Ray, initialised: a runtime of its own on the loopback address (address None) or joined to the
     cluster at `address`. What this makes is kept for the rest of the process (the engine's and the
     robot's games of one evaluation share it; Ray shuts it down at exit); Ray initialised by someone
@@ -323,7 +358,7 @@ def connect(address: str | None, _early: bool = False):
     try:
         if address is None:
             keep_loopback()
-            _start_own_runtime(ray, os.cpu_count() or 1)
+            _start_own_runtime(ray, os.cpu_count() or 1, preload)
         else:
             resolved = resolve_address(address)
             check_reachable(resolved)
