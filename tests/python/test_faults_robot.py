@@ -394,3 +394,34 @@ def test_a_move_that_ends_the_game_only_applied_twice_is_taken_for_the_end_and_i
     # ... and the double is noticed: only two applications of the move can have ended the game.
     assert player.report.repeated_gestures == 1
     assert [n.symptom for n in player.recovery.notices] == ["moved_twice"]
+
+
+def test_a_localization_that_fails_after_the_board_moved_is_tried_again_before_reading():
+    # `hard` game 4,000,017 (faults 0.05), move 455: the phone nudged, the new fit 1.1 degrees off, and
+    # its touch felt no glass 2.4 mm under where it put it: the game failed. The next localization, from
+    # where the arm was then, found it; no reading is taken against an estimate that is not there.
+    from baxter2048.robot import player as player_mod
+    from baxter2048.robot.settings import RobotFailure
+
+    player = player_mod.RobotPlayer(policy.make_agent("random"), seed=0)
+    calls = []
+
+    def read(prev, action):
+        calls.append("read")
+        if calls.count("read") == 1:
+            raise player_mod._Relocalize()
+        return "the reading", 1
+
+    def localize():
+        calls.append("localize")
+        if calls.count("localize") == 1:
+            raise RobotFailure("touch at (693.4, -492.4, -187.9) mm: no contact felt down to 4.0 mm below")
+    player._read_confident, player.localize = read, localize
+    assert player.read_confident() == ("the reading", 1)
+    assert calls == ["read", "localize", "localize", "read"] and player.report.relocalizations == 2
+    assert [(n.symptom, n.recovered) for n in player.recovery.notices] == [("board_moved", True)]
+    # Every localization failing: a failure that says so, and why the last one did.
+    player.localize = lambda: (_ for _ in ()).throw(RobotFailure("no contact felt"))
+    calls.clear()
+    with pytest.raises(RobotFailure, match="after 3 localizations.*the last failed: no contact felt"):
+        player.read_confident()

@@ -222,22 +222,38 @@ class RobotPlayer:
         was missed), or it is a legal successor of (prev, action) in which every low-confidence cell is
         one the game's rules fix (a cell of the slid board, not the new tile's cell, which must be read
         confidently). A board that moved in the image is localized again first."""
-        moved = []
+        moved, failed = [], None
         for _ in range(self.settings.max_relocalizations + 1):
+            if failed is not None:
+                # The last localization failed (`hard` game 4,000,017, after a nudge: a touch felt no
+                # glass where a fit 1.1 degrees off put it, 2.4 mm above it) and left no estimate to
+                # read against: localize again, from where the arm is now.
+                failed = self._relocalize()
+                if failed is not None:
+                    continue
             try:
                 out = self._read_confident(prev, action)
             except _Relocalize:
                 moved.append(self.recovery.notice("board_moved", self._placed_at,
                                                   detail="the board's corners lie off the estimate's prediction"))
-                self.report.relocalizations += 1
-                self.localize()
+                failed = self._relocalize()
                 continue
             for n in moved:
                 n.recovered = True
             self._placed_at = self.body.world.time
             return out
         raise RobotFailure(f"{self.recovery.where()}: the board keeps moving in the image after "
-                           f"{self.settings.max_relocalizations} localizations (board_moved)")
+                           f"{self.settings.max_relocalizations} localizations (board_moved)"
+                           + (f"; the last failed: {failed}" if failed else ""))
+
+    def _relocalize(self) -> str | None:
+        """Localizes again; None, or why it failed."""
+        self.report.relocalizations += 1
+        try:
+            self.localize()
+        except RobotFailure as exc:
+            return str(exc)
+        return None
 
     def _read_confident(self, prev, action) -> tuple[BoardReading, int]:
         s = self.settings
