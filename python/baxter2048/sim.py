@@ -253,7 +253,7 @@ class World:
         fault = self._faults.on_gesture(touch.time_up)
         if fault == "ignore":  # the app is frozen
             return (False, 0)
-        before = self._game.board if fault == "twice" else None  # only a double gesture compares boards
+        before = self._game.board
         moved, gain = self._move(touch)
         if fault == "twice":
             again, more = self._move(touch) if not self._game.over else (False, 0)
