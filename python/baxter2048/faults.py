@@ -55,7 +55,17 @@ def looks_once(before: np.ndarray, after: np.ndarray) -> bool:
     """Is `after` a board that one application of some gesture gives from `before` (its slide and
     merges, then one new 2 or 4 on an empty cell)? A double gesture whose second slide moved only the
     first one's new tile leaves such a board: no picture tells it from a single move."""
-    return any(game.is_successor(before, action, after) for action in range(4))
+    before, after = np.asarray(before), np.asarray(after)
+    for action in range(4):
+        slid, _ = game.slide(before, action)
+        if np.array_equal(slid, before):
+            continue
+        diff = slid != after
+        if diff.sum() == 1:
+            r, c = np.argwhere(diff)[0]
+            if slid[r, c] == 0 and after[r, c] in (2, 4):
+                return True
+    return False
 
 
 def unobservable(entry: dict) -> bool:

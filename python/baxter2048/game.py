@@ -168,20 +168,6 @@ class Game:
         return f"Game(seed={self.seed}, score={self.score}, moves={self.moves}, max_tile={self.max_tile})"
 
 
-def is_successor(before, action, after) -> bool:
-    """Is `after` the board `before` slid by `action` with one new 2 or 4 in an empty cell (one move
-    of the game)?"""
-    slid, _ = slide(before, action)
-    if np.array_equal(slid, before):
-        return False
-    after = np.asarray(after)
-    diff = after != slid
-    if diff.sum() != 1:
-        return False
-    r, c = np.argwhere(diff)[0]
-    return slid[r, c] == 0 and after[r, c] in (2, 4)
-
-
 def random_moves(g: Game, seed: int, moves: int):
     """Plays up to `moves` uniformly random legal moves on `g` (numpy's generator seeded `seed`), yielding
     `g` after each; it stops early at the game's end."""

@@ -8,7 +8,6 @@ import dataclasses
 import numpy as np
 
 from baxter2048 import game as game_mod
-from baxter2048.game import is_successor as is_successor  # the game's rule, re-exported
 from baxter2048.vision import BoardReading
 
 
@@ -32,6 +31,18 @@ def terminal_successors(prev: np.ndarray, action: int) -> tuple[int, int]:
             total += 1
             terminal += not game_mod.legal_actions(b)
     return terminal, total
+
+
+def is_successor(prev: np.ndarray, action: int, reading: np.ndarray) -> bool:
+    """Is `reading` the board `prev` slid by `action` with one new 2 or 4 in an empty cell?"""
+    after, moved = legal_successors(prev, action)
+    if not moved:
+        return False
+    diff = reading != after
+    if diff.sum() != 1:
+        return False
+    r, c = np.argwhere(diff)[0]
+    return after[r, c] == 0 and reading[r, c] in (2, 4)
 
 
 def _spawned(board: np.ndarray, action: int):
